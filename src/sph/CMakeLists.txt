@@ -1,0 +1,12 @@
+# The solver: no GL, no Lua, no ImGui.
+add_library(sph STATIC
+  Params.cpp
+  Scene.cpp
+  ParticleSet.cpp
+  HashGrid.cpp
+  SortedGrid.cpp
+  Solver.cpp
+  Export.cpp
+)
+target_include_directories(sph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sph PUBLIC glm::glm OpenMP::OpenMP_CXX)

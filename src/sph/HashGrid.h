@@ -1,0 +1,71 @@
+// The paper's dynamic spatial grid (section 4.3), kept as the reference neighbour search.
+//
+// Cells of width h live in a chained hash table keyed by hash = 541 i + 79 j + 31 k. A cell
+// exists only while particles are in it (memory proportional to the fluid), and each cell
+// caches pointers to its existing neighbour cells so that the 27-cell search does no hash
+// lookups. Each step the particles are re-binned, new cells are linked to their neighbours,
+// empty cells are unlinked and returned to a pool, and a neighbour list per particle is built.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace sph {
+
+class HashGrid {
+public:
+    struct Cell {
+        int i = 0, j = 0, k = 0;
+        std::vector<std::uint32_t> particles;
+        Cell* neighbors[27] = {};  // includes itself; null where no cell exists
+        Cell* next = nullptr;      // chain within a hash bucket
+        bool live = false;
+    };
+
+    // The paper's hash of integer cell coordinates.
+    static std::int64_t hash(int i, int j, int k) {
+        return 541LL * i + 79LL * j + 31LL * k;
+    }
+
+    HashGrid() = default;
+    ~HashGrid();
+    HashGrid(const HashGrid&) = delete;
+    HashGrid& operator=(const HashGrid&) = delete;
+
+    // Re-bins all particles and rebuilds the per-particle neighbour lists (pairs closer than h).
+    void build(const std::vector<glm::vec3>& position, float h);
+
+    // Visits every j != i with |x_i - x_j| < h: f(j, x_i - x_j, r^2).
+    template <class F>
+    void forEachNeighbor(std::uint32_t i, const glm::vec3* pos, F&& f) const {
+        const glm::vec3 xi = pos[i];
+        for (std::uint32_t e = start_[i], end = start_[i + 1]; e < end; ++e) {
+            const std::uint32_t j = list_[e];
+            const glm::vec3 rij = xi - pos[j];
+            f(j, rij, glm::dot(rij, rij));
+        }
+    }
+
+    std::size_t cellCount() const { return liveCells_; }
+    std::size_t neighborCount() const { return list_.size(); }
+    const Cell* findCell(int i, int j, int k) const;
+    std::size_t memoryBytes() const;
+
+private:
+    Cell* cellFor(int i, int j, int k);  // finds or creates
+    void linkNeighbors(Cell* c);
+    void unlink(Cell* c);
+    std::size_t bucketOf(int i, int j, int k) const;
+
+    std::vector<Cell*> buckets_;
+    std::vector<Cell*> allCells_;  // owned, live or pooled
+    std::vector<Cell*> pool_;
+    std::vector<Cell*> particleCell_;  // per particle
+    std::vector<std::uint32_t> start_, list_;  // CSR neighbour lists
+    std::size_t liveCells_ = 0;
+    float h_ = 0.0f;
+};
+
+}  // namespace sph

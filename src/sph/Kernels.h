@@ -1,0 +1,75 @@
+// SPH smoothing kernels of the paper's section 4.1 (Müller et al. 2003 forms).
+//
+// All kernels have compact support h and are written so that they are finite at
+// r -> 0: coincident particles must never produce NaN or infinity.
+#pragma once
+
+#include <glm/glm.hpp>
+
+namespace sph {
+
+inline constexpr float kPi = 3.14159265358979323846f;
+
+struct Kernels {
+    float h = 0.2f;
+    float h2 = 0.04f;
+    float poly6Coef = 0.0f;      // 315 / (64 pi h^9)
+    float spikyGradCoef = 0.0f;  // -45 / (pi h^6)
+    float viscLapCoef = 0.0f;    // 45 / (pi h^6)
+
+    Kernels() { setRadius(0.2f); }
+    explicit Kernels(float radius) { setRadius(radius); }
+
+    void setRadius(float radius) {
+        h = radius;
+        h2 = radius * radius;
+        const float h3 = h2 * h;
+        const float h6 = h3 * h3;
+        const float h9 = h6 * h3;
+        poly6Coef = 315.0f / (64.0f * kPi * h9);
+        spikyGradCoef = -45.0f / (kPi * h6);
+        viscLapCoef = 45.0f / (kPi * h6);
+    }
+
+    // W_poly6(r) = 315/(64 pi h^9) (h^2 - r^2)^3, from r^2 so no square root is needed.
+    float poly6(float r2) const {
+        if (r2 >= h2) return 0.0f;
+        const float d = h2 - r2;
+        return poly6Coef * d * d * d;
+    }
+
+    // Magnitude of the Spiky gradient: dW/dr = -45/(pi h^6) (h - r)^2 (negative: W falls with r).
+    float spikyGradientMagnitude(float r) const {
+        if (r >= h) return 0.0f;
+        const float d = h - r;
+        return spikyGradCoef * d * d;
+    }
+
+    // Gradient of the Spiky kernel with respect to x_i, for rij = x_i - x_j and r = |rij|.
+    // At r = 0 the direction is undefined; the caller passes a unit fallback direction so that
+    // coincident particles are still pushed apart (and nothing divides by zero).
+    glm::vec3 spikyGradient(const glm::vec3& rij, float r, const glm::vec3& fallbackDir) const {
+        if (r >= h) return glm::vec3(0.0f);
+        const glm::vec3 dir = r > 1e-6f * h ? rij / r : fallbackDir;
+        return spikyGradientMagnitude(r) * dir;
+    }
+
+    // Laplacian of the viscosity kernel W_visc = 15/(2 pi h^3)(-r^3/2h^3 + r^2/h^2 + h/2r - 1):
+    // lap W = 45/(pi h^6) (h - r). Finite (and maximal) at r = 0.
+    float viscosityLaplacian(float r) const {
+        if (r >= h) return 0.0f;
+        return viscLapCoef * (h - r);
+    }
+
+    // The viscosity kernel itself (used only by tests to check the Laplacian); singular at r=0
+    // like the paper's formula, so it is clamped there.
+    float viscosity(float r) const {
+        if (r >= h) return 0.0f;
+        const float rr = r < 1e-6f * h ? 1e-6f * h : r;
+        const float h3 = h2 * h;
+        return 15.0f / (2.0f * kPi * h3) *
+               (-rr * rr * rr / (2.0f * h3) + rr * rr / h2 + h / (2.0f * rr) - 1.0f);
+    }
+};
+
+}  // namespace sph

@@ -1,0 +1,94 @@
+// Solver parameters, each declared once (name, group, unit, range, description) in Params.cpp.
+// The Lua binding, the command line's --set, the GUI sliders and the validation are all
+// generated from that one table, so a parameter cannot exist in one place and not another.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace sph {
+
+enum class GridKind : int { Hash = 0, Sorted = 1 };
+enum class EquationOfState : int { IdealGas = 0, Tait = 1 };
+
+struct SolverParams {
+    // Fluid (paper section 4.1)
+    double smoothingRadius = 0.2;   // h
+    double restDensity = 20.0;      // rho0
+    double stiffness = 20.0;        // K in P = K (rho - rho0)
+    double viscosity = 0.018;       // epsilon (kinematic viscosity)
+    double gamma = 1.0;             // ratio of specific heats (speed of sound, section 4.2)
+    int equationOfState = static_cast<int>(EquationOfState::IdealGas);
+    double taitExponent = 7.0;      // exponent of the Tait equation
+    double soundSpeed = 0.0;        // Tait: c0 (m/s); 0 derives it from the stiffness
+    double gravityX = 0.0, gravityY = -9.8, gravityZ = 0.0;
+
+    // Time step (section 4.2)
+    double courantFactor = 1.0;
+    double maxTimeStep = 1.0 / 120.0;
+    double minTimeStep = 1e-7;      // a step below this is treated as divergence
+
+    // Boundaries (section 4.4)
+    double boundaryRepulsion = 0.0;   // acceleration at contact, m/s^2 (0: derived from gravity)
+    double boundaryDistance = 0.0;    // range of the repulsion, m (0: h/2)
+    double restitution = 0.3;         // normal velocity kept after a bounce
+    double boundaryFriction = 0.0;    // tangential velocity removed on a bounce (0..1)
+
+    // Terms the scene uses ("model only what a scene needs")
+    int useViscosity = 1;
+    int useBoundaryRepulsion = 1;
+    int useObstacles = 1;
+
+    // Neighbour search and execution
+    int grid = static_cast<int>(GridKind::Sorted);
+    int threads = 0;         // 0 = all hardware threads
+
+    // Divergence watchdog
+    double maxDensityError = 5.0;  // max |rho/rho0 - 1| before the run is declared diverged
+
+    EquationOfState eos() const { return static_cast<EquationOfState>(equationOfState); }
+    GridKind gridKind() const { return static_cast<GridKind>(grid); }
+};
+
+enum class ParamType { Real, Integer, Bool, Choice };
+
+struct ParamInfo {
+    const char* name;         // as written in scenes and on the command line
+    const char* group;        // GUI grouping
+    const char* unit;         // "" if dimensionless
+    const char* description;  // one sentence, shown as tooltip and in --help
+    ParamType type;
+    double minValue, maxValue;
+    std::vector<std::string> choices;  // Choice: the accepted names, index = stored value
+    double SolverParams::*real = nullptr;
+    int SolverParams::*integer = nullptr;
+
+    double get(const SolverParams& p) const;
+    void set(SolverParams& p, double v) const;
+    std::string format(const SolverParams& p) const;
+};
+
+// The one table of parameters.
+const std::vector<ParamInfo>& paramTable();
+const ParamInfo* findParam(std::string_view name);
+
+// Parses text for a parameter (number, true/false, or a choice name) and checks the range.
+// Returns an error message naming the parameter, or nothing on success.
+std::optional<std::string> setParamFromString(SolverParams& p, std::string_view name,
+                                              std::string_view text);
+std::optional<std::string> setParamValue(SolverParams& p, std::string_view name, double value);
+
+// Checks every parameter's range and the cross-parameter rules; the message names the parameter.
+std::optional<std::string> validate(const SolverParams& p);
+
+// Named presets: "paper" (Guy's constants) and "water" (SI units; needs the particle spacing).
+std::vector<std::string> presetNames();
+std::optional<SolverParams> preset(std::string_view name, double particleSpacing = 0.0,
+                                   double expectedMaxSpeed = 0.0);
+
+// Derived quantities shown next to the parameters.
+double eosSoundSpeed(const SolverParams& p);  // reference speed of sound of the EOS, m/s
+
+}  // namespace sph

@@ -1,0 +1,38 @@
+#include "ParticleSet.h"
+
+#include <cstring>
+#include <type_traits>
+
+namespace sph {
+
+void ParticleSet::resize(std::size_t n) {
+    forEachArray([n](auto& a) { a.resize(n); });
+}
+
+void ParticleSet::reserve(std::size_t n) {
+    forEachArray([n](auto& a) { a.reserve(n); });
+}
+
+void ParticleSet::permute(const std::vector<std::uint32_t>& order) {
+    // One scratch buffer, reused for every array and every call: a fresh allocation per array
+    // per step would page-fault through megabytes each step.
+    const std::size_t n = order.size();
+    forEachArray([&](auto& a) {
+        using T = typename std::decay_t<decltype(a)>::value_type;
+        static_assert(std::is_trivially_copyable_v<T>);
+        scratch_.resize(n * sizeof(T));
+        T* out = reinterpret_cast<T*>(scratch_.data());
+        const T* in = a.data();
+#pragma omp parallel for schedule(static)
+        for (std::size_t k = 0; k < n; ++k) out[k] = in[order[k]];
+        std::memcpy(a.data(), out, n * sizeof(T));
+    });
+}
+
+std::size_t ParticleSet::bytesPerParticle() const {
+    std::size_t bytes = 0;
+    forEachArray([&bytes](const auto& a) { bytes += sizeof(typename std::decay_t<decltype(a)>::value_type); });
+    return bytes;
+}
+
+}  // namespace sph

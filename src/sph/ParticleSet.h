@@ -1,0 +1,54 @@
+// Per-particle storage as flat arrays (structure of arrays).
+//
+// Every per-particle array is listed once, in forEachArray(). Resizing, the spatial sort's
+// permutation and export all loop over that list, so an array added here cannot be forgotten
+// by any of them.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace sph {
+
+enum class ParticleKind : std::uint8_t { Fluid = 0, Obstacle = 1 };
+
+struct ParticleSet {
+    std::vector<glm::vec3> position;      // m
+    std::vector<glm::vec3> velocity;      // m/s
+    std::vector<glm::vec3> acceleration;  // m/s^2, from the last force evaluation
+    std::vector<float> mass;              // kg
+    std::vector<float> density;           // kg/m^3, clamped below at rho0 (paper 4.1)
+    std::vector<float> pressure;          // Pa
+    std::vector<std::uint8_t> kind;       // ParticleKind
+    std::vector<std::int32_t> obstacle;   // obstacle index, -1 for fluid
+    std::vector<glm::vec3> localOffset;   // obstacle particles: offset from the obstacle pose
+    std::vector<std::uint32_t> id;        // stable identity, survives sorting
+
+    template <class F>
+    void forEachArray(F&& f) {
+        f(position); f(velocity); f(acceleration); f(mass); f(density); f(pressure);
+        f(kind); f(obstacle); f(localOffset); f(id);
+    }
+    template <class F>
+    void forEachArray(F&& f) const {
+        f(position); f(velocity); f(acceleration); f(mass); f(density); f(pressure);
+        f(kind); f(obstacle); f(localOffset); f(id);
+    }
+
+    std::size_t size() const { return position.size(); }
+    void resize(std::size_t n);
+    void reserve(std::size_t n);
+    // Reorders every array so that new index k holds old index order[k].
+    void permute(const std::vector<std::uint32_t>& order);
+    std::size_t bytesPerParticle() const;
+
+    bool isFluid(std::size_t i) const { return kind[i] == static_cast<std::uint8_t>(ParticleKind::Fluid); }
+
+private:
+    std::vector<std::byte> scratch_;  // reused by permute()
+};
+
+}  // namespace sph

@@ -1,0 +1,36 @@
+// What the renderer sees of the simulation: a copy made by the simulation thread at a frame
+// boundary and published to the render thread. Plain data, no references into the solver.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "Scene.h"
+#include "Stats.h"
+
+namespace sph {
+
+struct ObstacleBox {
+    glm::vec3 center{0.0f};
+    glm::vec3 halfExtents{0.0f};
+};
+
+struct Snapshot {
+    std::uint64_t serial = 0;             // increases with every published snapshot
+    std::vector<glm::vec3> position;      // all particles, fluid and obstacle
+    std::vector<float> scalar;            // the colour field (RenderOptions::colorBy)
+    std::vector<std::uint8_t> kind;       // ParticleKind
+    float scalarMin = 0.0f, scalarMax = 1.0f;  // range the colours span
+    std::string scalarName;               // "speed (m/s)", ...
+    float pointRadius = 0.05f;            // world units
+    std::vector<Plane> planes;
+    glm::vec3 domainMin{0.0f}, domainMax{1.0f};  // bounding box of the planes (for drawing)
+    std::vector<ObstacleBox> obstacles;
+    FrameStats stats;
+    std::size_t fluidCount = 0, obstacleCount = 0;
+};
+
+}  // namespace sph

@@ -1,0 +1,114 @@
+// The SPH solver of the paper's section 4: one explicit function of (parameters, state) per
+// stage. A step runs, in order of execution:
+//   1. obstacles     place obstacle particles at the scene's pose for time t
+//   2. neighbours    rebuild the spatial grid (paper's hash grid or the sorted grid)
+//   3. density       rho_i = sum_j m_j W_poly6, clamped at rho0; P_i from the EOS
+//   4. forces        pressure (Spiky gradient), viscosity (viscosity Laplacian), gravity,
+//                    boundary repulsion
+//   5. time step     dt = C * min(h / max(1, v_max), sqrt(h / a_max), h / c_max), capped
+//   6. integrate     leapfrog: v += a (dt_prev + dt)/2, x += v dt (fluid only)
+//   7. boundaries    bounce off planes with restitution; no particle ends outside
+//   8. statistics    density error, speed, energy, NaN and escape counts
+// Parameters, obstacle motions and planes change only between steps (setParams etc.).
+#pragma once
+
+#include <limits>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "Kernels.h"
+#include "ParticleSet.h"
+#include "Scene.h"
+#include "Stats.h"
+
+namespace sph {
+
+class HashGrid;
+class SortedGrid;
+
+// Thrown for a scene that cannot be built (bad counts, invalid parameters, ...).
+struct SceneError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+class Solver {
+public:
+    explicit Solver(const SceneDesc& scene);
+    ~Solver();
+    Solver(const Solver&) = delete;
+    Solver& operator=(const Solver&) = delete;
+
+    // --- between steps -----------------------------------------------------------------
+    // Validates first; on error throws SceneError naming the parameter and changes nothing.
+    void setParams(const SolverParams& p);
+    // Hot reload: new motions for the obstacles, matched by index (same count required).
+    void setObstacleMotions(const std::vector<ObstacleDesc>& obstacles);
+    void setPlanes(const std::vector<Plane>& planes);
+
+    // --- stepping ----------------------------------------------------------------------
+    // One adaptive step, never longer than maxDt.
+    StepStats step(double maxDt = std::numeric_limits<double>::infinity());
+    // Steps until time() == frameEnd exactly (the last step is shortened to land on it).
+    // Stops early, returning what it has, if a step reports NaN or escapes.
+    FrameStats advanceTo(double frameEnd);
+
+    // --- state -------------------------------------------------------------------------
+    double time() const { return time_; }
+    const SolverParams& params() const { return params_; }
+    const Kernels& kernels() const { return kernels_; }
+    // Velocities are the leapfrog's half-step velocities v_{n+1/2} (see integrate()).
+    const ParticleSet& particles() const { return particles_; }
+    ParticleSet& mutableParticles() { return particles_; }  // tests and fault injection
+    const std::vector<Plane>& planes() const { return planes_; }
+    const std::vector<ObstacleDesc>& obstacles() const { return obstacles_; }
+    std::size_t fluidCount() const { return fluidCount_; }
+    std::size_t obstacleCount() const { return particles_.size() - fluidCount_; }
+    double particleSpacing() const { return spacing_; }
+    const StepStats& lastStep() const { return last_; }
+    std::size_t gridMemoryBytes() const;
+    std::size_t memoryBytes() const;  // particles + grid
+
+    // Why the run should stop (NaN, escapes, density error, step collapse), or nothing.
+    std::optional<std::string> divergence(const StepStats& s) const;
+
+    // The three time-step criteria of section 4.2 for given maxima; the step is their minimum.
+    struct DtCriteria { double velocity, acceleration, soundSpeed; double min() const; };
+    static DtCriteria timeStepCriteria(const SolverParams& p, double vmax, double amax, double cmax);
+
+private:
+    void buildParticles(const SceneDesc& scene);
+    void placeObstacles(double t, double dt);
+    void findNeighbors();
+    void computeDensityPressure();
+    void computeForces();
+    void integrate(double dt);
+    void applyBoundaries(double dt);
+    void collectStats(StepStats& s);
+
+    template <bool kObstacles, class Grid> void densityPass(const Grid& g);
+    template <bool kObstacles, class Grid> void forcePass(const Grid& g);
+    double sumInOrder(const std::vector<double>& v) const;
+
+    SolverParams params_;
+    Kernels kernels_;
+    ParticleSet particles_;
+    std::vector<Plane> planes_;
+    std::vector<ObstacleDesc> obstacles_;
+    std::vector<ObstaclePose> obstaclePoses_;
+    std::unique_ptr<HashGrid> hashGrid_;
+    std::unique_ptr<SortedGrid> sortedGrid_;
+    std::vector<float> neighborCount_;  // per particle, from the density pass
+    std::vector<double> energy_, error_;  // per-particle values summed in a fixed order
+    std::size_t fluidCount_ = 0;
+    double spacing_ = 0.1;
+    double time_ = 0.0;
+    double previousDt_ = 0.0;  // the leapfrog kick spans half of the previous and this step
+    double pendingNeighborMs_ = 0.0;
+    StepStats last_;
+    bool forcesValid_ = false;
+};
+
+}  // namespace sph

@@ -1,0 +1,91 @@
+// The fast neighbour search: particles are re-sorted by cell every step (a counting sort), so
+// the particles of a cell are contiguous in memory and a row of three neighbouring cells
+// along x is one contiguous index range. A particle's 27 neighbour cells are then 9 ranges,
+// visited directly by the density and force loops: no per-particle neighbour list is stored.
+//
+// Cell keys are linear indices in the bounding box of the particles when that box has at most
+// a few cells per particle ("dense"); otherwise (particles scattered far apart) keys are a hash
+// of the cell coordinates into a table of ~2N entries ("hashed"), where each particle visits
+// its 27 cells one by one, deduplicating keys that collide.
+//
+// Rejected alternative: keeping a neighbour list as the hash grid does costs ~4 bytes per pair
+// (150+ bytes per particle) and a write per pair, which is most of the hash grid's time.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace sph {
+
+class SortedGrid {
+public:
+    // Computes the cell of every particle and the order that sorts them by cell; the cell
+    // ranges then describe the particles once the caller has permuted its arrays by order()
+    // (new index k holds old index order()[k]).
+    void build(const std::vector<glm::vec3>& position, float h);
+    const std::vector<std::uint32_t>& order() const { return order_; }
+
+    // Visits every j != i with |x_i - x_j| < h: f(j, x_i - x_j, r^2).
+    template <class F>
+    void forEachNeighbor(std::uint32_t i, const glm::vec3* pos, F&& f) const {
+        const glm::vec3 xi = pos[i];
+        const int ci = static_cast<int>(std::floor(xi.x * inv_)) - lo_[0];
+        const int cj = static_cast<int>(std::floor(xi.y * inv_)) - lo_[1];
+        const int ck = static_cast<int>(std::floor(xi.z * inv_)) - lo_[2];
+        if (dense_) {
+            const int i0 = std::max(ci - 1, 0), i1 = std::min(ci + 1, dim_[0] - 1);
+            for (int k = std::max(ck - 1, 0); k <= std::min(ck + 1, dim_[2] - 1); ++k)
+                for (int j = std::max(cj - 1, 0); j <= std::min(cj + 1, dim_[1] - 1); ++j) {
+                    const std::size_t row = (static_cast<std::size_t>(k) * dim_[1] + j) * dim_[0];
+                    visitRange(i, xi, pos, cellStart_[row + i0], cellStart_[row + i1 + 1], f);
+                }
+            return;
+        }
+        std::uint32_t keys[27];
+        int n = 0;
+        for (int dk = -1; dk <= 1; ++dk)
+            for (int dj = -1; dj <= 1; ++dj)
+                for (int di = -1; di <= 1; ++di)
+                    keys[n++] = hashKey(ci + di + lo_[0], cj + dj + lo_[1], ck + dk + lo_[2]);
+        std::sort(keys, keys + n);
+        n = static_cast<int>(std::unique(keys, keys + n) - keys);
+        for (int c = 0; c < n; ++c) visitRange(i, xi, pos, cellStart_[keys[c]], cellStart_[keys[c] + 1], f);
+    }
+
+    bool dense() const { return dense_; }
+    std::size_t cellSlots() const { return cellStart_.size(); }
+    std::size_t memoryBytes() const;
+
+private:
+    template <class F>
+    void visitRange(std::uint32_t i, const glm::vec3& xi, const glm::vec3* pos, std::uint32_t b,
+                    std::uint32_t e, F& f) const {
+        for (std::uint32_t j = b; j < e; ++j) {
+            const glm::vec3 rij = xi - pos[j];
+            const float r2 = glm::dot(rij, rij);
+            if (r2 < h2_ && j != i) f(j, rij, r2);
+        }
+    }
+    std::uint32_t hashKey(int i, int j, int k) const {
+        const std::uint32_t hsh = static_cast<std::uint32_t>(i) * 73856093u ^
+                                  static_cast<std::uint32_t>(j) * 19349663u ^
+                                  static_cast<std::uint32_t>(k) * 83492791u;
+        return hsh & hashMask_;
+    }
+
+    std::vector<std::uint32_t> key_;        // per particle (in the pre-sort order)
+    std::vector<std::uint32_t> order_;      // sorted position -> previous index
+    std::vector<std::uint32_t> cellStart_;  // per key: first sorted index; size keys + 1
+    std::vector<std::uint32_t> fill_;       // counting-sort cursors
+    int lo_[3] = {0, 0, 0};
+    int dim_[3] = {1, 1, 1};
+    bool dense_ = true;
+    std::uint32_t hashMask_ = 0;
+    float inv_ = 1.0f, h2_ = 1.0f;
+};
+
+}  // namespace sph

@@ -1,0 +1,140 @@
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+#include <vector>
+
+#include "HashGrid.h"
+#include "ParticleSet.h"
+#include "SortedGrid.h"
+
+using namespace sph;
+
+namespace {
+
+std::vector<glm::vec3> cloud(std::size_t n, glm::vec3 lo, glm::vec3 hi, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<glm::vec3> x(n);
+    for (auto& p : x)
+        for (int a = 0; a < 3; ++a) p[a] = std::uniform_real_distribution<float>(lo[a], hi[a])(rng);
+    return x;
+}
+
+using PairSet = std::set<std::pair<std::uint32_t, std::uint32_t>>;
+
+PairSet bruteForce(const std::vector<glm::vec3>& x, float h) {
+    PairSet s;
+    for (std::uint32_t i = 0; i < x.size(); ++i)
+        for (std::uint32_t j = 0; j < x.size(); ++j)
+            if (i != j && glm::dot(x[i] - x[j], x[i] - x[j]) < h * h) s.insert({i, j});
+    return s;
+}
+
+template <class Grid>
+PairSet fromGrid(const Grid& g, const std::vector<glm::vec3>& x, const std::vector<std::uint32_t>& ids) {
+    PairSet s;
+    for (std::uint32_t i = 0; i < x.size(); ++i)
+        g.forEachNeighbor(i, x.data(), [&](std::uint32_t j, const glm::vec3&, float) { s.insert({ids[i], ids[j]}); });
+    return s;
+}
+
+// Sorts a cloud with the sorted grid the way the solver does, returning the identities.
+PairSet sortedNeighbors(SortedGrid& g, std::vector<glm::vec3> x, float h) {
+    std::vector<std::uint32_t> ids(x.size());
+    for (std::uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+    g.build(x, h);
+    std::vector<glm::vec3> xs(x.size());
+    std::vector<std::uint32_t> is(x.size());
+    for (std::size_t k = 0; k < x.size(); ++k) { xs[k] = x[g.order()[k]]; is[k] = ids[g.order()[k]]; }
+    return fromGrid(g, xs, is);
+}
+
+}  // namespace
+
+TEST_CASE("the hash is the paper's 541 i + 79 j + 31 k") {
+    CHECK(HashGrid::hash(0, 0, 0) == 0);
+    CHECK(HashGrid::hash(1, 0, 0) == 541);
+    CHECK(HashGrid::hash(0, 1, 0) == 79);
+    CHECK(HashGrid::hash(0, 0, 1) == 31);
+    CHECK(HashGrid::hash(-2, 3, -5) == -2 * 541 + 3 * 79 - 5 * 31);
+}
+
+TEST_CASE("both grids find exactly the brute-force neighbours, negative coordinates included") {
+    const float h = 0.2f;
+    auto x = cloud(1500, {-1.3f, -0.7f, -1.0f}, {0.9f, 0.6f, 0.4f}, 7);
+    const PairSet expected = bruteForce(x, h);
+    REQUIRE(expected.size() > 1000);
+
+    std::vector<std::uint32_t> ids(x.size());
+    for (std::uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+    HashGrid hash;
+    hash.build(x, h);
+    CHECK(fromGrid(hash, x, ids) == expected);
+
+    SortedGrid sorted;
+    CHECK(sortedNeighbors(sorted, x, h) == expected);
+    CHECK(sorted.dense());
+
+    SUBCASE("after the particles move") {
+        for (auto& p : x) p += glm::vec3(0.37f, -0.52f, 0.11f) + 0.05f * glm::vec3(p.y, p.z, p.x);
+        const PairSet moved = bruteForce(x, h);
+        hash.build(x, h);
+        CHECK(fromGrid(hash, x, ids) == moved);
+        CHECK(sortedNeighbors(sorted, x, h) == moved);
+    }
+}
+
+TEST_CASE("the sorted grid's hashed mode for scattered particles gives the same neighbours") {
+    const float h = 0.1f;
+    auto x = cloud(400, {-0.3f, -0.3f, -0.3f}, {0.3f, 0.3f, 0.3f}, 3);
+    auto far = cloud(50, {-500.0f, -500.0f, -500.0f}, {500.0f, 500.0f, 500.0f}, 4);
+    x.insert(x.end(), far.begin(), far.end());
+    SortedGrid sorted;
+    CHECK(sortedNeighbors(sorted, x, h) == bruteForce(x, h));
+    CHECK_FALSE(sorted.dense());
+    CHECK(sorted.cellSlots() <= 4 * x.size());  // memory follows the particles, not the box
+}
+
+TEST_CASE("the hash grid creates cells only where particles are and frees emptied cells") {
+    const float h = 0.2f;
+    auto x = cloud(500, {0.0f, 0.0f, 0.0f}, {0.39f, 0.39f, 0.39f}, 11);  // 2x2x2 cells
+    HashGrid grid;
+    grid.build(x, h);
+    CHECK(grid.cellCount() == 8);
+    for (auto& p : x) p = glm::vec3(5.05f, 5.05f, 5.05f) + 0.1f * (p / 0.39f);  // all into one cell
+    grid.build(x, h);
+    CHECK(grid.cellCount() == 1);
+    CHECK(grid.findCell(0, 0, 0) == nullptr);
+    const HashGrid::Cell* c = grid.findCell(25, 25, 25);
+    REQUIRE(c != nullptr);
+    CHECK(c->particles.size() == 500);
+    // The cell's neighbour cache holds only cells that exist: here itself alone.
+    int linked = 0;
+    for (auto* n : c->neighbors) linked += n != nullptr;
+    CHECK(linked == 1);
+}
+
+TEST_CASE("ParticleSet::permute reorders every registered array together") {
+    ParticleSet ps;
+    ps.resize(4);
+    for (std::uint32_t i = 0; i < 4; ++i) {
+        ps.position[i] = glm::vec3(static_cast<float>(i));
+        ps.velocity[i] = glm::vec3(10.0f * i);
+        ps.density[i] = 100.0f + i;
+        ps.id[i] = i;
+        ps.kind[i] = static_cast<std::uint8_t>(i % 2);
+        ps.obstacle[i] = static_cast<int>(i) - 1;
+    }
+    ps.permute({2, 0, 3, 1});
+    const std::uint32_t expect[4] = {2, 0, 3, 1};
+    for (int k = 0; k < 4; ++k) {
+        const auto i = expect[k];
+        CHECK(ps.id[k] == i);
+        CHECK(ps.position[k].x == static_cast<float>(i));
+        CHECK(ps.velocity[k].y == 10.0f * i);
+        CHECK(ps.density[k] == 100.0f + i);
+        CHECK(ps.kind[k] == i % 2);
+        CHECK(ps.obstacle[k] == static_cast<int>(i) - 1);
+    }
+}

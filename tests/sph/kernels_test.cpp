@@ -1,0 +1,78 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <initializer_list>
+
+#include "Kernels.h"
+
+using sph::Kernels;
+
+namespace {
+// The Spiky kernel itself, whose gradient Kernels::spikyGradient is: 15/(pi h^6) (h - r)^3.
+double spiky(double r, double h) { return r < h ? 15.0 / (M_PI * std::pow(h, 6)) * std::pow(h - r, 3) : 0.0; }
+// The paper's viscosity kernel, in double so that second differences are meaningful.
+double viscosityKernel(double r, double h) {
+    return 15.0 / (2.0 * M_PI * h * h * h) * (-r * r * r / (2 * h * h * h) + r * r / (h * h) + h / (2 * r) - 1.0);
+}
+}  // namespace
+
+TEST_CASE("poly6 integrates to one over its support") {
+    for (float h : {0.2f, 1.0f, 0.013f}) {
+        Kernels k(h);
+        const int n = 20000;
+        double integral = 0.0;
+        for (int s = 0; s < n; ++s) {
+            const double r = (s + 0.5) * h / n;
+            integral += 4.0 * M_PI * r * r * k.poly6(static_cast<float>(r * r)) * (h / n);
+        }
+        CHECK(integral == doctest::Approx(1.0).epsilon(1e-4));
+        CHECK(k.poly6(h * h) == 0.0f);
+        CHECK(k.poly6(1.01f * h * h) == 0.0f);
+    }
+}
+
+TEST_CASE("spiky gradient matches its closed form and a finite difference") {
+    const float h = 0.2f;
+    Kernels k(h);
+    for (double r : {0.01, 0.05, 0.1, 0.15, 0.19}) {
+        const double closed = -45.0 / (M_PI * std::pow(h, 6)) * std::pow(h - r, 2);
+        CHECK(k.spikyGradientMagnitude(static_cast<float>(r)) == doctest::Approx(closed).epsilon(1e-5));
+        const double e = 1e-6;
+        const double fd = (spiky(r + e, h) - spiky(r - e, h)) / (2 * e);
+        CHECK(k.spikyGradientMagnitude(static_cast<float>(r)) == doctest::Approx(fd).epsilon(1e-4));
+        // The vector gradient points along r_ij (towards decreasing W, i.e. -r_ij direction scaled negative).
+        const glm::vec3 rij(static_cast<float>(r), 0.0f, 0.0f);
+        const glm::vec3 g = k.spikyGradient(rij, static_cast<float>(r), glm::vec3(0, 1, 0));
+        CHECK(g.x == doctest::Approx(closed).epsilon(1e-5));
+        CHECK(g.y == 0.0f);
+    }
+    CHECK(k.spikyGradientMagnitude(h) == 0.0f);
+}
+
+TEST_CASE("viscosity Laplacian matches its closed form and a finite difference") {
+    const float h = 0.2f;
+    Kernels k(h);
+    for (double r : {0.03, 0.07, 0.12, 0.18}) {
+        CHECK(k.viscosityLaplacian(static_cast<float>(r)) ==
+              doctest::Approx(45.0 / (M_PI * std::pow(h, 6)) * (h - r)).epsilon(1e-5));
+        // Laplacian of a radial function: W'' + (2/r) W', by central differences of the kernel.
+        const double e = 1e-4;
+        auto W = [&](double x) { return viscosityKernel(x, h); };
+        CHECK(k.viscosity(static_cast<float>(r)) == doctest::Approx(W(r)).epsilon(1e-4));
+        const double d1 = (W(r + e) - W(r - e)) / (2 * e);
+        const double d2 = (W(r + e) - 2 * W(r) + W(r - e)) / (e * e);
+        CHECK(k.viscosityLaplacian(static_cast<float>(r)) == doctest::Approx(d2 + 2.0 / r * d1).epsilon(1e-3));
+    }
+}
+
+TEST_CASE("kernels are finite at r = 0") {
+    Kernels k(0.2f);
+    CHECK(std::isfinite(k.poly6(0.0f)));
+    CHECK(std::isfinite(k.spikyGradientMagnitude(0.0f)));
+    CHECK(std::isfinite(k.viscosityLaplacian(0.0f)));
+    CHECK(std::isfinite(k.viscosity(0.0f)));
+    const glm::vec3 g = k.spikyGradient(glm::vec3(0.0f), 0.0f, glm::vec3(0, 0, 1));
+    CHECK(std::isfinite(g.x));
+    CHECK(std::isfinite(g.z));
+    CHECK(g.z < 0.0f);  // along the fallback direction, with the gradient's (negative) sign
+}

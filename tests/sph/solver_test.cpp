@@ -1,0 +1,261 @@
+#include <doctest/doctest.h>
+
+#include <omp.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "Solver.h"
+
+using namespace sph;
+
+namespace {
+
+SceneDesc boxScene(glm::vec3 fluidMin, glm::vec3 fluidMax, double spacing, glm::vec3 boxMax) {
+    SceneDesc sc;
+    sc.params = *preset("paper");
+    sc.planes = boxPlanes({0, 0, 0}, boxMax);
+    FluidBlock b;
+    b.min = fluidMin;
+    b.max = fluidMax;
+    b.spacing = spacing;
+    sc.fluids.push_back(b);
+    return sc;
+}
+
+glm::dvec3 centreOfMass(const Solver& s) {
+    glm::dvec3 c(0.0);
+    double m = 0.0;
+    const auto& p = s.particles();
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.isFluid(i)) { c += glm::dvec3(p.position[i]) * static_cast<double>(p.mass[i]); m += p.mass[i]; }
+    return c / m;
+}
+
+}  // namespace
+
+TEST_CASE("particle mass gives the initial packing the rest density") {
+    SceneDesc sc = boxScene({0, 0, 0}, {1, 1, 1}, 0.1, {2, 2, 2});
+    sc.params.gravityY = 0.0;
+    Solver s(sc);
+    CHECK(s.fluidCount() == 1000);
+    s.step();
+    // A particle deep inside the block (at least h from every face) has exactly rho0.
+    const auto& p = s.particles();
+    int inner = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const glm::vec3 x = p.position[i];
+        if (x.x > 0.3f && x.x < 0.7f && x.y > 0.3f && x.y < 0.7f && x.z > 0.3f && x.z < 0.7f) {
+            CHECK(p.density[i] == doctest::Approx(20.0).epsilon(1e-4));
+            ++inner;
+        }
+    }
+    CHECK(inner > 0);
+}
+
+TEST_CASE("a fluid block given by count holds exactly that many particles") {
+    SceneDesc sc = boxScene({0, 0, 0}, {1, 2, 1}, 0.0, {3, 3, 3});
+    sc.fluids[0].count = 4321;
+    Solver s(sc);
+    CHECK(s.fluidCount() == 4321);
+}
+
+TEST_CASE("a block of fluid settles in a box: no escapes, no NaN, bounded density error") {
+    SceneDesc sc = boxScene({0, 0, 0}, {0.6f, 0.6f, 0.6f}, 0.1, {1.2f, 1.0f, 0.6f});
+    sc.params.viscosity = 0.2;  // settles within the test's simulated time
+    Solver s(sc);
+    double keEarly = 0.0;
+    FrameStats f;
+    for (int frame = 1; frame <= 360; ++frame) {
+        f = s.advanceTo(frame / 120.0);
+        REQUIRE_FALSE(s.divergence(f.last));
+        CHECK(f.last.escaped == 0);
+        CHECK(f.last.nanCount == 0);
+        if (frame == 60) keEarly = f.last.kineticEnergy;
+    }
+    // The paper's soft fluid (K = 20) compresses under its own weight: rho0 exp(g d / K) at
+    // depth d is ~16 % at the bottom of this 0.3 m layer; the bound allows the settling waves.
+    CHECK(f.last.densityErrorMax < 0.35);
+    CHECK(f.last.densityErrorMean < 0.15);
+    CHECK(f.last.kineticEnergy < 0.5 * keEarly);
+    for (const auto& x : s.particles().position) {
+        CHECK(x.y >= 0.0f);
+        CHECK(x.x <= 1.2f);
+    }
+}
+
+TEST_CASE("a free-falling blob's centre of mass follows g t^2 / 2") {
+    SceneDesc sc = boxScene({-0.25f, -0.25f, -0.25f}, {0.25f, 0.25f, 0.25f}, 0.05, {1, 1, 1});
+    sc.params.smoothingRadius = 0.1;
+    sc.planes.clear();  // nothing to hit
+    Solver s(sc);
+    const glm::dvec3 c0 = centreOfMass(s);
+    const double t = 0.5;
+    s.advanceTo(t);
+    CHECK(s.time() == t);
+    const glm::dvec3 c = centreOfMass(s);
+    const double expected = -0.5 * 9.8 * t * t;
+    // Internal forces cancel pairwise (equal masses, antisymmetric kernels) and the leapfrog is
+    // exact for a constant acceleration: only float rounding remains.
+    CHECK(c.y - c0.y == doctest::Approx(expected).epsilon(1e-4));
+    CHECK(std::abs(c.x - c0.x) < 1e-4);
+    CHECK(std::abs(c.z - c0.z) < 1e-4);
+}
+
+TEST_CASE("the time step is the minimum of the three criteria, scaled by the Courant factor") {
+    SolverParams p = *preset("paper");
+    p.courantFactor = 0.5;
+    const auto c = Solver::timeStepCriteria(p, 4.0, 50.0, 10.0);
+    CHECK(c.velocity == doctest::Approx(0.5 * 0.2 / 4.0));
+    CHECK(c.acceleration == doctest::Approx(0.5 * std::sqrt(0.2 / 50.0)));
+    CHECK(c.soundSpeed == doctest::Approx(0.5 * 0.2 / 10.0));
+    CHECK(c.min() == doctest::Approx(0.01));  // the sound-speed criterion, not the paper's max
+    // Below 1 m/s the velocity criterion uses 1 (the paper's max(1, v_max)).
+    CHECK(Solver::timeStepCriteria(p, 0.1, 0, 0).velocity == doctest::Approx(0.5 * 0.2));
+
+    SUBCASE("and a step takes it") {
+        SceneDesc sc = boxScene({0, 0, 0}, {0.5f, 0.5f, 0.5f}, 0.1, {1, 1, 1});
+        sc.params.stiffness = 2000.0;  // c = 44.7 m/s: the step is set by the speed of sound
+        sc.params.courantFactor = 0.5;
+        Solver s(sc);
+        const StepStats st = s.step();
+        CHECK(st.dt == doctest::Approx(std::min({st.dtVelocity, st.dtAcceleration, st.dtSoundSpeed})));
+        CHECK(st.dt == doctest::Approx(0.5 * 0.2 / std::sqrt(2000.0)));
+    }
+}
+
+TEST_CASE("output frames land exactly on multiples of 1/fps") {
+    SceneDesc sc = boxScene({0, 0, 0}, {0.5f, 0.5f, 0.5f}, 0.1, {1, 1, 1});
+    sc.params.stiffness = 5000.0;  // c = 71 m/s: several steps per frame
+    Solver s(sc);
+    for (int frame = 1; frame <= 5; ++frame) {
+        const FrameStats f = s.advanceTo(frame / 120.0);
+        CHECK(s.time() == frame / 120.0);
+        CHECK(f.steps >= 2);
+        CHECK(f.dtMax <= 1.0 / 120.0);
+    }
+}
+
+TEST_CASE("an obstacle moving into the fluid pushes it") {
+    SceneDesc sc = boxScene({0.5f, 0, 0}, {1.5f, 0.6f, 0.6f}, 0.1, {3.0f, 2.0f, 0.6f});
+    ObstacleDesc paddle;
+    paddle.name = "paddle";
+    paddle.halfExtents = {0.1f, 0.5f, 0.3f};
+    paddle.position = {0.2f, 0.5f, 0.3f};
+    paddle.motion = [](double t) {
+        ObstaclePose p;
+        p.position = {static_cast<float>(1.5 * t), 0.0f, 0.0f};
+        p.velocity = {1.5f, 0.0f, 0.0f};
+        p.hasVelocity = true;
+        return p;
+    };
+    sc.obstacles.push_back(paddle);
+    Solver s(sc);
+    CHECK(s.obstacleCount() > 0);
+    const double x0 = centreOfMass(s).x;
+    s.advanceTo(0.4);
+    CHECK(centreOfMass(s).x > x0 + 0.1);
+    // The obstacle followed its motion and no fluid is inside it (beyond the last step's motion).
+    const auto& p = s.particles();
+    int inside = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (!p.isFluid(i) && p.localOffset[i] == glm::vec3(-0.05f, -0.45f, -0.25f))
+            CHECK(p.position[i].x == doctest::Approx(0.2 + 0.6 - 0.05).epsilon(1e-4));
+        if (p.isFluid(i) && p.position[i].x > 0.7f && p.position[i].x < 0.88f && p.position[i].y < 1.0f) ++inside;
+    }
+    CHECK(inside == 0);
+}
+
+TEST_CASE("both grids give the same particles to float tolerance") {
+    SceneDesc sc = boxScene({0, 0, 0}, {0.5f, 0.8f, 0.4f}, 0.1, {1.5f, 1.0f, 0.4f});
+    sc.params.grid = static_cast<int>(GridKind::Hash);
+    Solver a(sc);
+    sc.params.grid = static_cast<int>(GridKind::Sorted);
+    Solver b(sc);
+    a.advanceTo(0.2);
+    b.advanceTo(0.2);
+    const auto& pa = a.particles();
+    const auto& pb = b.particles();
+    std::vector<glm::vec3> xb(pb.size());
+    for (std::size_t i = 0; i < pb.size(); ++i) xb[pb.id[i]] = pb.position[i];
+    double worst = 0.0;
+    for (std::size_t i = 0; i < pa.size(); ++i) worst = std::max(worst, static_cast<double>(glm::length(pa.position[i] - xb[pa.id[i]])));
+    CHECK(worst < 1e-3);
+}
+
+TEST_CASE("results are bit-identical for any thread count") {
+    SceneDesc sc = boxScene({0, 0, 0}, {0.6f, 0.8f, 0.4f}, 0.1, {1.5f, 1.0f, 0.4f});
+    auto run = [&](int threads, int grid) {
+        sc.params.threads = threads;
+        sc.params.grid = grid;
+        Solver s(sc);
+        s.advanceTo(0.1);
+        std::vector<glm::vec3> x(s.particles().size());
+        for (std::size_t i = 0; i < x.size(); ++i) x[s.particles().id[i]] = s.particles().position[i];
+        return std::make_pair(x, s.lastStep().kineticEnergy);
+    };
+    for (int grid : {0, 1}) {
+        const auto one = run(1, grid), two = run(2, grid), three = run(3, grid);
+        CHECK(std::memcmp(one.first.data(), two.first.data(), one.first.size() * sizeof(glm::vec3)) == 0);
+        CHECK(std::memcmp(one.first.data(), three.first.data(), one.first.size() * sizeof(glm::vec3)) == 0);
+        CHECK(one.second == two.second);
+    }
+    omp_set_num_threads(omp_get_num_procs());
+}
+
+TEST_CASE("coincident particles do not make NaN and are pushed apart") {
+    SceneDesc sc = boxScene({0.4f, 0.4f, 0.4f}, {0.6f, 0.6f, 0.6f}, 0.1, {1, 1, 1});
+    sc.params.gravityY = 0.0;
+    Solver s(sc);
+    auto& p = s.mutableParticles();
+    for (std::size_t i = 0; i < p.size(); ++i) p.position[i] = glm::vec3(0.5f);  // all 8 on one point
+    for (int k = 0; k < 20; ++k) {
+        const StepStats st = s.step(1.0 / 120.0);
+        CHECK(st.nanCount == 0);
+    }
+    double spread = 0.0;
+    for (const auto& x : s.particles().position) spread = std::max(spread, static_cast<double>(glm::length(x - glm::vec3(0.5f))));
+    CHECK(spread > 0.02);
+}
+
+TEST_CASE("a NaN in the state is detected and named") {
+    SceneDesc sc = boxScene({0, 0, 0}, {0.5f, 0.5f, 0.5f}, 0.1, {1, 1, 1});
+    Solver s(sc);
+    s.mutableParticles().velocity[3].x = std::nanf("");
+    const FrameStats f = s.advanceTo(1.0 / 120.0);
+    CHECK(f.last.nanCount >= 1);
+    auto why = s.divergence(f.last);
+    REQUIRE(why);
+    CHECK(why->find("NaN") != std::string::npos);
+}
+
+TEST_CASE("bad scenes and parameters are rejected before they reach the solver") {
+    SceneDesc sc = boxScene({0, 0, 0}, {0.5f, 0.5f, 0.5f}, 0.1, {1, 1, 1});
+    SUBCASE("no particles") {
+        sc.fluids.clear();
+        CHECK_THROWS_WITH_AS(Solver{sc}, doctest::Contains("no fluid particles"), SceneError);
+    }
+    SUBCASE("absurd count") {
+        sc.fluids[0].spacing = 0;
+        sc.fluids[0].count = 1000000000000LL;
+        CHECK_THROWS_WITH_AS(Solver{sc}, doctest::Contains("count"), SceneError);
+    }
+    SUBCASE("Courant factor above 1") {
+        sc.params.courantFactor = 1.5;
+        CHECK_THROWS_WITH_AS(Solver{sc}, doctest::Contains("courant_factor"), SceneError);
+    }
+    SUBCASE("NaN and negative parameters") {
+        sc.params.stiffness = std::nan("");
+        CHECK_THROWS_WITH_AS(Solver{sc}, doctest::Contains("stiffness"), SceneError);
+        sc.params.stiffness = 20;
+        sc.params.restDensity = -1;
+        CHECK_THROWS_WITH_AS(Solver{sc}, doctest::Contains("rest_density"), SceneError);
+    }
+    SUBCASE("setParams keeps the old values on error") {
+        Solver s(sc);
+        SolverParams p = s.params();
+        p.viscosity = -3;
+        CHECK_THROWS_AS(s.setParams(p), SceneError);
+        CHECK(s.params().viscosity == doctest::Approx(0.018));
+    }
+}
