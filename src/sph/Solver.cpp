@@ -565,9 +565,10 @@ StepStats Solver::step(double maxDt) {
     return s;
 }
 
-FrameStats Solver::advanceTo(double frameEnd) {
+FrameStats Solver::advanceTo(double frameEnd, const std::function<void()>& betweenSteps) {
     FrameStats f;
     while (time_ < frameEnd) {
+        if (betweenSteps) betweenSteps();
         const double remaining = frameEnd - time_;
         StepStats s = step(remaining);
         if (s.dt == remaining) { time_ = frameEnd; s.time = frameEnd; }

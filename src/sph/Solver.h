@@ -12,6 +12,7 @@
 // Parameters, obstacle motions and planes change only between steps (setParams etc.).
 #pragma once
 
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -52,8 +53,9 @@ public:
     // One adaptive step, never longer than maxDt.
     StepStats step(double maxDt = std::numeric_limits<double>::infinity());
     // Steps until time() == frameEnd exactly (the last step is shortened to land on it).
-    // Stops early, returning what it has, if a step reports NaN or escapes.
-    FrameStats advanceTo(double frameEnd);
+    // Stops early, returning what it has, if a step reports divergence. betweenSteps, when
+    // given, runs before every step: the point where scripts and UI may change inputs.
+    FrameStats advanceTo(double frameEnd, const std::function<void()>& betweenSteps = {});
 
     // --- state -------------------------------------------------------------------------
     double time() const { return time_; }
@@ -64,6 +66,7 @@ public:
     ParticleSet& mutableParticles() { return particles_; }  // tests and fault injection
     const std::vector<Plane>& planes() const { return planes_; }
     const std::vector<ObstacleDesc>& obstacles() const { return obstacles_; }
+    const ObstaclePose& obstaclePose(std::size_t o) const { return obstaclePoses_[o]; }  // centre, velocity
     std::size_t fluidCount() const { return fluidCount_; }
     std::size_t obstacleCount() const { return particles_.size() - fluidCount_; }
     double particleSpacing() const { return spacing_; }

@@ -1,0 +1,92 @@
+#include "FrameRecord.h"
+
+#include <fmt/core.h>
+
+#include <stdexcept>
+
+namespace sph::app {
+
+StatsCsv::StatsCsv(const std::string& path) : path_(path) {
+    file_ = std::fopen(path.c_str(), "w");
+    if (!file_) throw std::runtime_error("cannot write the stats file " + path);
+    std::fprintf(file_, "%s\n", header());
+    std::fflush(file_);
+}
+
+StatsCsv::~StatsCsv() {
+    if (file_) std::fclose(file_);
+}
+
+const char* StatsCsv::header() {
+    return "frame,time,steps,dt_min,dt_max,fluid_particles,obstacle_particles,total_ms,neighbor_ms,simulate_ms,"
+           "graphics_update_ms,draw_ms,density_error_max,density_error_mean,max_speed,kinetic_energy,nan_count,"
+           "escaped,max_acceleration,neighbors_per_particle,reloads";
+}
+
+void StatsCsv::write(const FrameRecord& r) {
+    const FrameStats& f = r.stats;
+    const StepStats& s = f.last;
+    fmt::print(file_, "{},{:.9g},{},{:.6g},{:.6g},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.4g},{}\n",
+               f.frame, f.time, f.steps, f.dtMin, f.dtMax, r.fluidParticles, r.obstacleParticles, r.totalMs,
+               f.neighborMs, f.simulateMs, r.graphicsUpdateMs, r.drawMs, f.densityErrorMaxOverFrame,
+               s.densityErrorMean, s.maxSpeed, s.kineticEnergy, s.nanCount, s.escaped, s.maxAcceleration,
+               s.neighborsPerParticle, r.reloads);
+    std::fflush(file_);
+    if (std::ferror(file_)) throw std::runtime_error("error writing the stats file " + path_);
+}
+
+void RunTotals::add(const FrameRecord& r, double frameSeconds) {
+    simulatedSeconds += frameSeconds;
+    totalMs += r.totalMs;
+    neighborMs += r.stats.neighborMs;
+    simulateMs += r.stats.simulateMs;
+    graphicsUpdateMs += r.graphicsUpdateMs;
+    drawMs += r.drawMs;
+    steps += r.stats.steps;
+    ++frames;
+    fluidParticles = r.fluidParticles;
+}
+
+double RunTotals::minutesPerSimulatedSecond() const {
+    return simulatedSeconds > 0 ? totalMs / 60000.0 / simulatedSeconds : 0.0;
+}
+
+const std::vector<PaperRow>& paperTables() {
+    static const std::vector<PaperRow> rows = {
+        {48958, 6.4, 86.5, 9.2, 1.3, 3.0},
+        {98958, 17.8, 80.5, 15.3, 1.2, 3.0},
+        {210504, 60.0, 77.0, 20.0, 1.0, 2.0},
+    };
+    return rows;
+}
+
+void printPaperTables(std::FILE* out, const RunTotals& run) {
+    const double parts = run.neighborMs + run.simulateMs + run.graphicsUpdateMs + run.drawMs;
+    auto pct = [&](double x) { return parts > 0 ? 100.0 * x / parts : 0.0; };
+    fmt::print(out, "\nTable 1. Simulation times (minutes per simulated second; {} frames, {:.3f} s simulated, {} steps)\n",
+               run.frames, run.simulatedSeconds, run.steps);
+    fmt::print(out, "  {:>10}  {:>14}  {:>14}\n", "particles", "this run", "paper");
+    for (const PaperRow& p : paperTables())
+        if (p.particles == run.fluidParticles)
+            fmt::print(out, "  {:>10}  {:>14.4f}  {:>14.1f}\n", p.particles, run.minutesPerSimulatedSecond(), p.minutesPerSecond);
+    bool paperCount = false;
+    for (const PaperRow& p : paperTables()) paperCount |= p.particles == run.fluidParticles;
+    if (!paperCount) {
+        fmt::print(out, "  {:>10}  {:>14.4f}  {:>14}\n", run.fluidParticles, run.minutesPerSimulatedSecond(), "-");
+        for (const PaperRow& p : paperTables())
+            fmt::print(out, "  {:>10}  {:>14}  {:>14.1f}\n", p.particles, "", p.minutesPerSecond);
+    }
+    fmt::print(out, "\nTable 2. Proportion of simulation times\n");
+    fmt::print(out, "  {:>10}  {:>16}  {:>10}  {:>15}  {:>6}\n", "particles", "neighbour search", "simulation",
+               "graphics update", "draw");
+    fmt::print(out, "  {:>10}  {:>15.1f}%  {:>9.1f}%  {:>14.1f}%  {:>5.1f}%   this run\n", run.fluidParticles,
+               pct(run.neighborMs), pct(run.simulateMs), pct(run.graphicsUpdateMs), pct(run.drawMs));
+    for (const PaperRow& p : paperTables())
+        fmt::print(out, "  {:>10}  {:>15.1f}%  {:>9.1f}%  {:>14.1f}%  {:>5.1f}%   paper\n", p.particles, p.neighbor,
+                   p.simulate, p.graphicsUpdate, p.draw);
+    const double other = run.totalMs - parts;
+    fmt::print(out, "  (the four parts cover {:.1f} of {:.1f} ms; the rest, {:.1f} ms, is statistics, export and image files)\n",
+               parts, run.totalMs, other > 0 ? other : 0.0);
+}
+
+}  // namespace sph::app

@@ -1,0 +1,62 @@
+// One output frame's record: the solver's statistics plus the render thread's timings.
+// This is one row of the stats CSV and the unit the paper's tables are made of.
+#pragma once
+
+#include <cstddef>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "Stats.h"
+
+namespace sph::app {
+
+struct FrameRecord {
+    FrameStats stats;
+    std::size_t fluidParticles = 0, obstacleParticles = 0;
+    double totalMs = 0.0;           // wall time of the whole frame
+    double graphicsUpdateMs = 0.0;  // snapshot copy + upload to the GPU
+    double drawMs = 0.0;            // drawing until the GPU finished
+    int reloads = 0;
+};
+
+// The stats CSV: one row per frame, flushed after every row so a crashed or killed run keeps
+// what it had.
+class StatsCsv {
+public:
+    explicit StatsCsv(const std::string& path);  // throws std::runtime_error naming the path
+    ~StatsCsv();
+    StatsCsv(const StatsCsv&) = delete;
+    StatsCsv& operator=(const StatsCsv&) = delete;
+    void write(const FrameRecord& r);
+    static const char* header();
+
+private:
+    std::FILE* file_ = nullptr;
+    std::string path_;
+};
+
+// Totals over a run, for the paper's Table 1 (minutes per simulated second) and Table 2
+// (shares of neighbour search, simulation, graphics update and draw).
+struct RunTotals {
+    double simulatedSeconds = 0.0;
+    double totalMs = 0.0, neighborMs = 0.0, simulateMs = 0.0, graphicsUpdateMs = 0.0, drawMs = 0.0;
+    long long steps = 0;
+    int frames = 0;
+    std::size_t fluidParticles = 0;
+    void add(const FrameRecord& r, double frameSeconds);
+    double minutesPerSimulatedSecond() const;
+};
+
+// The paper's own figures (Guy, Tables 1 and 2), by particle count.
+struct PaperRow {
+    std::size_t particles;
+    double minutesPerSecond;
+    double neighbor, simulate, graphicsUpdate, draw;  // percent
+};
+const std::vector<PaperRow>& paperTables();
+
+// Prints both tables for this run, next to the paper's rows.
+void printPaperTables(std::FILE* out, const RunTotals& run);
+
+}  // namespace sph::app

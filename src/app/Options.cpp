@@ -1,0 +1,101 @@
+#include "Options.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#ifndef SPHSIM_VERSION
+#define SPHSIM_VERSION "0.0.0"
+#endif
+
+namespace sph::app {
+
+std::string dataDir() {
+    if (const char* d = std::getenv("SPHSIM_DATA_DIR")) return d;
+    return SPHSIM_SOURCE_DIR;
+}
+
+CommandLine parseCommandLine(int argc, char** argv) {
+    CommandLine cl;
+    RunOptions& r = cl.run;
+    CLI::App app{"sphsim: an interactive SPH fluid simulator (Guy's SPH, controlled by Lua scene files).\n"
+                 "Runs SCENE in a window when a display exists, else headless (images and a timing table)."};
+    app.set_version_flag("--version", std::string("sphsim ") + SPHSIM_VERSION);
+    app.require_subcommand(0, 1);
+
+    std::vector<std::string> sets;
+    int threads = -1;
+    app.add_option("scene", r.scene, "Lua scene file, e.g. scripts/dam_break.lua");
+    app.add_flag("--headless", r.headless, "Run without a window: render through OSMesa (offscreen)");
+    app.add_option("--frames", r.frames, "Output frames to simulate (default: the scene's output.frames)")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--out", r.outDir, "Output folder for images and exported particles")->capture_default_str();
+    app.add_option("--png-every", r.pngEvery, "Write a PNG every K frames (0 = none)")->check(CLI::NonNegativeNumber);
+    app.add_option("--stats", r.statsFile, "Write per-frame statistics and timings to this CSV file");
+    app.add_option("--export-every", r.exportEvery, "Write the particles every K frames (0 = never)")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--export-format", r.exportFormat, "Particle file format")
+        ->check(CLI::IsMember({"csv", "vtk", "ply"}))
+        ->capture_default_str();
+    app.add_option("--set", sets, "Override a solver or scene parameter: NAME=VALUE (repeatable)")
+        ->allow_extra_args(false);
+    app.add_flag("--no-render", r.noRender, "Simulate only: no drawing and no images");
+    app.add_option("--threads", threads, "Solver threads (0 = all cores); same as --set threads=N")
+        ->check(CLI::NonNegativeNumber);
+    app.add_flag("!--no-watch", r.watch, "Do not reload the scene file when it is saved");
+    app.add_option("--quit-after-frames", r.quitAfterFrames, "Close the window after N frames (for automation)")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--screenshot", r.screenshot, "Write the last frame's image to this PNG file");
+    app.add_flag("!--no-progress", r.progress, "No progress line on stderr");
+
+    CLI::App* bench = app.add_subcommand("bench", "Time the paper's dam break for each grid and thread count");
+    bench->add_flag("--quick", cl.bench.quick, "A shorter run that finishes in under a minute");
+    bench->add_option("--csv", cl.bench.csv, "Also write the results as CSV");
+    bench->add_option("--scene", cl.bench.scene, "Scene to time (default scripts/dam_break.lua)");
+    bench->add_option("--seconds", cl.bench.seconds, "Simulated seconds per run")->check(CLI::PositiveNumber);
+    bench->add_option("--counts", cl.bench.counts, "Particle counts (default 48958 98958 210504)");
+
+    CLI::App* report = app.add_subcommand("report", "Run the validation scenes and write the speed-against-error report");
+    report->add_flag("--quick", cl.report.quick, "A small sweep that finishes in a few minutes");
+    report->add_option("--out", cl.report.outDir, "Report folder")->capture_default_str();
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        const int code = app.exit(e);
+        cl.command = Command::Exit;
+        cl.exitCode = code == 0 ? 0 : 2;
+        return cl;
+    }
+    if (bench->parsed()) { cl.command = Command::Bench; return cl; }
+    if (report->parsed()) { cl.command = Command::Report; return cl; }
+
+    for (const std::string& s : sets) {
+        const auto eq = s.find('=');
+        if (eq == std::string::npos || eq == 0) {
+            std::cerr << "sphsim: --set expects NAME=VALUE, not '" << s << "'\n";
+            cl.command = Command::Exit;
+            cl.exitCode = 2;
+            return cl;
+        }
+        r.sets.emplace_back(s.substr(0, eq), s.substr(eq + 1));
+    }
+    if (threads >= 0) r.sets.emplace_back("threads", std::to_string(threads));
+    if (r.scene.empty()) {
+        std::cerr << "sphsim: no scene file given (try: sphsim scripts/dam_break.lua, or sphsim --help)\n";
+        cl.command = Command::Exit;
+        cl.exitCode = 2;
+        return cl;
+    }
+    if (!std::filesystem::exists(r.scene)) {
+        std::cerr << "sphsim: scene file '" << r.scene << "' does not exist\n";
+        cl.command = Command::Exit;
+        cl.exitCode = 2;
+        return cl;
+    }
+    return cl;
+}
+
+}  // namespace sph::app

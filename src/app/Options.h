@@ -1,0 +1,58 @@
+// The command line of sphsim (see README.md, "Command line").
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "SceneLoader.h"
+
+namespace sph::app {
+
+struct RunOptions {
+    std::string scene;
+    bool headless = false;
+    int frames = -1;  // -1: the scene's output.frames
+    std::string outDir = "out";
+    int pngEvery = 0;
+    std::string statsFile;
+    int exportEvery = 0;
+    std::string exportFormat = "csv";
+    script::Overrides sets;
+    bool noRender = false;
+    bool watch = true;
+    int quitAfterFrames = -1;  // window: close after this many frames
+    std::string screenshot;    // written at the end of the run
+    bool progress = true;
+};
+
+struct BenchOptions {
+    bool quick = false;
+    std::string csv;
+    std::string scene;  // default: scripts/dam_break.lua
+    double seconds = 0.0;  // simulated interval per run (0: the default for the mode)
+    std::vector<long long> counts;  // default: the paper's three
+};
+
+struct ReportOptions {
+    bool quick = false;
+    std::string outDir = "out/report";
+};
+
+enum class Command { Run, Bench, Report, Exit };
+
+struct CommandLine {
+    Command command = Command::Run;
+    int exitCode = 0;  // for Command::Exit (help, version, or a bad option)
+    RunOptions run;
+    BenchOptions bench;
+    ReportOptions report;
+};
+
+// Parses argv; --help and --version print and return Command::Exit with code 0, a bad option
+// prints a message naming it and returns Command::Exit with code 2.
+CommandLine parseCommandLine(int argc, char** argv);
+
+// Where scripts/ and shaders/ are: $SPHSIM_DATA_DIR, else the source tree the program was built from.
+std::string dataDir();
+
+}  // namespace sph::app

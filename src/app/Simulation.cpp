@@ -1,0 +1,148 @@
+#include "Simulation.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace sph::app {
+
+Simulation::Simulation(std::string scenePath, script::Overrides overrides)
+    : path_(std::move(scenePath)), overrides_(std::move(overrides)) {
+    scene_ = script::loadScene(path_, overrides_);
+    solver_ = std::make_unique<Solver>(scene_.desc);
+    render_ = scene_.desc.render;
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::enableHotReload() {
+    if (!watcher_) watcher_ = std::make_unique<script::FileWatcher>();
+    watcher_->start(scene_.files);
+}
+
+bool Simulation::pollReload() {
+    if (!watcher_ || !watcher_->takeChange()) return false;
+    applyReload();
+    return true;
+}
+
+bool Simulation::applyReload() {
+    // A reload builds a complete new scene from the file; only if every part of it is valid is
+    // it swapped in. A broken edit leaves the running simulation exactly as it was.
+    try {
+        script::LoadedScene next = script::loadScene(path_, overrides_);
+        if (next.desc.obstacles.size() != solver_->obstacles().size())
+            throw SceneError("the edit changes the number of obstacles (" + std::to_string(solver_->obstacles().size()) +
+                             " -> " + std::to_string(next.desc.obstacles.size()) + "): reset to rebuild the scene");
+        solver_->setParams(next.desc.params);  // validates first, throws before changing anything
+        solver_->setObstacleMotions(next.desc.obstacles);
+        solver_->setPlanes(next.desc.planes);
+        render_ = next.desc.render;
+        if (watcher_) watcher_->setFiles(next.files);
+        scene_ = std::move(next);
+        ++reload_.reloads;
+        reload_.lastError.clear();
+        reload_.lastReloadTime = solver_->time();
+        reload_.lastReloadWall = std::chrono::system_clock::now();
+        std::fprintf(stderr, "sphsim: reloaded %s at t = %.4f s (reload %d)\n", path_.c_str(), solver_->time(),
+                     reload_.reloads);
+        return true;
+    } catch (const script::ScriptError& e) {
+        reload_.lastError = e.what();
+        if (watcher_ && !e.files().empty()) watcher_->setFiles(e.files());
+    } catch (const std::exception& e) {
+        reload_.lastError = path_ + ": " + e.what();
+    }
+    ++reload_.failures;
+    std::fprintf(stderr, "sphsim: reload rejected, still running the last good scene: %s\n", reload_.lastError.c_str());
+    return false;
+}
+
+void Simulation::reset() {
+    script::LoadedScene next = script::loadScene(path_, overrides_);
+    auto solver = std::make_unique<Solver>(next.desc);
+    solver_ = std::move(solver);
+    render_ = next.desc.render;
+    if (watcher_) watcher_->setFiles(next.files);
+    scene_ = std::move(next);
+    frame_ = 0;
+}
+
+FrameStats Simulation::advanceFrame() {
+    const double frameEnd = (frame_ + 1) / scene_.desc.output.fps;
+    FrameStats f = solver_->advanceTo(frameEnd, [this] { pollReload(); });
+    f.frame = ++frame_;
+    return f;
+}
+
+void planeBounds(const std::vector<Plane>& planes, glm::vec3& lo, glm::vec3& hi, const glm::vec3& fallbackLo,
+                 const glm::vec3& fallbackHi) {
+    const float inf = std::numeric_limits<float>::infinity();
+    lo = glm::vec3(-inf);
+    hi = glm::vec3(inf);
+    for (const Plane& p : planes)
+        for (int a = 0; a < 3; ++a) {
+            if (std::abs(std::abs(p.normal[a]) - 1.0f) > 1e-6f) continue;
+            if (p.normal[a] > 0) lo[a] = std::max(lo[a], p.offset);
+            else hi[a] = std::min(hi[a], -p.offset);
+        }
+    for (int a = 0; a < 3; ++a) {
+        if (!std::isfinite(lo[a])) lo[a] = fallbackLo[a];
+        if (!std::isfinite(hi[a])) hi[a] = fallbackHi[a];
+    }
+}
+
+void Simulation::fillSnapshot(Snapshot& s) const {
+    const ParticleSet& p = solver_->particles();
+    const std::size_t n = p.size();
+    s.position.assign(p.position.begin(), p.position.end());
+    s.kind.assign(p.kind.begin(), p.kind.end());
+    s.scalar.resize(n);
+    const float rho0 = static_cast<float>(solver_->params().restDensity);
+    float lo = 0.0f, hi = 0.0f;
+    switch (render_.colorBy) {
+    case ColorBy::Speed:
+        for (std::size_t i = 0; i < n; ++i) s.scalar[i] = glm::length(p.velocity[i]);
+        s.scalarName = "speed (m/s)";
+        break;
+    case ColorBy::Density:
+        for (std::size_t i = 0; i < n; ++i) s.scalar[i] = p.density[i];
+        s.scalarName = "density (kg/m^3)";
+        lo = rho0;
+        break;
+    case ColorBy::Pressure:
+        for (std::size_t i = 0; i < n; ++i) s.scalar[i] = p.pressure[i];
+        s.scalarName = "pressure (Pa)";
+        break;
+    case ColorBy::Kind:
+        for (std::size_t i = 0; i < n; ++i) s.scalar[i] = p.kind[i];
+        s.scalarName = "kind (0 fluid, 1 obstacle)";
+        hi = 1.0f;
+        break;
+    }
+    if (render_.colorMax > render_.colorMin) {
+        lo = render_.colorMin;
+        hi = render_.colorMax;
+    } else if (render_.colorBy != ColorBy::Kind) {
+        for (std::size_t i = 0; i < n; ++i)
+            if (p.isFluid(i) && std::isfinite(s.scalar[i])) hi = std::max(hi, s.scalar[i]);
+        if (hi <= lo) hi = lo + 1.0f;
+    }
+    s.scalarMin = lo;
+    s.scalarMax = hi;
+    s.pointRadius = render_.pointRadius > 0 ? render_.pointRadius : 0.5f * static_cast<float>(solver_->particleSpacing());
+
+    glm::vec3 plo(std::numeric_limits<float>::max()), phi(-std::numeric_limits<float>::max());
+    for (std::size_t i = 0; i < n; ++i)
+        if (p.isFluid(i)) { plo = glm::min(plo, p.position[i]); phi = glm::max(phi, p.position[i]); }
+    s.planes = solver_->planes();
+    planeBounds(s.planes, s.domainMin, s.domainMax, plo, phi);
+    s.obstacles.clear();
+    for (std::size_t o = 0; o < solver_->obstacles().size(); ++o)
+        s.obstacles.push_back({solver_->obstaclePose(o).position, solver_->obstacles()[o].halfExtents});
+    s.fluidCount = solver_->fluidCount();
+    s.obstacleCount = solver_->obstacleCount();
+    ++s.serial;
+}
+
+}  // namespace sph::app

@@ -1,0 +1,141 @@
+// The program as a user runs it: exit codes, messages, and the files it writes.
+#include <doctest/doctest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+    int code;
+    std::string output;  // stdout and stderr
+};
+
+Result run(const std::string& args) {
+    const std::string cmd = std::string(SPHSIM_BINARY) + " " + args + " 2>&1";
+    Result r{-1, {}};
+    FILE* p = popen(cmd.c_str(), "r");
+    REQUIRE(p != nullptr);
+    std::array<char, 4096> buf{};
+    while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+    const int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+std::string scene(const char* name) { return std::string(SPHSIM_SOURCE_DIR) + "/tests/app/scenes/" + name; }
+
+fs::path freshDir(const char* name) {
+    const fs::path d = fs::temp_directory_path() / ("sphsim_app_test_" + std::string(name));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+std::string readFile(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+int countLines(const std::string& s) {
+    int n = 0;
+    for (char c : s) n += c == '\n';
+    return n;
+}
+
+}  // namespace
+
+TEST_CASE("a headless run writes the stats CSV, images and particle files, and prints the paper's tables") {
+    const fs::path out = freshDir("headless");
+    const Result r = run("--headless " + scene("small_tank.lua") + " --frames 8 --out " + out.string() +
+                         " --png-every 4 --export-every 4 --export-format csv --stats " + (out / "stats.csv").string() +
+                         " --no-progress");
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    CHECK(r.output.find("Table 1") != std::string::npos);
+    CHECK(r.output.find("Table 2") != std::string::npos);
+
+    const std::string csv = readFile(out / "stats.csv");
+    CHECK(csv.rfind("frame,time,steps,dt_min,dt_max,fluid_particles,obstacle_particles,total_ms,neighbor_ms,"
+                    "simulate_ms,graphics_update_ms,draw_ms,density_error_max,density_error_mean,max_speed,"
+                    "kinetic_energy,nan_count,escaped",
+                    0) == 0);
+    CHECK(countLines(csv) == 9);  // header + 8 frames
+    CHECK(csv.find("\n8,0.0666666667,") != std::string::npos);  // frame 8 lands exactly on 8/120 s
+
+    CHECK(fs::file_size(out / "frame_000004.png") > 1000);
+    CHECK(fs::file_size(out / "frame_000008.png") > 1000);
+    const std::string particles = readFile(out / "particles_000008.csv");
+    CHECK(particles.rfind("x,y,z,vx,vy,vz,density,pressure,kind\n", 0) == 0);
+    CHECK(countLines(particles) > 1500);  // 1500 fluid + the gate's particles + header
+}
+
+TEST_CASE("VTK and PLY exports are written with the frame number in the name") {
+    const fs::path out = freshDir("export");
+    for (const char* format : {"vtk", "ply"}) {
+        const Result r = run("--headless " + scene("small_tank.lua") + " --frames 2 --no-render --export-every 2 --out " +
+                             out.string() + " --export-format " + format + " --no-progress");
+        REQUIRE(r.code == 0);
+        const std::string text = readFile(out / (std::string("particles_000002.") + format));
+        CHECK(text.find(format == std::string("vtk") ? "DATASET POLYDATA" : "element vertex") != std::string::npos);
+    }
+}
+
+TEST_CASE("--set overrides scene and solver parameters and unknown names are rejected") {
+    const fs::path out = freshDir("set");
+    Result r = run("--headless " + scene("small_tank.lua") + " --frames 1 --no-render --set particles=900 --set grid=hash "
+                   "--stats " + (out / "s.csv").string() + " --no-progress");
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    CHECK(r.output.find("900 fluid") != std::string::npos);
+    CHECK(r.output.find("grid hash") != std::string::npos);
+
+    r = run("--headless " + scene("small_tank.lua") + " --frames 1 --no-render --set no_such_thing=3");
+    CHECK(r.code == 2);
+    CHECK(r.output.find("no_such_thing") != std::string::npos);
+
+    r = run("--headless " + scene("small_tank.lua") + " --frames 1 --no-render --set courant_factor=1.5");
+    CHECK(r.code == 2);
+    CHECK(r.output.find("courant_factor") != std::string::npos);
+}
+
+TEST_CASE("bad options and missing files exit with code 2 and a message naming them") {
+    Result r = run("--headless --frames 1 /no/such/scene.lua");
+    CHECK(r.code == 2);
+    CHECK(r.output.find("/no/such/scene.lua") != std::string::npos);
+    r = run("--headless " + scene("small_tank.lua") + " --export-format xyz");
+    CHECK(r.code == 2);
+    CHECK(r.output.find("export-format") != std::string::npos);
+    r = run("--bogus-option");
+    CHECK(r.code == 2);
+    CHECK(r.output.find("bogus-option") != std::string::npos);
+}
+
+TEST_CASE("help and version") {
+    Result r = run("--help");
+    CHECK(r.code == 0);
+    CHECK(r.output.find("--png-every") != std::string::npos);
+    r = run("--version");
+    CHECK(r.code == 0);
+    CHECK(r.output.find("sphsim") != std::string::npos);
+}
+
+TEST_CASE("a diverging run stops with exit code 3 naming the frame") {
+    // A step floor above what the stiff fluid needs: the step collapses on the first frame.
+    const Result r = run("--headless " + scene("small_tank.lua") +
+                         " --frames 5 --no-render --set stiffness=1e6 --set min_time_step=0.001 --no-progress");
+    INFO(r.output);
+    CHECK(r.code == 3);
+    CHECK(r.output.find("frame 1") != std::string::npos);
+    CHECK(r.output.find("time step collapsed") != std::string::npos);
+}
