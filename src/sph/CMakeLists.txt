@@ -10,3 +10,5 @@ add_library(sph STATIC
 )
 target_include_directories(sph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph PUBLIC glm::glm OpenMP::OpenMP_CXX)
+# Simd.h passes 8-lane vectors between inline functions; the ABI note is irrelevant there.
+target_compile_options(sph PRIVATE -Wno-psabi)

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "Eos.h"
 #include "HashGrid.h"
+#include "Simd.h"
 #include "SortedGrid.h"
 
 namespace sph {
@@ -55,27 +57,6 @@ glm::vec3 pairDirection(std::uint32_t a, std::uint32_t b) {
     d = len > 1e-3f ? d / len : glm::vec3(0.0f, 1.0f, 0.0f);
     return a < b ? d : -d;
 }
-
-// Pressure of the equation of state at density rho (already clamped at rho0, paper 4.1).
-struct Eos {
-    EquationOfState kind;
-    float rho0, stiffness, taitB, taitExponent, c0, gamma;
-    explicit Eos(const SolverParams& p)
-        : kind(p.eos()), rho0(static_cast<float>(p.restDensity)), stiffness(static_cast<float>(p.stiffness)),
-          taitExponent(static_cast<float>(p.taitExponent)), c0(static_cast<float>(eosSoundSpeed(p))),
-          gamma(static_cast<float>(p.gamma)) {
-        taitB = rho0 * c0 * c0 / taitExponent;
-    }
-    float pressure(float rho) const {
-        if (kind == EquationOfState::Tait) return taitB * (std::pow(rho / rho0, taitExponent) - 1.0f);
-        return stiffness * (rho - rho0);  // P = K (rho - rho0)
-    }
-    // c^2 = dP/drho: constant gamma K for the ideal-gas law; c0^2 (rho/rho0)^(gamma_t - 1) for Tait.
-    float soundSpeed(float rho) const {
-        if (kind == EquationOfState::Tait) return c0 * std::pow(rho / rho0, 0.5f * (taitExponent - 1.0f));
-        return c0;
-    }
-};
 
 }  // namespace
 
@@ -283,103 +264,240 @@ void Solver::findNeighbors() {
     if (!identity) particles_.permute(order);
 }
 
-template <bool kObstacles, class Grid>
-void Solver::densityPass(const Grid& grid) {
+void Solver::gatherPairData() {
+    // Flat float copies of what the pair loops read, in the grid's order: contiguous x, y, z
+    // (and velocity) let the sorted grid's loops run as SIMD over index ranges. The effective
+    // mass is 0 for obstacle particles when obstacles are switched off, which removes them from
+    // density and forces without a branch in the loops.
     const std::size_t n = particles_.size();
-    const glm::vec3* x = particles_.position.data();
-    const float* m = particles_.mass.data();
-    const std::uint8_t* kind = particles_.kind.data();
-    const Kernels K = kernels_;
-    const Eos eos(params_);
-    const float w0 = K.poly6(0.0f);
+    // Padding past the end: far away and massless, so vector loads there contribute nothing.
+    for (auto* a : {&px_, &py_, &pz_, &vx_, &vy_, &vz_, &meff_, &vol_}) a->resize(n + simd::kLanes);
+    for (std::size_t k = n; k < n + simd::kLanes; ++k) {
+        px_[k] = py_[k] = pz_[k] = 1e18f;  // squared, still finite in float
+        vx_[k] = vy_[k] = vz_[k] = meff_[k] = vol_[k] = 0.0f;
+    }
+    const bool obstacles = params_.useObstacles != 0;
+    const auto& x = particles_.position;
+    const auto& v = particles_.velocity;
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-        if (!kObstacles && kind[i]) continue;
-        float rho = m[i] * w0;
-        float count = 0.0f;
-        grid.forEachNeighbor(static_cast<std::uint32_t>(i), x, [&](std::uint32_t j, const glm::vec3&, float r2) {
-            if (!kObstacles && kind[j]) return;
-            rho += m[j] * K.poly6(r2);
-            count += 1.0f;
-        });
-        rho = std::max(rho, eos.rho0);  // paper 4.1: no density below rho0, so no negative pressure
-        particles_.density[i] = rho;
-        particles_.pressure[i] = eos.pressure(rho);
-        neighborCount_[i] = count;
+        px_[i] = x[i].x; py_[i] = x[i].y; pz_[i] = x[i].z;
+        vx_[i] = v[i].x; vy_[i] = v[i].y; vz_[i] = v[i].z;
+        meff_[i] = (obstacles || !particles_.kind[i]) ? particles_.mass[i] : 0.0f;
     }
 }
 
-template <bool kObstacles, class Grid>
+void Solver::finishDensity(std::size_t i, float sum, float count) {
+    // rho_i = sum_j m_j W_poly6(r_ij) (paper 4.1), the particle itself included; clamped at rho0
+    // so that no particle has a negative pressure.
+    const float rho = std::max(kernels_.poly6Coef * sum, eos_.rho0);
+    particles_.density[i] = rho;
+    particles_.pressure[i] = eos_.pressure(rho);
+    vol_[i] = meff_[i] / rho;
+    neighborCount_[i] = count;
+}
+
+template <class Grid>
+void Solver::densityPass(const Grid& grid) {
+    // Reference path (hash grid): one neighbour at a time from the grid's lists.
+    const std::size_t n = particles_.size();
+    const glm::vec3* x = particles_.position.data();
+    const float h2 = kernels_.h2;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!params_.useObstacles && particles_.kind[i]) { finishDensity(i, 0.0f, 0.0f); continue; }
+        float sum = meff_[i] * h2 * h2 * h2, count = 0.0f;  // the particle itself, r = 0
+        grid.forEachNeighbor(static_cast<std::uint32_t>(i), x, [&](std::uint32_t j, const glm::vec3&, float r2) {
+            const float d = h2 - r2;
+            sum += meff_[j] * d * d * d;
+            count += meff_[j] > 0.0f ? 1.0f : 0.0f;
+        });
+        finishDensity(i, sum, count);
+    }
+}
+
+namespace {
+
+// The inner loops of the fast path, over one contiguous candidate range [b, e). They are
+// functions of their own with local accumulators so that the compiler keeps the sums in
+// vector registers (accumulating into captured references defeats the vectoriser).
+struct PairArrays {
+    const float *x, *y, *z, *vx, *vy, *vz, *mass, *volume, *pressure;
+};
+
+struct DensitySums { float sum = 0, count = 0; };
+
+// The arrays are padded with kLanes entries past the last particle (far away, massless), so a
+// vector load at the end of a range never reads outside them; lanes past the range are masked.
+inline void densityRange(const PairArrays& a, float xi, float yi, float zi, float h2, std::size_t b,
+                         std::size_t e, DensitySums& out) {
+    using namespace simd;
+    const f8 x = splat(xi), y = splat(yi), z = splat(zi), H2 = splat(h2), zero = splat(0.0f), one = splat(1.0f);
+    f8 sum = zero, count = zero;
+    for (std::size_t j = b; j < e; j += kLanes) {
+        const f8 dx = x - load(a.x + j), dy = y - load(a.y + j), dz = z - load(a.z + j);
+        const f8 d = H2 - (dx * dx + dy * dy + dz * dz);
+        const f8 m = load(a.mass + j);
+        const i8 inside = (d > zero) & firstLanes(static_cast<std::ptrdiff_t>(e - j));
+        const f8 dm = select(inside, d, zero);
+        sum += m * dm * dm * dm;
+        count += select(inside & (m > zero), one, zero);
+    }
+    out.sum += simd::sum(sum);
+    out.count += simd::sum(count);
+}
+
+struct ForceRangeSums { float px = 0, py = 0, pz = 0, qx = 0, qy = 0, qz = 0, coincident = 0; };
+
+struct ParticleI { float x, y, z, vx, vy, vz, P; };
+
+inline void forceRange(const PairArrays& a, const ParticleI& p, float h, float h2, float eps2, std::size_t b,
+                       std::size_t e, ForceRangeSums& out) {
+    using namespace simd;
+    const f8 x = splat(p.x), y = splat(p.y), z = splat(p.z), vx = splat(p.vx), vy = splat(p.vy), vz = splat(p.vz);
+    const f8 Pi = splat(p.P), H = splat(h), H2 = splat(h2), E2 = splat(eps2), zero = splat(0.0f), one = splat(1.0f);
+    f8 px = zero, py = zero, pz = zero, qx = zero, qy = zero, qz = zero, coincident = zero;
+    for (std::size_t j = b; j < e; j += kLanes) {
+        const f8 dx = x - load(a.x + j), dy = y - load(a.y + j), dz = z - load(a.z + j);
+        const f8 r2 = dx * dx + dy * dy + dz * dz;
+        const i8 valid = firstLanes(static_cast<std::ptrdiff_t>(e - j));
+        const i8 inside = (r2 < H2) & valid;
+        const i8 apart = inside & (r2 > E2);  // excludes the particle itself and coincident ones
+        const f8 r = simd::sqrt(select(apart, r2, one));
+        const f8 hr = select(inside, H - r, zero);
+        const f8 V = load(a.volume + j);
+        const f8 sp = select(apart, (Pi + load(a.pressure + j)) * V * hr * hr / r, zero);
+        px += sp * dx; py += sp * dy; pz += sp * dz;
+        // Coincident neighbours (r = 0) still feel viscosity: (h - 0) weights their velocity.
+        const f8 sv = V * select(inside & ~apart, H, hr);
+        qx += sv * (load(a.vx + j) - vx); qy += sv * (load(a.vy + j) - vy); qz += sv * (load(a.vz + j) - vz);
+        coincident += select(inside & ~apart, one, zero);
+    }
+    out.px += simd::sum(px); out.py += simd::sum(py); out.pz += simd::sum(pz);
+    out.qx += simd::sum(qx); out.qy += simd::sum(qy); out.qz += simd::sum(qz);
+    out.coincident += simd::sum(coincident);
+}
+
+}  // namespace
+
+void Solver::densityPassSorted(const SortedGrid& grid) {
+    // Fast path: the same sum over contiguous candidate ranges, branch-free so it vectorises.
+    // The candidate itself is in its own range (r = 0 gives the self term).
+    const std::size_t n = particles_.size();
+    const float h2 = kernels_.h2;
+    const PairArrays a{px_.data(), py_.data(), pz_.data(), vx_.data(), vy_.data(), vz_.data(),
+                       meff_.data(), vol_.data(), particles_.pressure.data()};
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        const float xi = a.x[i], yi = a.y[i], zi = a.z[i];
+        DensitySums sums;
+        grid.forEachRange(particles_.position[i],
+                          [&](std::uint32_t b, std::uint32_t e) { densityRange(a, xi, yi, zi, h2, b, e, sums); });
+        finishDensity(i, sums.sum, sums.count - (meff_[i] > 0.0f ? 1.0f : 0.0f));
+    }
+}
+
+// The pair terms of section 4.1, shared by both paths. With V_j = m_j / rho_j:
+//   pressure:  a_i -= sum_j m_j (P_i + P_j) / (2 rho_i rho_j) grad W_spiky(r_ij)
+//            = -spikyCoef / (2 rho_i) sum_j (P_i + P_j) V_j (h - r)^2 r_ij / r
+//   viscosity: a_i += nu sum_j V_j (v_j - v_i) lap W_visc(r_ij) = nu viscLapCoef sum_j V_j (h - r)(v_j - v_i)
+// (The paper writes m_j / m_i and omits the 1/rho_i of the pressure term; with its m = 1 the
+// forms agree. Its epsilon is a kinematic viscosity, as here.)
+struct Solver::ForceSums {
+    glm::vec3 pressure{0.0f};   // sum (P_i + P_j) V_j (h - r)^2 r_ij / r
+    glm::vec3 viscosity{0.0f};  // sum V_j (h - r) (v_j - v_i)
+};
+
+glm::vec3 Solver::finishAcceleration(std::size_t i, const ForceSums& f) const {
+    const Kernels& K = kernels_;
+    const glm::vec3 g(params_.gravityX, params_.gravityY, params_.gravityZ);
+    glm::vec3 a = g - (K.spikyGradCoef / (2.0f * particles_.density[i])) * f.pressure;
+    if (params_.useViscosity) a += static_cast<float>(params_.viscosity) * K.viscLapCoef * f.viscosity;
+    if (params_.useBoundaryRepulsion) {
+        // Boundary repulsion (section 4.4): grows quadratically from 0 at distance d0 to A at contact.
+        const float d0 = repulsionRange_, A = repulsionAtContact_;
+        for (const Plane& p : planes_) {
+            const float d = p.signedDistance(particles_.position[i]);
+            if (d < d0) {
+                const float q = 1.0f - std::max(d, 0.0f) / d0;
+                a += (A * q * q) * p.normal;
+            }
+        }
+    }
+    return a;
+}
+
+template <class Grid>
 void Solver::forcePass(const Grid& grid) {
+    // Reference path (hash grid).
     const std::size_t n = particles_.size();
     const glm::vec3* x = particles_.position.data();
     const glm::vec3* v = particles_.velocity.data();
-    const float* m = particles_.mass.data();
-    const float* rho = particles_.density.data();
     const float* P = particles_.pressure.data();
-    const std::uint8_t* kind = particles_.kind.data();
+    const float* V = vol_.data();
     const std::uint32_t* id = particles_.id.data();
-    const Kernels K = kernels_;
-    const glm::vec3 g(params_.gravityX, params_.gravityY, params_.gravityZ);
-    const bool viscous = params_.useViscosity && params_.viscosity > 0.0;
-    const float nu = static_cast<float>(params_.viscosity);
-    const float eps = 1e-6f * K.h;
-
-    // Boundary repulsion (section 4.4): grows quadratically from 0 at distance d0 to A at contact.
-    const bool repel = params_.useBoundaryRepulsion && !planes_.empty();
-    const float d0 = static_cast<float>(params_.boundaryDistance > 0 ? params_.boundaryDistance : 0.5 * K.h);
-    const double c0 = eosSoundSpeed(params_);
-    const float A = static_cast<float>(params_.boundaryRepulsion > 0 ? params_.boundaryRepulsion : c0 * c0 / d0);
-    const Plane* planes = planes_.data();
-    const std::size_t nPlanes = planes_.size();
-
+    const float h = kernels_.h, eps = 1e-6f * h;
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-        if (kind[i]) { particles_.acceleration[i] = glm::vec3(0.0f); continue; }
-        const glm::vec3 vi = v[i];
-        const float rhoi = rho[i], Pi = P[i];
-        glm::vec3 aPressure(0.0f), aViscosity(0.0f);
+        if (particles_.kind[i]) { particles_.acceleration[i] = glm::vec3(0.0f); continue; }
+        ForceSums f;
+        const float Pi = P[i];
         grid.forEachNeighbor(static_cast<std::uint32_t>(i), x, [&](std::uint32_t j, const glm::vec3& rij, float r2) {
-            if (!kObstacles && kind[j]) return;
-            const float r = std::sqrt(r2);
-            const float hr = K.h - r;
-            // a_i -= m_j (P_i + P_j) / (2 rho_i rho_j) grad W_spiky(r_ij)
+            const float r = std::sqrt(r2), hr = h - r;
+            // Coincident particles have no direction: a fixed one per pair pushes them apart.
             const glm::vec3 dir = r > eps ? rij * (1.0f / r) : pairDirection(id[i], id[j]);
-            const float gradW = K.spikyGradCoef * hr * hr;
-            aPressure -= (m[j] * (Pi + P[j]) / (2.0f * rhoi * rho[j]) * gradW) * dir;
-            // a_i += nu m_j / rho_j (v_j - v_i) lap W_visc(r_ij)
-            if (viscous) aViscosity += (m[j] / rho[j] * K.viscLapCoef * hr) * (v[j] - vi);
+            f.pressure += ((Pi + P[j]) * V[j] * hr * hr) * dir;
+            f.viscosity += (V[j] * hr) * (v[j] - v[i]);
         });
-        glm::vec3 a = g + aPressure + nu * aViscosity;
-        if (repel) {
-            for (std::size_t p = 0; p < nPlanes; ++p) {
-                const float d = planes[p].signedDistance(x[i]);
-                if (d < d0) {
-                    const float q = 1.0f - std::max(d, 0.0f) / d0;
-                    a += (A * q * q) * planes[p].normal;
-                }
-            }
+        particles_.acceleration[i] = finishAcceleration(i, f);
+    }
+}
+
+void Solver::forcePassSorted(const SortedGrid& grid) {
+    // Fast path: branch-free sums over candidate ranges. The particle itself and coincident
+    // neighbours (r below eps) are masked out of the pressure sum; if a particle has coincident
+    // neighbours, a scalar pass adds their push along a fixed per-pair direction.
+    const std::size_t n = particles_.size();
+    const float h = kernels_.h, h2 = kernels_.h2;
+    const float eps = 1e-6f * h, eps2 = eps * eps;
+    const PairArrays a{px_.data(), py_.data(), pz_.data(), vx_.data(), vy_.data(), vz_.data(),
+                       meff_.data(), vol_.data(), particles_.pressure.data()};
+    const std::uint32_t* id = particles_.id.data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (particles_.kind[i]) { particles_.acceleration[i] = glm::vec3(0.0f); continue; }
+        const ParticleI p{a.x[i], a.y[i], a.z[i], a.vx[i], a.vy[i], a.vz[i], a.pressure[i]};
+        ForceRangeSums sums;
+        grid.forEachRange(particles_.position[i],
+                          [&](std::uint32_t b, std::uint32_t e) { forceRange(a, p, h, h2, eps2, b, e, sums); });
+        ForceSums f;
+        f.pressure = {sums.px, sums.py, sums.pz};
+        f.viscosity = {sums.qx, sums.qy, sums.qz};
+        if (sums.coincident > 1.0f) {  // more than the particle itself
+            const glm::vec3* x = particles_.position.data();
+            grid.forEachNeighbor(static_cast<std::uint32_t>(i), x, [&](std::uint32_t j, const glm::vec3&, float r2) {
+                if (r2 > eps2) return;
+                f.pressure += ((p.P + a.pressure[j]) * a.volume[j] * h * h) * pairDirection(id[i], id[j]);
+            });
         }
-        particles_.acceleration[i] = a;
+        particles_.acceleration[i] = finishAcceleration(i, f);
     }
 }
 
 void Solver::computeDensityPressure() {
-    const bool obstacles = params_.useObstacles != 0;
-    if (params_.gridKind() == GridKind::Hash) {
-        obstacles ? densityPass<true>(*hashGrid_) : densityPass<false>(*hashGrid_);
-    } else {
-        obstacles ? densityPass<true>(*sortedGrid_) : densityPass<false>(*sortedGrid_);
-    }
+    eos_ = Eos(params_);
+    gatherPairData();
+    if (params_.gridKind() == GridKind::Hash) densityPass(*hashGrid_);
+    else densityPassSorted(*sortedGrid_);
 }
 
 void Solver::computeForces() {
-    const bool obstacles = params_.useObstacles != 0;
-    if (params_.gridKind() == GridKind::Hash) {
-        obstacles ? forcePass<true>(*hashGrid_) : forcePass<false>(*hashGrid_);
-    } else {
-        obstacles ? forcePass<true>(*sortedGrid_) : forcePass<false>(*sortedGrid_);
-    }
+    repulsionRange_ = static_cast<float>(params_.boundaryDistance > 0 ? params_.boundaryDistance : 0.5 * kernels_.h);
+    const double c0 = eosSoundSpeed(params_);
+    repulsionAtContact_ = static_cast<float>(params_.boundaryRepulsion > 0 ? params_.boundaryRepulsion
+                                                                            : c0 * c0 / repulsionRange_);
+    if (params_.gridKind() == GridKind::Hash) forcePass(*hashGrid_);
+    else forcePassSorted(*sortedGrid_);
 }
 
 void Solver::integrate(double dt) {

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "Eos.h"
 #include "Kernels.h"
 #include "ParticleSet.h"
 #include "Scene.h"
@@ -91,12 +92,20 @@ private:
     void applyBoundaries(double dt);
     void collectStats(StepStats& s);
 
-    template <bool kObstacles, class Grid> void densityPass(const Grid& g);
-    template <bool kObstacles, class Grid> void forcePass(const Grid& g);
+    struct ForceSums;
+    void gatherPairData();
+    void finishDensity(std::size_t i, float sum, float count);
+    glm::vec3 finishAcceleration(std::size_t i, const ForceSums& f) const;
+    template <class Grid> void densityPass(const Grid& g);
+    template <class Grid> void forcePass(const Grid& g);
+    void densityPassSorted(const SortedGrid& g);
+    void forcePassSorted(const SortedGrid& g);
     double sumInOrder(const std::vector<double>& v) const;
 
     SolverParams params_;
     Kernels kernels_;
+    Eos eos_;
+    float repulsionRange_ = 0.1f, repulsionAtContact_ = 0.0f;  // boundary planes, per step
     ParticleSet particles_;
     std::vector<Plane> planes_;
     std::vector<ObstacleDesc> obstacles_;
@@ -104,6 +113,8 @@ private:
     std::unique_ptr<HashGrid> hashGrid_;
     std::unique_ptr<SortedGrid> sortedGrid_;
     std::vector<float> neighborCount_;  // per particle, from the density pass
+    // Flat per-particle copies for the pair loops (see gatherPairData).
+    std::vector<float> px_, py_, pz_, vx_, vy_, vz_, meff_, vol_;
     std::vector<double> energy_, error_;  // per-particle values summed in a fixed order
     std::size_t fluidCount_ = 0;
     double spacing_ = 0.1;

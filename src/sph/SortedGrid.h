@@ -29,19 +29,22 @@ public:
     void build(const std::vector<glm::vec3>& position, float h);
     const std::vector<std::uint32_t>& order() const { return order_; }
 
-    // Visits every j != i with |x_i - x_j| < h: f(j, x_i - x_j, r^2).
+    // Calls f(begin, end) for the contiguous index ranges holding every particle of the 27
+    // cells around x (the particle itself included): 9 rows of 3 cells in dense mode, up to
+    // 27 single cells in hashed mode. The solver's vectorised loops run over these ranges.
     template <class F>
-    void forEachNeighbor(std::uint32_t i, const glm::vec3* pos, F&& f) const {
-        const glm::vec3 xi = pos[i];
-        const int ci = static_cast<int>(std::floor(xi.x * inv_)) - lo_[0];
-        const int cj = static_cast<int>(std::floor(xi.y * inv_)) - lo_[1];
-        const int ck = static_cast<int>(std::floor(xi.z * inv_)) - lo_[2];
+    void forEachRange(const glm::vec3& x, F&& f) const {
+        const int ci = static_cast<int>(std::floor(x.x * inv_)) - lo_[0];
+        const int cj = static_cast<int>(std::floor(x.y * inv_)) - lo_[1];
+        const int ck = static_cast<int>(std::floor(x.z * inv_)) - lo_[2];
         if (dense_) {
             const int i0 = std::max(ci - 1, 0), i1 = std::min(ci + 1, dim_[0] - 1);
-            for (int k = std::max(ck - 1, 0); k <= std::min(ck + 1, dim_[2] - 1); ++k)
-                for (int j = std::max(cj - 1, 0); j <= std::min(cj + 1, dim_[1] - 1); ++j) {
+            const int k1 = std::min(ck + 1, dim_[2] - 1), j1 = std::min(cj + 1, dim_[1] - 1);
+            for (int k = std::max(ck - 1, 0); k <= k1; ++k)
+                for (int j = std::max(cj - 1, 0); j <= j1; ++j) {
                     const std::size_t row = (static_cast<std::size_t>(k) * dim_[1] + j) * dim_[0];
-                    visitRange(i, xi, pos, cellStart_[row + i0], cellStart_[row + i1 + 1], f);
+                    const std::uint32_t b = cellStart_[row + i0], e = cellStart_[row + i1 + 1];
+                    if (b < e) f(b, e);
                 }
             return;
         }
@@ -51,9 +54,25 @@ public:
             for (int dj = -1; dj <= 1; ++dj)
                 for (int di = -1; di <= 1; ++di)
                     keys[n++] = hashKey(ci + di + lo_[0], cj + dj + lo_[1], ck + dk + lo_[2]);
-        std::sort(keys, keys + n);
+        std::sort(keys, keys + n);  // colliding keys would visit a cell twice
         n = static_cast<int>(std::unique(keys, keys + n) - keys);
-        for (int c = 0; c < n; ++c) visitRange(i, xi, pos, cellStart_[keys[c]], cellStart_[keys[c] + 1], f);
+        for (int c = 0; c < n; ++c) {
+            const std::uint32_t b = cellStart_[keys[c]], e = cellStart_[keys[c] + 1];
+            if (b < e) f(b, e);
+        }
+    }
+
+    // Visits every j != i with |x_i - x_j| < h: f(j, x_i - x_j, r^2).
+    template <class F>
+    void forEachNeighbor(std::uint32_t i, const glm::vec3* pos, F&& f) const {
+        const glm::vec3 xi = pos[i];
+        forEachRange(xi, [&](std::uint32_t b, std::uint32_t e) {
+            for (std::uint32_t j = b; j < e; ++j) {
+                const glm::vec3 rij = xi - pos[j];
+                const float r2 = glm::dot(rij, rij);
+                if (r2 < h2_ && j != i) f(j, rij, r2);
+            }
+        });
     }
 
     bool dense() const { return dense_; }
@@ -61,15 +80,6 @@ public:
     std::size_t memoryBytes() const;
 
 private:
-    template <class F>
-    void visitRange(std::uint32_t i, const glm::vec3& xi, const glm::vec3* pos, std::uint32_t b,
-                    std::uint32_t e, F& f) const {
-        for (std::uint32_t j = b; j < e; ++j) {
-            const glm::vec3 rij = xi - pos[j];
-            const float r2 = glm::dot(rij, rij);
-            if (r2 < h2_ && j != i) f(j, rij, r2);
-        }
-    }
     std::uint32_t hashKey(int i, int j, int k) const {
         const std::uint32_t hsh = static_cast<std::uint32_t>(i) * 73856093u ^
                                   static_cast<std::uint32_t>(j) * 19349663u ^

@@ -1,0 +1,129 @@
+// A sandboxed Lua 5.4 state for scene files.
+//
+// A scene file is code from whoever wrote it, so it runs with only the libraries that cannot
+// touch the machine: base (without dofile/loadfile; load accepts text only), string (without
+// dump), table, math, utf8 and an os table holding only clock, time and date. There is no io,
+// no package/require, no debug library and no way to load binary chunks (bytecode can break out
+// of the VM). Two budgets keep a broken scene from hanging or exhausting the program: an
+// instruction limit (one for loading the scene, a smaller one for every call of a motion
+// function) and a memory cap enforced by the allocator.
+//
+// include("other.lua") runs another file, resolved relative to the folder of the file that
+// calls it, and returns what that file returns. Every file read is recorded so the watcher can
+// reload the scene when any of them is saved.
+#pragma once
+
+#include <cstddef>
+#include <deque>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ScriptError.h"
+
+struct lua_State;
+struct lua_Debug;
+
+namespace sph::script {
+
+struct LuaLimits {
+    long long loadInstructions = 100'000'000;  // the scene file with its includes, about 0.3 s
+    long long callInstructions = 1'000'000;    // each call of a motion function
+    std::size_t memoryBytes = std::size_t(256) << 20;
+};
+
+class LuaState {
+public:
+    explicit LuaState(LuaLimits limits = {});
+    ~LuaState();
+    LuaState(const LuaState&) = delete;
+    LuaState& operator=(const LuaState&) = delete;
+
+    lua_State* L() const { return L_; }
+    const LuaLimits& limits() const { return limits_; }
+
+    // Runs a file, or text under a chunk name (its folder is where include() looks), under the
+    // load budget. Throws ScriptError for syntax and runtime errors and exceeded limits.
+    void runFile(const std::string& path);
+    void runString(const std::string& source, const std::string& chunkname);
+
+    // Calls the function below nargs arguments on the stack, protected, under an instruction
+    // budget; returns the number of results left on the stack (nresults may be LUA_MULTRET).
+    // On error the function and its arguments are removed and a ScriptError is thrown.
+    int call(int nargs, int nresults, long long instructionBudget);
+
+    // The main file (when run from a file) and every file include() tried to read, in order,
+    // without duplicates; a missing include is listed too, so creating it triggers a reload.
+    const std::vector<std::string>& files() const { return files_; }
+
+    // The text of a chunk by its name (as in error messages, without Lua's '@'); null if the
+    // chunk is not a file or string this state ran.
+    const std::string* sourceText(std::string_view chunk) const;
+
+    // The chunk name of the file being run at the top level ("" before anything ran).
+    const std::string& mainChunk() const { return mainChunk_; }
+
+    // The state is not thread-safe: the loader uses it alone, and the motion functions, called
+    // from the simulation thread, hold this mutex.
+    std::mutex& mutex() { return mutex_; }
+
+    std::size_t memoryUsed() const { return memoryUsed_; }
+
+    // While the loader copies the scene table out of Lua it must not hit the cap (an
+    // allocation failure there, outside any protected call, would abort the program).
+    void setMemoryCapEnabled(bool enabled) { capEnabled_ = enabled; }
+
+    // include() works only while a scene loads (the loader sets this around running it).
+    void setLoading(bool loading) { loading_ = loading; }
+    bool loading() const { return loading_; }
+
+    // Opaque pointer for the scene loader's constructor functions, valid only while loading.
+    void* loaderContext = nullptr;
+
+    // The LuaState that owns a lua_State.
+    static LuaState& of(lua_State* L);
+
+    // Turns a Lua error message into file, line and message, mapping Lua's shortened chunk
+    // names back to the full ones.
+    ScriptError parseError(const std::string& luaMessage) const;
+
+private:
+    struct Chunk {
+        std::string name;  // path, or chunk name given to runString
+        std::string text;
+    };
+
+    static void* allocate(void* ud, void* ptr, std::size_t osize, std::size_t nsize);
+    static void countHook(lua_State* L, lua_Debug* ar);
+    static int messageHandler(lua_State* L);
+    static int include(lua_State* L);
+    static int textOnlyLoad(lua_State* L);
+
+    void openSafeLibraries();
+    void run(const std::string& text, const std::string& chunkname);
+    ScriptError errorFromStack(int status);
+    const Chunk& addChunk(const std::string& name, std::string text);
+    void recordFile(const std::string& path);
+
+    lua_State* L_ = nullptr;
+    LuaLimits limits_;
+    std::size_t memoryUsed_ = 0;
+    bool capEnabled_ = true;
+    long long activeBudget_ = 0;
+    bool loading_ = false;
+    std::mutex mutex_;
+
+    std::deque<Chunk> chunks_;  // deque: references stay valid while includes add chunks
+    std::vector<std::string> files_;
+    std::vector<std::string> includeStack_;  // files being run, innermost last
+    std::string mainChunk_;
+
+    // Where the innermost Lua code was when an error was raised, for messages without one
+    // (error("x", 0), error objects that are not strings). Fixed-size: set while Lua unwinds.
+    bool errorPlaceCaptured_ = false;
+    char errorSource_[256] = {};
+    int errorLine_ = 0;
+};
+
+}  // namespace sph::script

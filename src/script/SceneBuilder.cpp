@@ -1,0 +1,271 @@
+#include "SceneBuilder.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "LuaMotion.h"
+#include "LuaState.h"
+#include "TableReader.h"
+
+namespace sph::script {
+
+namespace {
+
+// A block above this many particles is almost certainly a unit mistake (spacing in mm).
+constexpr double kMaxBlockParticles = 5e8;
+
+std::string fmtNumber(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
+
+std::string fmtVec(const glm::vec3& v) {
+    return std::string("{") + fmtNumber(v.x) + ", " + fmtNumber(v.y) + ", " + fmtNumber(v.z) + "}";
+}
+
+// Reads the required min and max of a box and checks max > min on every axis.
+std::pair<glm::vec3, glm::vec3> readBox(const TableReader& t) {
+    const auto lo = t.vec3("min");
+    const auto hi = t.vec3("max");
+    if (!lo || !hi) t.failHere(t.context() + " needs both 'min' and 'max'");
+    if (!(hi->x > lo->x && hi->y > lo->y && hi->z > lo->z))
+        t.fail("max", t.context() + " max must be greater than min on every axis (min = " +
+                          fmtVec(*lo) + ", max = " + fmtVec(*hi) + ")");
+    return {*lo, *hi};
+}
+
+double positive(const TableReader& t, std::string_view key, double fallback) {
+    const auto v = t.number(key);
+    if (!v) return fallback;
+    if (*v <= 0.0)
+        t.fail(key, "'" + std::string(key) + "' must be greater than 0, got " + fmtNumber(*v));
+    return *v;
+}
+
+std::vector<sph::FluidBlock> readFluids(const TableReader& s) {
+    std::vector<sph::FluidBlock> out;
+    for (const LuaValue* item : s.list("fluid", "block")) {
+        TableReader b(*item, "block", {"min", "max", "count", "spacing", "velocity"});
+        sph::FluidBlock block;
+        std::tie(block.min, block.max) = readBox(b);
+        const bool hasCount = b.has("count"), hasSpacing = b.has("spacing");
+        if (hasCount && hasSpacing) b.fail("spacing", "give either 'count' or 'spacing' in a block, not both");
+        if (!hasCount && !hasSpacing)
+            b.failHere("a block needs 'count' (number of particles) or 'spacing' (m)");
+        const glm::vec3 size = block.max - block.min;
+        const double volume = double(size.x) * size.y * size.z;
+        if (hasCount) {
+            block.count = *b.integer("count");
+            if (block.count < 1) b.fail("count", "'count' must be at least 1, got " + std::to_string(block.count));
+            if (block.count > kMaxBlockParticles) b.fail("count", "'count' is too large: " + std::to_string(block.count));
+        } else {
+            block.spacing = positive(b, "spacing", 0.0);
+            if (volume / std::pow(block.spacing, 3) > kMaxBlockParticles)
+                b.fail("spacing", "'spacing' " + fmtNumber(block.spacing) + " would fill the block with " +
+                                      fmtNumber(volume / std::pow(block.spacing, 3)) + " particles");
+        }
+        block.velocity = b.vec3("velocity").value_or(glm::vec3(0.0f));
+        block.line = item->line;
+        out.push_back(block);
+    }
+    return out;
+}
+
+sph::SolverParams readPreset(const TableReader& s, const std::vector<sph::FluidBlock>& fluids) {
+    const std::string name = s.string("preset").value_or("paper");
+    std::vector<std::string> names = sph::presetNames();
+    std::vector<std::string_view> views(names.begin(), names.end());
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+        std::string list;
+        for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+        s.fail("preset", "unknown preset '" + name + "' (presets: " + list + ")" + didYouMean(name, views));
+    }
+    double spacing = 0.0, speed = 0.0;
+    if (name == "water") {
+        spacing = positive(s, "spacing", 0.0);
+        speed = positive(s, "expected_speed", 0.0);
+        if (spacing == 0.0 && !fluids.empty()) {
+            const auto& f = fluids.front();
+            const glm::vec3 size = f.max - f.min;
+            spacing = f.spacing > 0.0 ? f.spacing
+                                      : std::cbrt(double(size.x) * size.y * size.z / double(f.count));
+        }
+        if (spacing == 0.0) s.fail("preset", "preset 'water' needs 'spacing' (there is no fluid block to take it from)");
+    } else {
+        for (const char* key : {"spacing", "expected_speed"})
+            if (s.has(key)) s.fail(key, "'" + std::string(key) + "' is used only with preset = \"water\"");
+    }
+    return *sph::preset(name, spacing, speed);
+}
+
+void readParams(const TableReader& s, sph::SolverParams& params) {
+    std::vector<std::string_view> allowed{"gravity"};
+    for (const auto& info : sph::paramTable()) allowed.push_back(info.name);
+    const auto p = s.sub("params", allowed, "params");
+    if (!p) return;
+    if (const auto g = p->vec3("gravity")) {
+        for (const char* key : {"gravity_x", "gravity_y", "gravity_z"})
+            if (p->has(key)) p->fail(key, "give either 'gravity' or '" + std::string(key) + "', not both");
+        params.gravityX = (*p->numbers("gravity", 3))[0];
+        params.gravityY = (*p->numbers("gravity", 3))[1];
+        params.gravityZ = (*p->numbers("gravity", 3))[2];
+    }
+    for (const auto& f : p->value().fields) {
+        if (f.key == "gravity" || f.value.type == LuaValue::Type::Nil) continue;
+        const sph::ParamInfo& info = *sph::findParam(f.key);
+        std::optional<std::string> error;
+        if (info.type == sph::ParamType::Choice) {
+            if (f.value.type != LuaValue::Type::String) {
+                std::string list;
+                for (const auto& c : info.choices) list += (list.empty() ? "\"" : ", \"") + c + "\"";
+                p->fail(f.key, "expected one of " + list + " for '" + f.key + "', got " + f.value.typeName());
+            }
+            error = sph::setParamFromString(params, f.key, f.value.text);
+        } else if (info.type == sph::ParamType::Bool && f.value.type == LuaValue::Type::Boolean) {
+            error = sph::setParamValue(params, f.key, f.value.boolean ? 1.0 : 0.0);
+        } else if (f.value.type == LuaValue::Type::Number) {
+            error = sph::setParamValue(params, f.key, f.value.number);
+        } else {
+            p->fail(f.key, std::string(info.type == sph::ParamType::Bool ? "expected true or false"
+                                                                         : "expected a number") +
+                               " for '" + f.key + "', got " + f.value.typeName());
+        }
+        if (error) p->fail(f.key, *error);
+    }
+}
+
+std::vector<sph::Plane> readPlanes(const TableReader& s) {
+    std::vector<sph::Plane> planes;
+    if (const auto d = s.sub("domain", {"min", "max"}, "domain")) {
+        const auto [lo, hi] = readBox(*d);
+        planes = sph::boxPlanes(lo, hi);
+    }
+    for (const LuaValue* item : s.list("planes", "plane")) {
+        TableReader p(*item, "plane", {"normal", "point"});
+        const auto n = p.vec3("normal");
+        const auto x = p.vec3("point");
+        if (!n || !x) p.failHere("a plane needs 'normal' and 'point'");
+        if (glm::length(*n) < 1e-6f) p.fail("normal", "the plane's 'normal' must not be zero");
+        sph::Plane plane;
+        plane.normal = glm::normalize(*n);
+        plane.offset = glm::dot(plane.normal, *x);
+        planes.push_back(plane);
+    }
+    return planes;
+}
+
+std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::shared_ptr<LuaState>& state) {
+    std::vector<sph::ObstacleDesc> out;
+    std::vector<int> lines;
+    for (const LuaValue* item : s.list("obstacles", "box")) {
+        TableReader b(*item, "box", {"name", "min", "max", "spacing", "motion"});
+        sph::ObstacleDesc o;
+        o.name = b.string("name").value_or("box" + std::to_string(out.size() + 1));
+        for (std::size_t k = 0; k < out.size(); ++k)
+            if (out[k].name == o.name)
+                b.fail("name", "obstacle name '" + o.name + "' is used twice (first at line " +
+                                   std::to_string(lines[k]) + ")");
+        const auto [lo, hi] = readBox(b);
+        o.halfExtents = (hi - lo) * 0.5f;
+        o.position = (hi + lo) * 0.5f;
+        o.spacing = positive(b, "spacing", 0.0);
+        o.line = item->line;
+        if (const LuaValue* fn = b.function("motion")) {
+            o.motion = makeLuaMotion(state, *fn, o.position, o.name);
+            o.motion(0.0);  // fail at load rather than in the middle of a run
+        }
+        lines.push_back(item->line);
+        out.push_back(std::move(o));
+    }
+    return out;
+}
+
+sph::RenderOptions readRender(const TableReader& s) {
+    sph::RenderOptions r;
+    const auto t = s.sub("render", {"camera", "color_by", "color_range", "point_radius", "width",
+                                    "height", "background", "show_obstacles", "show_planes"},
+                         "render");
+    if (!t) return r;
+    if (const auto c = t->sub("camera", {"eye", "target", "up", "fov"})) {
+        r.camera.eye = c->vec3("eye").value_or(r.camera.eye);
+        r.camera.target = c->vec3("target").value_or(r.camera.target);
+        r.camera.up = c->vec3("up").value_or(r.camera.up);
+        const glm::vec3 view = r.camera.target - r.camera.eye;
+        if (glm::length(view) < 1e-6f) c->fail("target", "the camera's eye and target must differ");
+        if (glm::length(r.camera.up) < 1e-6f) c->fail("up", "the camera's 'up' must not be zero");
+        if (glm::length(glm::cross(glm::normalize(view), glm::normalize(r.camera.up))) < 1e-4f)
+            c->fail("up", "the camera's 'up' is parallel to its view direction");
+        if (const auto fov = c->number("fov")) {
+            if (*fov < 1.0 || *fov > 179.0) c->fail("fov", "'fov' must be within 1..179 degrees, got " + fmtNumber(*fov));
+            r.camera.fovDegrees = static_cast<float>(*fov);
+        }
+    }
+    if (const auto by = t->string("color_by")) {
+        // Index = sph::ColorBy value.
+        const std::vector<std::string_view> names{"speed", "density", "pressure", "kind"};
+        int index = -1;
+        for (std::size_t k = 0; k < names.size(); ++k)
+            if (names[k] == *by) index = static_cast<int>(k);
+        if (index < 0)
+            t->fail("color_by", "'color_by' must be speed, density, pressure or kind, not '" + *by + "'" +
+                                    didYouMean(*by, names));
+        r.colorBy = static_cast<sph::ColorBy>(index);
+    }
+    if (const auto range = t->numbers("color_range", 2)) {
+        if (!((*range)[0] < (*range)[1])) t->fail("color_range", "'color_range' = {lo, hi} needs lo < hi");
+        r.colorMin = static_cast<float>((*range)[0]);
+        r.colorMax = static_cast<float>((*range)[1]);
+    }
+    r.pointRadius = static_cast<float>(positive(*t, "point_radius", r.pointRadius));
+    for (const char* key : {"width", "height"}) {
+        if (const auto v = t->integer(key)) {
+            if (*v < 16 || *v > 16384)
+                t->fail(key, "'" + std::string(key) + "' must be within 16..16384, got " + std::to_string(*v));
+            (std::string_view(key) == "width" ? r.width : r.height) = static_cast<int>(*v);
+        }
+    }
+    if (const auto bg = t->vec3("background")) {
+        for (int k = 0; k < 3; ++k)
+            if ((*bg)[k] < 0.0f || (*bg)[k] > 1.0f) t->fail("background", "'background' colours must be within 0..1");
+        r.background = *bg;
+    }
+    r.showObstacles = t->boolean("show_obstacles").value_or(r.showObstacles);
+    r.showPlanes = t->boolean("show_planes").value_or(r.showPlanes);
+    return r;
+}
+
+sph::OutputOptions readOutput(const TableReader& s) {
+    sph::OutputOptions o;
+    const auto t = s.sub("output", {"fps", "frames"}, "output");
+    if (!t) return o;
+    o.fps = positive(*t, "fps", o.fps);
+    if (const auto frames = t->integer("frames")) {
+        if (*frames < 0 || *frames > 100'000'000)
+            t->fail("frames", "'frames' must be 0 or more, got " + std::to_string(*frames));
+        o.frames = static_cast<int>(*frames);
+    }
+    return o;
+}
+
+}  // namespace
+
+sph::SceneDesc buildScene(const LuaValue& scene, const std::shared_ptr<LuaState>& state,
+                          const std::string& defaultName) {
+    const TableReader s(scene, "scene",
+                        {"name", "preset", "spacing", "expected_speed", "params", "domain", "planes",
+                         "fluid", "obstacles", "render", "output"});
+    sph::SceneDesc d;
+    d.name = s.string("name").value_or(defaultName);
+    if (d.name.empty()) s.fail("name", "the scene's 'name' must not be empty");
+    d.fluids = readFluids(s);
+    d.params = readPreset(s, d.fluids);
+    readParams(s, d.params);
+    d.planes = readPlanes(s);
+    d.obstacles = readObstacles(s, state);
+    d.render = readRender(s);
+    d.output = readOutput(s);
+    return d;
+}
+
+}  // namespace sph::script
