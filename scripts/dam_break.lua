@@ -7,16 +7,19 @@ local N = param("particles", 20000, { min = 100, max = 5000000, description = "f
 local lift_speed = param("lift_speed", 2.5, { min = 0.1, max = 50, description = "speed of the middle panel, m/s" })
 local lift_start = param("lift_start", 0.05, { min = 0, max = 10, description = "time the middle panel starts to lift, s" })
 
--- The paper's constants: h = 0.2, so particles sit about h/2 apart. The column keeps its
--- proportions (width : height : depth = 1 : 1.2 : 2) and grows with N at that spacing:
--- w * 1.2w * 2w = N * spacing^3.
+-- The paper's constants: h = 0.2, so particles sit about h/2 apart. The paper's fluid is soft
+-- (K = 20): it behaves like an isothermal gas with a scale height K/g of about 2 m, so a column
+-- much taller than that is crushed by its own weight rather than flowing like a liquid. The
+-- column therefore keeps a fixed height of 1.2 m and grows in width and depth with N
+-- (depth = 2 x width): w * 1.2 * 2w = N * spacing^3.
 local h = 0.2
 local spacing = h / 2
-local w = spacing * (N / 2.4) ^ (1 / 3)
-local height, depth = 1.2 * w, 2 * w
+local height = 1.2
+local w = math.sqrt(N * spacing ^ 3 / (2 * height))
+local depth = 2 * w
 
-local tank_length = 5 * w
-local tank_height = 2.5 * height
+local tank_length = 4 * w
+local tank_height = 3 * height
 local thick = 3 * spacing                -- panels a few particle layers thick
 local wall_x = w + spacing               -- one spacing clear of the column's face
 local panel_top = 1.1 * height
@@ -45,14 +48,14 @@ scene {
   },
   render = {
     camera = {
-      eye = { 0.55 * tank_length, 1.8 * height, depth / 2 + 1.3 * tank_length },
-      target = { 0.45 * tank_length, 0.3 * height, depth / 2 },
+      eye = { 0.5 * tank_length, 0.9 * tank_length, depth / 2 + 1.25 * tank_length },
+      target = { 0.5 * tank_length, 0, depth / 2 },
       up = { 0, 1, 0 },
       fov = 45,
     },
     color_by = "speed",
-    color_range = { 0, math.sqrt(2 * 9.8 * height) },   -- the speed of a free fall from the top
+    color_range = { 0, 2 * math.sqrt(9.8 * height) },   -- Ritter's front speed, 2 sqrt(g H)
     point_radius = spacing / 2,
   },
-  output = { fps = 60, frames = 300 },
+  output = { fps = 120, frames = 360 },
 }

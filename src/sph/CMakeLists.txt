@@ -7,6 +7,7 @@ add_library(sph STATIC
   SortedGrid.cpp
   Solver.cpp
   Export.cpp
+  WallIntegrals.cpp
 )
 target_include_directories(sph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph PUBLIC glm::glm OpenMP::OpenMP_CXX)

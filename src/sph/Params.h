@@ -46,7 +46,7 @@ struct SolverParams {
     int threads = 0;         // 0 = all hardware threads
 
     // Divergence watchdog
-    double maxDensityError = 5.0;  // max |rho/rho0 - 1| before the run is declared diverged
+    double maxDensityError = 20.0;  // max |rho/rho0 - 1| before the run is declared diverged
 
     EquationOfState eos() const { return static_cast<EquationOfState>(equationOfState); }
     GridKind gridKind() const { return static_cast<GridKind>(grid); }

@@ -79,6 +79,7 @@ Solver::Solver(const SceneDesc& scene)
     if (auto err = validate(scene.params)) throw SceneError(*err);
     params_ = scene.params;
     kernels_.setRadius(static_cast<float>(params_.smoothingRadius));
+    walls_.setRadius(kernels_.h);
     planes_ = scene.planes;
     obstacles_ = scene.obstacles;
     buildParticles(scene);
@@ -206,6 +207,7 @@ void Solver::setParams(const SolverParams& p) {
         const float scale = static_cast<float>((p.restDensity / params_.restDensity) * (before / after));
         for (float& m : particles_.mass) m *= scale;
         kernels_ = k;
+        walls_.setRadius(k.h);
     }
     params_ = p;
 }
@@ -290,7 +292,11 @@ void Solver::gatherPairData() {
 void Solver::finishDensity(std::size_t i, float sum, float count) {
     // rho_i = sum_j m_j W_poly6(r_ij) (paper 4.1), the particle itself included; clamped at rho0
     // so that no particle has a negative pressure.
-    const float rho = std::max(kernels_.poly6Coef * sum, eos_.rho0);
+    // Planes: the half-space beyond each plane mirrors the particle's fluid (WallIntegrals.h).
+    float beyond = 0.0f;
+    for (const Plane& p : planes_) beyond += walls_.density(p.signedDistance(particles_.position[i]));
+    beyond = std::min(beyond, 0.75f);  // corners: the half-spaces overlap
+    const float rho = std::max(kernels_.poly6Coef * sum / (1.0f - beyond), eos_.rho0);
     particles_.density[i] = rho;
     particles_.pressure[i] = eos_.pressure(rho);
     vol_[i] = meff_[i] / rho;
@@ -325,57 +331,53 @@ struct PairArrays {
     const float *x, *y, *z, *vx, *vy, *vz, *mass, *volume, *pressure;
 };
 
-struct DensitySums { float sum = 0, count = 0; };
+// Per-lane sums, carried across a particle's ranges and added across lanes once at the end.
+struct DensitySums { simd::vf sum = simd::splat(0.0f), count = simd::splat(0.0f); };
 
 // The arrays are padded with kLanes entries past the last particle (far away, massless), so a
 // vector load at the end of a range never reads outside them; lanes past the range are masked.
-inline void densityRange(const PairArrays& a, float xi, float yi, float zi, float h2, std::size_t b,
-                         std::size_t e, DensitySums& out) {
+inline void densityRange(const PairArrays& a, simd::vf x, simd::vf y, simd::vf z, simd::vf H2, std::size_t b,
+                         std::size_t e, DensitySums& acc) {
     using namespace simd;
-    const f8 x = splat(xi), y = splat(yi), z = splat(zi), H2 = splat(h2), zero = splat(0.0f), one = splat(1.0f);
-    f8 sum = zero, count = zero;
+    const vf zero = splat(0.0f), one = splat(1.0f);
     for (std::size_t j = b; j < e; j += kLanes) {
-        const f8 dx = x - load(a.x + j), dy = y - load(a.y + j), dz = z - load(a.z + j);
-        const f8 d = H2 - (dx * dx + dy * dy + dz * dz);
-        const f8 m = load(a.mass + j);
-        const i8 inside = (d > zero) & firstLanes(static_cast<std::ptrdiff_t>(e - j));
-        const f8 dm = select(inside, d, zero);
-        sum += m * dm * dm * dm;
-        count += select(inside & (m > zero), one, zero);
+        const vf dx = x - load(a.x + j), dy = y - load(a.y + j), dz = z - load(a.z + j);
+        const vf d = H2 - (dx * dx + dy * dy + dz * dz);
+        const vf m = load(a.mass + j);
+        const vi inside = (d > zero) & firstLanes(static_cast<std::ptrdiff_t>(e - j));
+        const vf dm = select(inside, d, zero);
+        acc.sum += m * dm * dm * dm;
+        acc.count += select(inside & (m > zero), one, zero);
     }
-    out.sum += simd::sum(sum);
-    out.count += simd::sum(count);
 }
 
-struct ForceRangeSums { float px = 0, py = 0, pz = 0, qx = 0, qy = 0, qz = 0, coincident = 0; };
+struct ForceSums8 {
+    simd::vf px = simd::splat(0.0f), py = px, pz = px, qx = px, qy = px, qz = px, coincident = px;
+};
 
-struct ParticleI { float x, y, z, vx, vy, vz, P; };
+struct ParticleI { simd::vf x, y, z, vx, vy, vz, P; };
 
-inline void forceRange(const PairArrays& a, const ParticleI& p, float h, float h2, float eps2, std::size_t b,
-                       std::size_t e, ForceRangeSums& out) {
+inline void forceRange(const PairArrays& a, const ParticleI& p, simd::vf H, simd::vf H2, simd::vf E2,
+                       std::size_t b, std::size_t e, ForceSums8& acc) {
     using namespace simd;
-    const f8 x = splat(p.x), y = splat(p.y), z = splat(p.z), vx = splat(p.vx), vy = splat(p.vy), vz = splat(p.vz);
-    const f8 Pi = splat(p.P), H = splat(h), H2 = splat(h2), E2 = splat(eps2), zero = splat(0.0f), one = splat(1.0f);
-    f8 px = zero, py = zero, pz = zero, qx = zero, qy = zero, qz = zero, coincident = zero;
+    const vf zero = splat(0.0f), one = splat(1.0f);
     for (std::size_t j = b; j < e; j += kLanes) {
-        const f8 dx = x - load(a.x + j), dy = y - load(a.y + j), dz = z - load(a.z + j);
-        const f8 r2 = dx * dx + dy * dy + dz * dz;
-        const i8 valid = firstLanes(static_cast<std::ptrdiff_t>(e - j));
-        const i8 inside = (r2 < H2) & valid;
-        const i8 apart = inside & (r2 > E2);  // excludes the particle itself and coincident ones
-        const f8 r = simd::sqrt(select(apart, r2, one));
-        const f8 hr = select(inside, H - r, zero);
-        const f8 V = load(a.volume + j);
-        const f8 sp = select(apart, (Pi + load(a.pressure + j)) * V * hr * hr / r, zero);
-        px += sp * dx; py += sp * dy; pz += sp * dz;
+        const vf dx = p.x - load(a.x + j), dy = p.y - load(a.y + j), dz = p.z - load(a.z + j);
+        const vf r2 = dx * dx + dy * dy + dz * dz;
+        const vi inside = (r2 < H2) & firstLanes(static_cast<std::ptrdiff_t>(e - j));
+        const vi apart = inside & (r2 > E2);  // excludes the particle itself and coincident ones
+        const vf r = simd::sqrt(select(apart, r2, one));
+        const vf hr = select(inside, H - r, zero);
+        const vf V = load(a.volume + j);
+        const vf sp = select(apart, (p.P + load(a.pressure + j)) * V * hr * hr / r, zero);
+        acc.px += sp * dx; acc.py += sp * dy; acc.pz += sp * dz;
         // Coincident neighbours (r = 0) still feel viscosity: (h - 0) weights their velocity.
-        const f8 sv = V * select(inside & ~apart, H, hr);
-        qx += sv * (load(a.vx + j) - vx); qy += sv * (load(a.vy + j) - vy); qz += sv * (load(a.vz + j) - vz);
-        coincident += select(inside & ~apart, one, zero);
+        const vf sv = V * select(inside & ~apart, H, hr);
+        acc.qx += sv * (load(a.vx + j) - p.vx);
+        acc.qy += sv * (load(a.vy + j) - p.vy);
+        acc.qz += sv * (load(a.vz + j) - p.vz);
+        acc.coincident += select(inside & ~apart, one, zero);
     }
-    out.px += simd::sum(px); out.py += simd::sum(py); out.pz += simd::sum(pz);
-    out.qx += simd::sum(qx); out.qy += simd::sum(qy); out.qz += simd::sum(qz);
-    out.coincident += simd::sum(coincident);
 }
 
 }  // namespace
@@ -384,16 +386,16 @@ void Solver::densityPassSorted(const SortedGrid& grid) {
     // Fast path: the same sum over contiguous candidate ranges, branch-free so it vectorises.
     // The candidate itself is in its own range (r = 0 gives the self term).
     const std::size_t n = particles_.size();
-    const float h2 = kernels_.h2;
+    const simd::vf H2 = simd::splat(kernels_.h2);
     const PairArrays a{px_.data(), py_.data(), pz_.data(), vx_.data(), vy_.data(), vz_.data(),
                        meff_.data(), vol_.data(), particles_.pressure.data()};
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-        const float xi = a.x[i], yi = a.y[i], zi = a.z[i];
-        DensitySums sums;
+        const simd::vf x = simd::splat(a.x[i]), y = simd::splat(a.y[i]), z = simd::splat(a.z[i]);
+        DensitySums acc;
         grid.forEachRange(particles_.position[i],
-                          [&](std::uint32_t b, std::uint32_t e) { densityRange(a, xi, yi, zi, h2, b, e, sums); });
-        finishDensity(i, sums.sum, sums.count - (meff_[i] > 0.0f ? 1.0f : 0.0f));
+                          [&](std::uint32_t b, std::uint32_t e) { densityRange(a, x, y, z, H2, b, e, acc); });
+        finishDensity(i, simd::sum(acc.sum), simd::sum(acc.count) - (meff_[i] > 0.0f ? 1.0f : 0.0f));
     }
 }
 
@@ -411,10 +413,15 @@ struct Solver::ForceSums {
 glm::vec3 Solver::finishAcceleration(std::size_t i, const ForceSums& f) const {
     const Kernels& K = kernels_;
     const glm::vec3 g(params_.gravityX, params_.gravityY, params_.gravityZ);
-    glm::vec3 a = g - (K.spikyGradCoef / (2.0f * particles_.density[i])) * f.pressure;
+    const float rhoi = particles_.density[i];
+    glm::vec3 a = g - (K.spikyGradCoef / (2.0f * rhoi)) * f.pressure;
+    // Planes push with the pressure the mirrored fluid beyond them would exert (WallIntegrals.h).
+    const float Pi = particles_.pressure[i];
+    if (Pi > 0.0f)
+        for (const Plane& p : planes_) a += (Pi / rhoi * walls_.gradient(p.signedDistance(particles_.position[i]))) * p.normal;
     if (params_.useViscosity) a += static_cast<float>(params_.viscosity) * K.viscLapCoef * f.viscosity;
-    if (params_.useBoundaryRepulsion) {
-        // Boundary repulsion (section 4.4): grows quadratically from 0 at distance d0 to A at contact.
+    if (params_.useBoundaryRepulsion && repulsionAtContact_ > 0.0f) {
+        // The paper's extra repulsion (section 4.4): grows quadratically from 0 at distance d0 to A at contact.
         const float d0 = repulsionRange_, A = repulsionAtContact_;
         for (const Plane& p : planes_) {
             const float d = p.signedDistance(particles_.position[i]);
@@ -458,26 +465,29 @@ void Solver::forcePassSorted(const SortedGrid& grid) {
     // neighbours (r below eps) are masked out of the pressure sum; if a particle has coincident
     // neighbours, a scalar pass adds their push along a fixed per-pair direction.
     const std::size_t n = particles_.size();
-    const float h = kernels_.h, h2 = kernels_.h2;
-    const float eps = 1e-6f * h, eps2 = eps * eps;
+    const float h = kernels_.h, eps = 1e-6f * h, eps2 = eps * eps;
+    const simd::vf H = simd::splat(h), H2 = simd::splat(kernels_.h2), E2 = simd::splat(eps2);
     const PairArrays a{px_.data(), py_.data(), pz_.data(), vx_.data(), vy_.data(), vz_.data(),
                        meff_.data(), vol_.data(), particles_.pressure.data()};
     const std::uint32_t* id = particles_.id.data();
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (particles_.kind[i]) { particles_.acceleration[i] = glm::vec3(0.0f); continue; }
-        const ParticleI p{a.x[i], a.y[i], a.z[i], a.vx[i], a.vy[i], a.vz[i], a.pressure[i]};
-        ForceRangeSums sums;
+        using simd::splat;
+        const ParticleI p{splat(a.x[i]), splat(a.y[i]), splat(a.z[i]), splat(a.vx[i]), splat(a.vy[i]),
+                          splat(a.vz[i]), splat(a.pressure[i])};
+        ForceSums8 acc;
         grid.forEachRange(particles_.position[i],
-                          [&](std::uint32_t b, std::uint32_t e) { forceRange(a, p, h, h2, eps2, b, e, sums); });
+                          [&](std::uint32_t b, std::uint32_t e) { forceRange(a, p, H, H2, E2, b, e, acc); });
         ForceSums f;
-        f.pressure = {sums.px, sums.py, sums.pz};
-        f.viscosity = {sums.qx, sums.qy, sums.qz};
-        if (sums.coincident > 1.0f) {  // more than the particle itself
+        f.pressure = {simd::sum(acc.px), simd::sum(acc.py), simd::sum(acc.pz)};
+        f.viscosity = {simd::sum(acc.qx), simd::sum(acc.qy), simd::sum(acc.qz)};
+        if (simd::sum(acc.coincident) > 1.0f) {  // more than the particle itself
             const glm::vec3* x = particles_.position.data();
+            const float Pi = a.pressure[i];
             grid.forEachNeighbor(static_cast<std::uint32_t>(i), x, [&](std::uint32_t j, const glm::vec3&, float r2) {
                 if (r2 > eps2) return;
-                f.pressure += ((p.P + a.pressure[j]) * a.volume[j] * h * h) * pairDirection(id[i], id[j]);
+                f.pressure += ((Pi + a.pressure[j]) * a.volume[j] * h * h) * pairDirection(id[i], id[j]);
             });
         }
         particles_.acceleration[i] = finishAcceleration(i, f);
@@ -493,9 +503,7 @@ void Solver::computeDensityPressure() {
 
 void Solver::computeForces() {
     repulsionRange_ = static_cast<float>(params_.boundaryDistance > 0 ? params_.boundaryDistance : 0.5 * kernels_.h);
-    const double c0 = eosSoundSpeed(params_);
-    repulsionAtContact_ = static_cast<float>(params_.boundaryRepulsion > 0 ? params_.boundaryRepulsion
-                                                                            : c0 * c0 / repulsionRange_);
+    repulsionAtContact_ = static_cast<float>(params_.boundaryRepulsion);
     if (params_.gridKind() == GridKind::Hash) forcePass(*hashGrid_);
     else forcePassSorted(*sortedGrid_);
 }

@@ -4,7 +4,7 @@
 //   2. neighbours    rebuild the spatial grid (paper's hash grid or the sorted grid)
 //   3. density       rho_i = sum_j m_j W_poly6, clamped at rho0; P_i from the EOS
 //   4. forces        pressure (Spiky gradient), viscosity (viscosity Laplacian), gravity,
-//                    boundary repulsion
+//                    boundary planes (the pressure of the mirrored fluid beyond them)
 //   5. time step     dt = C * min(h / max(1, v_max), sqrt(h / a_max), h / c_max), capped
 //   6. integrate     leapfrog: v += a (dt_prev + dt)/2, x += v dt (fluid only)
 //   7. boundaries    bounce off planes with restitution; no particle ends outside
@@ -25,6 +25,7 @@
 #include "ParticleSet.h"
 #include "Scene.h"
 #include "Stats.h"
+#include "WallIntegrals.h"
 
 namespace sph {
 
@@ -105,6 +106,7 @@ private:
     SolverParams params_;
     Kernels kernels_;
     Eos eos_;
+    WallIntegrals walls_;
     float repulsionRange_ = 0.1f, repulsionAtContact_ = 0.0f;  // boundary planes, per step
     ParticleSet particles_;
     std::vector<Plane> planes_;

@@ -6,7 +6,7 @@ namespace sph {
 
 void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
     const std::size_t n = position.size();
-    inv_ = 1.0f / h;
+    inv_ = static_cast<float>(kReach) / h;
     h2_ = h * h;
 
     // Bounding box of the particles in cell coordinates.

@@ -23,6 +23,10 @@ namespace sph {
 
 class SortedGrid {
 public:
+    // Cells are h / kReach wide and a particle visits kReach cells each way. Half-width cells
+    // (kReach = 2) visit a (2.5 h)^3 block instead of (3 h)^3, 42 % fewer candidates, but in 25
+    // shorter ranges instead of 9: measured no faster on the dam break, so cells are h wide.
+    static constexpr int kReach = 1;
     // Computes the cell of every particle and the order that sorts them by cell; the cell
     // ranges then describe the particles once the caller has permuted its arrays by order()
     // (new index k holds old index order()[k]).
@@ -38,21 +42,22 @@ public:
         const int cj = static_cast<int>(std::floor(x.y * inv_)) - lo_[1];
         const int ck = static_cast<int>(std::floor(x.z * inv_)) - lo_[2];
         if (dense_) {
-            const int i0 = std::max(ci - 1, 0), i1 = std::min(ci + 1, dim_[0] - 1);
-            const int k1 = std::min(ck + 1, dim_[2] - 1), j1 = std::min(cj + 1, dim_[1] - 1);
-            for (int k = std::max(ck - 1, 0); k <= k1; ++k)
-                for (int j = std::max(cj - 1, 0); j <= j1; ++j) {
+            const int R = kReach;
+            const int i0 = std::max(ci - R, 0), i1 = std::min(ci + R, dim_[0] - 1);
+            const int k1 = std::min(ck + R, dim_[2] - 1), j1 = std::min(cj + R, dim_[1] - 1);
+            for (int k = std::max(ck - R, 0); k <= k1; ++k)
+                for (int j = std::max(cj - R, 0); j <= j1; ++j) {
                     const std::size_t row = (static_cast<std::size_t>(k) * dim_[1] + j) * dim_[0];
                     const std::uint32_t b = cellStart_[row + i0], e = cellStart_[row + i1 + 1];
                     if (b < e) f(b, e);
                 }
             return;
         }
-        std::uint32_t keys[27];
+        std::uint32_t keys[(2 * kReach + 1) * (2 * kReach + 1) * (2 * kReach + 1)];
         int n = 0;
-        for (int dk = -1; dk <= 1; ++dk)
-            for (int dj = -1; dj <= 1; ++dj)
-                for (int di = -1; di <= 1; ++di)
+        for (int dk = -kReach; dk <= kReach; ++dk)
+            for (int dj = -kReach; dj <= kReach; ++dj)
+                for (int di = -kReach; di <= kReach; ++di)
                     keys[n++] = hashKey(ci + di + lo_[0], cj + dj + lo_[1], ck + dk + lo_[2]);
         std::sort(keys, keys + n);  // colliding keys would visit a cell twice
         n = static_cast<int>(std::unique(keys, keys + n) - keys);
