@@ -680,10 +680,10 @@ StepStats Solver::step(double maxDt) {
     s.dt = dt;
 
     integrate(dt);                                   // 6. integrate the fluid
-    applyBoundaries(dt);                             // 7. planes: bounce, never outside
     time_ += dt;
-    placeObstacles(time_, dt);                       // obstacles at the new time, for the
-                                                     // next step and for the snapshot
+    placeObstacles(time_, dt);                       // obstacles at the new time (for the
+                                                     // boundaries, the next step, the snapshot)
+    applyBoundaries(dt);                             // 7. planes and boxes: never inside them
     collectStats(s);                                 // 8. diagnostics
     s.time = time_;
     s.simulateMs = msSince(t0) - s.neighborMs;

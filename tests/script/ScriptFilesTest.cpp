@@ -27,7 +27,7 @@ TEST_CASE("dam_break.lua: the paper's particle counts at a spacing of about h/2"
         const glm::vec3 e = size(d.fluids[0]);
         const double spacing = std::cbrt(double(e.x) * e.y * e.z / double(n));
         CHECK(spacing == doctest::Approx(0.1).epsilon(0.01));
-        CHECK(e.y / e.x == doctest::Approx(1.2));
+        CHECK(e.y == doctest::Approx(1.2));  // a fixed height: the paper's soft fluid is crushed in tall columns
         CHECK(e.z / e.x == doctest::Approx(2.0));
         CHECK(d.planes.size() == 6);
 

@@ -62,22 +62,24 @@ TEST_CASE("a fluid block given by count holds exactly that many particles") {
 
 TEST_CASE("a block of fluid settles in a box: no escapes, no NaN, bounded density error") {
     SceneDesc sc = boxScene({0, 0, 0}, {0.6f, 0.6f, 0.6f}, 0.1, {1.2f, 1.0f, 0.6f});
-    sc.params.viscosity = 0.2;  // settles within the test's simulated time
+    // The paper's fluid, made 100 times stiffer (c = 45 m/s) so that it behaves as a liquid
+    // should; the paper's own K = 20 compresses by e^(g d / K) under its own weight.
+    sc.params.stiffness = 2000.0;
+    sc.params.viscosity = 0.1;
     Solver s(sc);
     double keEarly = 0.0;
     FrameStats f;
-    for (int frame = 1; frame <= 360; ++frame) {
+    for (int frame = 1; frame <= 240; ++frame) {
         f = s.advanceTo(frame / 120.0);
         REQUIRE_FALSE(s.divergence(f.last));
         CHECK(f.last.escaped == 0);
         CHECK(f.last.nanCount == 0);
-        if (frame == 60) keEarly = f.last.kineticEnergy;
+        if (frame == 30) keEarly = f.last.kineticEnergy;
     }
-    // The paper's soft fluid (K = 20) compresses under its own weight: rho0 exp(g d / K) at
-    // depth d is ~16 % at the bottom of this 0.3 m layer; the bound allows the settling waves.
-    CHECK(f.last.densityErrorMax < 0.35);
-    CHECK(f.last.densityErrorMean < 0.15);
-    CHECK(f.last.kineticEnergy < 0.5 * keEarly);
+    // Stated bound: compression below 5 % anywhere, 1.5 % on average, once the splash has settled.
+    CHECK(f.last.densityErrorMax < 0.05);
+    CHECK(f.last.densityErrorMean < 0.015);
+    CHECK(f.last.kineticEnergy < 0.2 * keEarly);
     for (const auto& x : s.particles().position) {
         CHECK(x.y >= 0.0f);
         CHECK(x.x <= 1.2f);
@@ -155,13 +157,13 @@ TEST_CASE("an obstacle moving into the fluid pushes it") {
     const double x0 = centreOfMass(s).x;
     s.advanceTo(0.4);
     CHECK(centreOfMass(s).x > x0 + 0.1);
-    // The obstacle followed its motion and no fluid is inside it (beyond the last step's motion).
+    // The obstacle followed its motion and no fluid is inside it.
     const auto& p = s.particles();
     int inside = 0;
     for (std::size_t i = 0; i < p.size(); ++i) {
         if (!p.isFluid(i) && p.localOffset[i] == glm::vec3(-0.05f, -0.45f, -0.25f))
             CHECK(p.position[i].x == doctest::Approx(0.2 + 0.6 - 0.05).epsilon(1e-4));
-        if (p.isFluid(i) && p.position[i].x > 0.7f && p.position[i].x < 0.88f && p.position[i].y < 1.0f) ++inside;
+        if (p.isFluid(i) && p.position[i].x > 0.7f && p.position[i].x < 0.9f && p.position[i].y < 1.0f) ++inside;
     }
     CHECK(inside == 0);
 }
