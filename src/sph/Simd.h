@@ -4,6 +4,8 @@
 //
 // We write the lanes out rather than rely on `#pragma omp simd`: GCC 12 vectorised those loops
 // but took the scalar fallback at run time for the short candidate ranges (3 cells of a row).
+// Rejected: replacing sqrt and the division by an rsqrt estimate plus a Newton step measured
+// 8 % slower on the dam break (AMD EPYC): the square root and division are not what limits it.
 #pragma once
 
 #include <cmath>

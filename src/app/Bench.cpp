@@ -1,0 +1,210 @@
+#include "Bench.h"
+
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+
+#include "FrameRecord.h"
+#include "HeadlessRenderer.h"
+#include "OffscreenContext.h"
+#include "Simulation.h"
+
+namespace sph::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+std::string cpuModel() {
+    std::ifstream in("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(in, line))
+        if (line.rfind("model name", 0) == 0) {
+            const auto colon = line.find(':');
+            return colon == std::string::npos ? line : line.substr(colon + 2);
+        }
+    return "unknown CPU";
+}
+
+double peakRssMiB() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_maxrss / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+struct BenchRow {
+    std::size_t particles = 0, obstacleParticles = 0;
+    std::string grid;
+    int threads = 0;
+    RunTotals totals;
+    double neighbors = 0.0;
+    std::size_t solverBytes = 0;
+    double rssMiB = 0.0;
+
+    double stepMs() const { return totals.steps ? (totals.neighborMs + totals.simulateMs) / totals.steps : 0.0; }
+    double particleStepsPerSecond() const {
+        const double s = (totals.neighborMs + totals.simulateMs) / 1000.0;
+        return s > 0 ? static_cast<double>(particles) * totals.steps / s : 0.0;
+    }
+    double stepsPerSimulatedSecond() const { return totals.simulatedSeconds > 0 ? totals.steps / totals.simulatedSeconds : 0.0; }
+    double share(double part) const {
+        const double all = totals.neighborMs + totals.simulateMs + totals.graphicsUpdateMs + totals.drawMs;
+        return all > 0 ? 100.0 * part / all : 0.0;
+    }
+};
+
+}  // namespace
+
+int runBench(const BenchOptions& opt) {
+    const std::string scene = opt.scene.empty() ? dataDir() + "/scripts/dam_break.lua" : opt.scene;
+    std::vector<long long> counts = opt.counts;
+    if (counts.empty()) counts = {48958, 98958, 210504};
+    // Frames timed per run after one warm-up frame (the first touches all memory). The gate
+    // lifts at 0.05 s, so a run covers the release of the column.
+    const int frames = opt.seconds > 0 ? std::max(1, static_cast<int>(opt.seconds * 120.0 + 0.5)) : (opt.quick ? 3 : 24);
+    const int allThreads = omp_get_num_procs();
+    std::vector<int> threadCounts = {1};
+    if (allThreads > 1) threadCounts.push_back(allThreads);
+
+    // Offscreen rendering, as in a headless run, so that graphics update and draw are measured.
+    std::unique_ptr<render::OffscreenContext> context;
+    std::unique_ptr<render::HeadlessRenderer> renderer;
+    try {
+        context = std::make_unique<render::OffscreenContext>(640, 360);
+        renderer = std::make_unique<render::HeadlessRenderer>(*context, std::filesystem::path(dataDir()) / "shaders");
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sphsim bench: no offscreen rendering (%s): graphics update and draw are not timed\n", e.what());
+        renderer.reset();
+        context.reset();
+    }
+
+    const std::string cpu = cpuModel();
+    fmt::print("sphsim bench: {} | {} hardware threads | {} frames of 1/120 s per run{}\n", cpu, allThreads, frames,
+               opt.quick ? " (quick)" : "");
+    std::vector<BenchRow> rows;
+    for (long long n : counts) {
+        for (const char* grid : {"sorted", "hash"}) {
+            for (int threads : threadCounts) {
+                BenchRow row;
+                row.grid = grid;
+                row.threads = threads;
+                std::unique_ptr<Simulation> sim;
+                try {
+                    sim = std::make_unique<Simulation>(scene, script::Overrides{{"particles", std::to_string(n)},
+                                                                                  {"grid", grid},
+                                                                                  {"threads", std::to_string(threads)}});
+                } catch (const std::exception& e) {
+                    std::fprintf(stderr, "sphsim bench: %s\n", e.what());
+                    return 2;
+                }
+                omp_set_num_threads(threads);
+                Snapshot snapshot;
+                double neighborSum = 0.0;
+                for (int f = 0; f <= frames; ++f) {
+                    const auto t0 = Clock::now();
+                    FrameRecord rec;
+                    rec.stats = sim->advanceFrame();
+                    if (auto why = sim->divergence(rec.stats)) {
+                        std::fprintf(stderr, "sphsim bench: %lld particles, %s grid: diverged at frame %d: %s\n", n, grid,
+                                     rec.stats.frame, why->c_str());
+                        return 3;
+                    }
+                    if (renderer) {
+                        const auto tg = Clock::now();
+                        sim->fillSnapshot(snapshot);
+                        const double fillMs = msSince(tg);
+                        render::FrameTimings t;
+                        renderer->render(snapshot, sim->renderOptions(), &t);
+                        rec.graphicsUpdateMs = fillMs + 1000.0 * t.uploadSeconds;
+                        rec.drawMs = 1000.0 * t.drawSeconds;
+                    }
+                    rec.totalMs = msSince(t0);
+                    rec.fluidParticles = sim->solver().fluidCount();
+                    if (f == 0) continue;  // warm-up
+                    row.totals.add(rec, 1.0 / sim->fps());
+                    neighborSum += rec.stats.last.neighborsPerParticle;
+                }
+                row.particles = sim->solver().fluidCount();
+                row.obstacleParticles = sim->solver().obstacleCount();
+                row.neighbors = neighborSum / frames;
+                row.solverBytes = sim->solver().memoryBytes();
+                row.rssMiB = peakRssMiB();
+                fmt::print(stderr, "  {:>7} particles  {:<6} grid  {} thread{}: {:8.2f} ms/step\n", row.particles, grid,
+                           threads, threads > 1 ? "s" : "", row.stepMs());
+                rows.push_back(std::move(row));
+            }
+        }
+    }
+
+    // Table 1 and Table 2, next to the paper's figures.
+    auto paper = [](std::size_t n) -> const PaperRow* {
+        for (const PaperRow& p : paperTables())
+            if (p.particles == n) return &p;
+        return nullptr;
+    };
+    fmt::print("\nTable 1. Minutes per simulated second (paper: Guy, Table 1)\n");
+    fmt::print("  {:>9} {:>7} {:>8} {:>12} {:>10} {:>10}\n", "particles", "grid", "threads", "this run", "paper", "speed-up");
+    for (const BenchRow& r : rows) {
+        const PaperRow* p = paper(r.particles);
+        const double mine = r.totals.minutesPerSimulatedSecond();
+        fmt::print("  {:>9} {:>7} {:>8} {:>12.4f} {:>10} {:>10}\n", r.particles, r.grid, r.threads, mine,
+                   p ? fmt::format("{:.1f}", p->minutesPerSecond) : "-",
+                   p && mine > 0 ? fmt::format("{:.0f}x", p->minutesPerSecond / mine) : "-");
+    }
+    fmt::print("\nTable 2. Shares of the frame time: neighbour search / simulation / graphics update / draw\n");
+    fmt::print("  {:>9} {:>7} {:>8}   {:>29}   {:>29}\n", "particles", "grid", "threads", "this run", "paper");
+    for (const BenchRow& r : rows) {
+        const PaperRow* p = paper(r.particles);
+        const RunTotals& t = r.totals;
+        fmt::print("  {:>9} {:>7} {:>8}   {:5.1f}% {:5.1f}% {:5.1f}% {:5.1f}%   {}\n", r.particles, r.grid, r.threads,
+                   r.share(t.neighborMs), r.share(t.simulateMs), r.share(t.graphicsUpdateMs), r.share(t.drawMs),
+                   p ? fmt::format("{:5.1f}% {:5.1f}% {:5.1f}% {:5.1f}%", p->neighbor, p->simulate, p->graphicsUpdate, p->draw)
+                     : "-");
+    }
+    fmt::print("\nSolver figures (neighbour search + simulation; graphics excluded)\n");
+    fmt::print("  {:>9} {:>7} {:>8} {:>10} {:>14} {:>10} {:>10} {:>10} {:>11} {:>9}\n", "particles", "grid", "threads",
+               "ms/step", "particle-st/s", "steps/s_sim", "neighbours", "search %", "solver MiB", "B/part");
+    for (const BenchRow& r : rows) {
+        const double search = r.totals.neighborMs + r.totals.simulateMs > 0
+                                  ? 100.0 * r.totals.neighborMs / (r.totals.neighborMs + r.totals.simulateMs) : 0.0;
+        fmt::print("  {:>9} {:>7} {:>8} {:>10.2f} {:>14.3g} {:>10.0f} {:>10.1f} {:>9.1f}% {:>11.1f} {:>9.0f}\n", r.particles,
+                   r.grid, r.threads, r.stepMs(), r.particleStepsPerSecond(), r.stepsPerSimulatedSecond(), r.neighbors,
+                   search, r.solverBytes / 1048576.0,
+                   static_cast<double>(r.solverBytes) / static_cast<double>(r.particles + r.obstacleParticles));
+    }
+    fmt::print("  peak resident memory of the process: {:.0f} MiB\n", peakRssMiB());
+
+    if (!opt.csv.empty()) {
+        std::FILE* f = std::fopen(opt.csv.c_str(), "w");
+        if (!f) {
+            std::fprintf(stderr, "sphsim bench: cannot write %s\n", opt.csv.c_str());
+            return 2;
+        }
+        fmt::print(f, "cpu,particles,obstacle_particles,grid,threads,frames,steps,simulated_s,minutes_per_simulated_s,"
+                      "neighbor_share,simulate_share,graphics_update_share,draw_share,ms_per_step,particle_steps_per_s,"
+                      "steps_per_simulated_s,neighbors_per_particle,solver_bytes,bytes_per_particle,peak_rss_mib\n");
+        for (const BenchRow& r : rows) {
+            const RunTotals& t = r.totals;
+            fmt::print(f, "\"{}\",{},{},{},{},{},{},{:.6g},{:.6g},{:.4g},{:.4g},{:.4g},{:.4g},{:.6g},{:.6g},{:.6g},{:.4g},{},{:.1f},{:.1f}\n",
+                       cpu, r.particles, r.obstacleParticles, r.grid, r.threads, t.frames, t.steps, t.simulatedSeconds,
+                       t.minutesPerSimulatedSecond(), r.share(t.neighborMs), r.share(t.simulateMs),
+                       r.share(t.graphicsUpdateMs), r.share(t.drawMs), r.stepMs(), r.particleStepsPerSecond(),
+                       r.stepsPerSimulatedSecond(), r.neighbors, r.solverBytes,
+                       static_cast<double>(r.solverBytes) / static_cast<double>(r.particles + r.obstacleParticles), r.rssMiB);
+        }
+        std::fclose(f);
+    }
+    return 0;
+}
+
+}  // namespace sph::app
