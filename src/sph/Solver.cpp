@@ -225,6 +225,16 @@ void Solver::setObstacleMotions(const std::vector<ObstacleDesc>& obstacles) {
 
 void Solver::setPlanes(const std::vector<Plane>& planes) { planes_ = planes; }
 
+void Solver::restoreState(const State& s) {
+    if (s.particles.size() != particles_.size())
+        throw SceneError("the saved state has " + std::to_string(s.particles.size()) + " particles, the scene " +
+                         std::to_string(particles_.size()));
+    particles_ = s.particles;
+    time_ = s.time;
+    previousDt_ = s.previousDt;
+    placeObstacles(time_, 0.0);
+}
+
 void Solver::placeObstacles(double t, double /*dt*/) {
     if (obstacles_.empty()) return;
     for (std::size_t o = 0; o < obstacles_.size(); ++o) {
@@ -293,9 +303,14 @@ void Solver::finishDensity(std::size_t i, float sum, float count) {
     // rho_i = sum_j m_j W_poly6(r_ij) (paper 4.1), the particle itself included; clamped at rho0
     // so that no particle has a negative pressure.
     // Planes: the half-space beyond each plane mirrors the particle's fluid (WallIntegrals.h).
-    float beyond = 0.0f;
-    for (const Plane& p : planes_) beyond += walls_.density(p.signedDistance(particles_.position[i]));
-    beyond = std::min(beyond, 0.75f);  // corners: the half-spaces overlap
+    // Near an edge or corner the half-spaces beyond the planes overlap: adding their fractions
+    // counts the overlap twice and overestimates the density (by 14 % on an edge and 47 % in a
+    // corner at h = 2 spacings, which blows up a stiff Tait fluid). The fraction left inside is
+    // the product of the fractions inside each plane (exact for orthogonal planes and a kernel
+    // separable in the planes' normals, close for Poly6: 5.7 % and 7.2 % there, single-plane 3.3 %).
+    float inside = 1.0f;
+    for (const Plane& p : planes_) inside *= 1.0f - walls_.density(p.signedDistance(particles_.position[i]));
+    const float beyond = 1.0f - std::max(inside, 0.125f);
     const float rho = std::max(kernels_.poly6Coef * sum / (1.0f - beyond), eos_.rho0);
     particles_.density[i] = rho;
     particles_.pressure[i] = eos_.pressure(rho);

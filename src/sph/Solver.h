@@ -76,6 +76,15 @@ public:
     std::size_t gridMemoryBytes() const;
     std::size_t memoryBytes() const;  // particles + grid
 
+    // A copy of the dynamic state (particles, time, integrator memory), to rewind to after a
+    // divergence. Parameters, planes and obstacles are not part of it.
+    struct State {
+        ParticleSet particles;
+        double time = 0.0, previousDt = 0.0;
+    };
+    State saveState() const { return {particles_, time_, previousDt_}; }
+    void restoreState(const State& s);
+
     // Why the run should stop (NaN, escapes, density error, step collapse), or nothing.
     std::optional<std::string> divergence(const StepStats& s) const;
 

@@ -261,3 +261,16 @@ TEST_CASE("bad scenes and parameters are rejected before they reach the solver")
         CHECK(s.params().viscosity == doctest::Approx(0.018));
     }
 }
+
+TEST_CASE("a saved state rewinds the run exactly") {
+    SceneDesc sc = boxScene({0, 0, 0}, {0.5f, 0.6f, 0.4f}, 0.1, {1.2f, 1.0f, 0.4f});
+    Solver s(sc);
+    s.advanceTo(0.05);
+    const Solver::State saved = s.saveState();
+    s.advanceTo(0.1);
+    const std::vector<glm::vec3> first(s.particles().position);
+    s.restoreState(saved);
+    CHECK(s.time() == 0.05);
+    s.advanceTo(0.1);
+    CHECK(std::memcmp(first.data(), s.particles().position.data(), first.size() * sizeof(glm::vec3)) == 0);
+}
