@@ -11,6 +11,7 @@ Simulation::Simulation(std::string scenePath, script::Overrides overrides)
     scene_ = script::loadScene(path_, overrides_);
     solver_ = std::make_unique<Solver>(scene_.desc);
     render_ = scene_.desc.render;
+    fps_ = scene_.desc.output.fps;
 }
 
 Simulation::~Simulation() = default;
@@ -42,35 +43,71 @@ bool Simulation::applyReload() {
         scene_ = std::move(next);
         ++reload_.reloads;
         reload_.lastError.clear();
+        reload_.errorFile.clear();
+        reload_.errorLine = 0;
         reload_.lastReloadTime = solver_->time();
         reload_.lastReloadWall = std::chrono::system_clock::now();
         std::fprintf(stderr, "sphsim: reloaded %s at t = %.4f s (reload %d)\n", path_.c_str(), solver_->time(),
                      reload_.reloads);
         return true;
     } catch (const script::ScriptError& e) {
-        reload_.lastError = e.what();
+        recordError(e.what(), e.file(), e.line());
         if (watcher_ && !e.files().empty()) watcher_->setFiles(e.files());
     } catch (const std::exception& e) {
-        reload_.lastError = path_ + ": " + e.what();
+        recordError(path_ + ": " + e.what(), path_, 0);
     }
     ++reload_.failures;
     std::fprintf(stderr, "sphsim: reload rejected, still running the last good scene: %s\n", reload_.lastError.c_str());
     return false;
 }
 
-void Simulation::reset() {
-    script::LoadedScene next = script::loadScene(path_, overrides_);
-    auto solver = std::make_unique<Solver>(next.desc);
-    solver_ = std::move(solver);
-    render_ = next.desc.render;
-    if (watcher_) watcher_->setFiles(next.files);
-    scene_ = std::move(next);
-    frame_ = 0;
+void Simulation::recordError(const std::string& message, const std::string& file, int line) {
+    reload_.lastError = message;
+    reload_.errorFile = file;
+    reload_.errorLine = line;
 }
 
-FrameStats Simulation::advanceFrame() {
-    const double frameEnd = (frame_ + 1) / scene_.desc.output.fps;
-    FrameStats f = solver_->advanceTo(frameEnd, [this] { pollReload(); });
+void Simulation::reset(const script::Overrides& sceneParams) {
+    // The reset reads the file as it is now, so a save seen by the watcher before this point
+    // needs no reload of its own afterwards.
+    if (watcher_) watcher_->takeChange();
+    script::Overrides overrides = overrides_;
+    for (const auto& [name, value] : sceneParams) {
+        std::erase_if(overrides, [&](const auto& o) { return o.first == name; });
+        overrides.emplace_back(name, value);
+    }
+    script::LoadedScene next;
+    std::unique_ptr<Solver> solver;
+    try {
+        next = script::loadScene(path_, overrides);
+        solver = std::make_unique<Solver>(next.desc);
+    } catch (const script::ScriptError& e) {
+        recordError(e.what(), e.file(), e.line());
+        if (watcher_ && !e.files().empty()) watcher_->setFiles(e.files());
+        throw;
+    } catch (const std::exception& e) {
+        recordError(path_ + ": " + e.what(), path_, 0);
+        throw;
+    }
+    solver_ = std::move(solver);
+    render_ = next.desc.render;
+    fps_ = next.desc.output.fps;
+    if (watcher_) watcher_->setFiles(next.files);
+    scene_ = std::move(next);
+    overrides_ = std::move(overrides);
+    frame_ = 0;
+    ++resets_;
+    reload_.lastError.clear();
+    reload_.errorFile.clear();
+    reload_.errorLine = 0;
+}
+
+FrameStats Simulation::advanceFrame(const std::function<void()>& betweenSteps) {
+    const double frameEnd = (frame_ + 1) / fps_;
+    FrameStats f = solver_->advanceTo(frameEnd, [&] {
+        pollReload();
+        if (betweenSteps) betweenSteps();
+    });
     f.frame = ++frame_;
     return f;
 }
@@ -142,7 +179,7 @@ void Simulation::fillSnapshot(Snapshot& s) const {
         s.obstacles.push_back({solver_->obstaclePose(o).position, solver_->obstacles()[o].halfExtents});
     s.fluidCount = solver_->fluidCount();
     s.obstacleCount = solver_->obstacleCount();
-    ++s.serial;
+    s.serial = ++serial_;
 }
 
 }  // namespace sph::app

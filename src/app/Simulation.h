@@ -5,6 +5,8 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,6 +23,8 @@ struct ReloadStatus {
     int reloads = 0;               // reloads applied so far
     int failures = 0;              // broken edits rejected
     std::string lastError;         // "file:line: message" of the last rejected edit, "" if none
+    std::string errorFile;         // where that error is (empty: not tied to a file)
+    int errorLine = 0;             // its line (0: the file as a whole)
     double lastReloadTime = -1.0;  // simulated time when the last reload took effect
     std::chrono::system_clock::time_point lastReloadWall{};
 };
@@ -34,18 +38,25 @@ public:
     // Watches the scene file and its includes; a save is applied at the next step boundary.
     void enableHotReload();
 
-    // Advances to the next output frame (1/fps later). Pending reloads are applied between
-    // the steps. Returns the frame's statistics; check divergence() afterwards.
-    FrameStats advanceFrame();
+    // Advances to the next output frame (1/fps later). Pending reloads, and then betweenSteps
+    // when given (the window's queued commands), run before every step. betweenSteps must not
+    // call reset(): the solver is in the middle of a frame. Returns the frame's statistics;
+    // check divergence() afterwards. Throws script::ScriptError when a motion function fails.
+    FrameStats advanceFrame(const std::function<void()>& betweenSteps = {});
     std::optional<std::string> divergence(const FrameStats& f) const { return solver_->divergence(f.last); }
 
     // Applies a reload now if the watcher saw a change (true if it tried).
     bool pollReload();
     // Reloads the script and rebuilds all particles from it (the "reset" of the window).
-    void reset();
+    // sceneParams (NAME=VALUE of the scene's param() declarations) replace the command line's
+    // values for those names from now on. Throws ScriptError or SceneError and then leaves the
+    // running scene, and the overrides, as they were. Only between frames.
+    void reset(const script::Overrides& sceneParams = {});
     // Applies new solver parameters (validated; throws SceneError, changing nothing).
     void setParams(const SolverParams& p) { solver_->setParams(p); }
 
+    // Copies what the renderer needs; out.serial becomes this simulation's next serial, so
+    // serials increase across all the buffers a caller fills in turn.
     void fillSnapshot(Snapshot& out) const;
 
     const Solver& solver() const { return *solver_; }
@@ -54,12 +65,17 @@ public:
     RenderOptions& renderOptions() { return render_; }
     const RenderOptions& renderOptions() const { return render_; }
     int frame() const { return frame_; }
-    double fps() const { return scene_.desc.output.fps; }
+    // Output frames per simulated second; an edit of output.fps takes effect on reset, so the
+    // frame grid stays regular while the scene runs.
+    double fps() const { return fps_; }
+    int resets() const { return resets_; }
+    const script::Overrides& overrides() const { return overrides_; }
     const ReloadStatus& reloadStatus() const { return reload_; }
     const std::string& scenePath() const { return path_; }
 
 private:
     bool applyReload();
+    void recordError(const std::string& message, const std::string& file, int line);
 
     std::string path_;
     script::Overrides overrides_;
@@ -69,6 +85,9 @@ private:
     RenderOptions render_;
     ReloadStatus reload_;
     int frame_ = 0;
+    double fps_ = 120.0;
+    int resets_ = 0;
+    mutable std::uint64_t serial_ = 0;  // a count of snapshots, not part of the scene's state
 };
 
 // The bounding box of the axis-aligned planes (for drawing); unbounded axes take fallback's.

@@ -35,11 +35,11 @@ std::string describe(lua_State* L, int index) {
 }  // namespace
 
 sph::ObstacleMotion makeLuaMotion(std::shared_ptr<LuaState> state, const LuaValue& function,
-                                  glm::vec3 position, std::string obstacleName) {
+                                  std::string obstacleName) {
     const int ref = function.functionRef;
     const std::string chunk = function.chunk;
     const int line = function.line;
-    return [state = std::move(state), ref, chunk, line, position,
+    return [state = std::move(state), ref, chunk, line,
             name = std::move(obstacleName)](double t) -> sph::ObstaclePose {
         char when[64];
         std::snprintf(when, sizeof when, "%g", t);
@@ -68,7 +68,7 @@ sph::ObstacleMotion makeLuaMotion(std::shared_ptr<LuaState> state, const LuaValu
                     describe(L, top + 2);
         lua_settop(L, top);
         if (!error.empty()) throw ScriptError(chunk, line, prefix + error);
-        pose.position = position + *displacement;
+        pose.position = *displacement;  // the solver adds the declared centre (sph::ObstaclePose)
         if (hasVelocity) {
             pose.velocity = *velocity;
             pose.hasVelocity = true;

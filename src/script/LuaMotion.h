@@ -19,8 +19,10 @@ namespace sph::script {
 
 class LuaState;
 
-// function: a LuaValue of type Function read from state. Calls throw ScriptError.
+// function: a LuaValue of type Function read from state. The pose's position is the
+// displacement the function returns (the solver adds the obstacle's declared centre).
+// Calls throw ScriptError.
 sph::ObstacleMotion makeLuaMotion(std::shared_ptr<LuaState> state, const LuaValue& function,
-                                  glm::vec3 position, std::string obstacleName);
+                                  std::string obstacleName);
 
 }  // namespace sph::script

@@ -172,7 +172,7 @@ std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::sh
         o.spacing = positive(b, "spacing", 0.0);
         o.line = item->line;
         if (const LuaValue* fn = b.function("motion")) {
-            o.motion = makeLuaMotion(state, *fn, o.position, o.name);
+            o.motion = makeLuaMotion(state, *fn, o.name);
             o.motion(0.0);  // fail at load rather than in the middle of a run
         }
         lines.push_back(item->line);

@@ -1,5 +1,7 @@
 #include "HashGrid.h"
 
+#include "Kernels.h"
+
 #include <cmath>
 
 namespace sph {
@@ -93,8 +95,8 @@ void HashGrid::build(const std::vector<glm::vec3>& position, float h) {
     const float inv = 1.0f / h;
     for (std::size_t p = 0; p < n; ++p) {
         const glm::vec3& x = position[p];
-        Cell* c = cellFor(static_cast<int>(std::floor(x.x * inv)), static_cast<int>(std::floor(x.y * inv)),
-                          static_cast<int>(std::floor(x.z * inv)));
+        Cell* c = cellFor(cellIndex(x.x, inv), cellIndex(x.y, inv),
+                          cellIndex(x.z, inv));
         c->particles.push_back(static_cast<std::uint32_t>(p));
         particleCell_[p] = c;
     }

@@ -4,6 +4,8 @@
 // r -> 0: coincident particles must never produce NaN or infinity.
 #pragma once
 
+#include <cmath>
+
 #include <glm/glm.hpp>
 
 namespace sph {
@@ -71,5 +73,16 @@ struct Kernels {
                (-rr * rr * rr / (2.0f * h3) + rr * rr / h2 + h / (2.0f * rr) - 1.0f);
     }
 };
+
+// The grid cell index of coordinate x for cells of width 1/invWidth. A non-finite or huge
+// coordinate (a diverged particle) maps to a clamped cell instead of overflowing the integer:
+// the grids must survive one bad step so that the solver can report it.
+inline int cellIndex(float x, float invWidth) {
+    const float c = std::floor(x * invWidth);
+    constexpr float kLimit = 1 << 29;
+    if (!(c > -kLimit)) return -(1 << 29);  // also NaN
+    if (!(c < kLimit)) return 1 << 29;
+    return static_cast<int>(c);
+}
 
 }  // namespace sph

@@ -200,18 +200,26 @@ std::optional<SolverParams> preset(std::string_view name, double spacing, double
     SolverParams p;  // the defaults are the paper's constants
     if (name == "paper") return p;
     if (name == "water") {
-        // SI water: rho0 = 1000 kg/m^3, kinematic viscosity of water is 1e-6 m^2/s, but SPH at
-        // this resolution needs an artificial floor; the scene may override it.
+        // SI water. The particle spacing sets the resolution: h = 2 spacings (about 30
+        // neighbours in 3D). Tait's equation with gamma_t = 7 and c0 = 10 x the expected top
+        // speed (Mach 0.1) keeps density errors near 1 % (they scale as Mach^2).
         const double s = spacing > 0.0 ? spacing : 0.01;
         const double vmax = expectedMaxSpeed > 0.0 ? expectedMaxSpeed : 2.0;
-        const double c0 = 10.0 * vmax;  // Mach 0.1: density errors near 1 %
+        const double c0 = 10.0 * vmax;
         p.smoothingRadius = 2.0 * s;
         p.restDensity = 1000.0;
         p.equationOfState = static_cast<int>(EquationOfState::Tait);
         p.taitExponent = 7.0;
         p.soundSpeed = c0;
         p.stiffness = c0 * c0;  // B = rho0 c0^2 / 7 is formed from c0 in the EOS
-        p.viscosity = 1e-6;
+        // Water's kinematic viscosity, 1e-6 m^2/s, damps nothing at these resolutions: the
+        // particle noise of a weakly compressible fluid is damped by an artificial viscosity,
+        // here Monaghan's alpha form nu = alpha h c0 / 8 with alpha = kWaterViscosityAlpha.
+        // For a 0.1 m column at 20 particles across this is ~7e-4 m^2/s, a Reynolds number
+        // U a / nu of ~150 instead of water's ~1e5: the flow is too viscous in thin layers and
+        // boundary layers, while the bulk of a dam break (inertia and gravity) is unaffected.
+        constexpr double kWaterViscosityAlpha = 0.1;   // scripts/validation/ use the same default
+        p.viscosity = kWaterViscosityAlpha * p.smoothingRadius * c0 / 8.0;
         p.gravityY = -9.81;
         p.courantFactor = 0.4;
         p.maxTimeStep = 1e-3;

@@ -128,6 +128,7 @@ void Solver::buildParticles(const SceneDesc& scene) {
     }
     if (total == 0) throw SceneError("the scene has no fluid particles (add a fluid block)");
     spacing_ = std::cbrt(blocks[0].step.x * blocks[0].step.y * blocks[0].step.z);
+    walls_.calibrate(static_cast<float>(spacing_));
     if (kernels_.h < 1.01 * spacing_)
         throw SceneError("smoothing_radius " + std::to_string(kernels_.h) + " is not larger than the particle spacing " +
                          std::to_string(spacing_) + ": particles would have no neighbours");
@@ -208,6 +209,7 @@ void Solver::setParams(const SolverParams& p) {
         for (float& m : particles_.mass) m *= scale;
         kernels_ = k;
         walls_.setRadius(k.h);
+        walls_.calibrate(static_cast<float>(spacing_));
     }
     params_ = p;
 }
@@ -430,11 +432,18 @@ glm::vec3 Solver::finishAcceleration(std::size_t i, const ForceSums& f) const {
     const glm::vec3 g(params_.gravityX, params_.gravityY, params_.gravityZ);
     const float rhoi = particles_.density[i];
     glm::vec3 a = g - (K.spikyGradCoef / (2.0f * rhoi)) * f.pressure;
-    // Planes push with the pressure the mirrored fluid beyond them would exert (WallIntegrals.h).
     const float Pi = particles_.pressure[i];
-    if (Pi > 0.0f)
-        for (const Plane& p : planes_) a += (Pi / rhoi * walls_.gradient(p.signedDistance(particles_.position[i]))) * p.normal;
     if (params_.useViscosity) a += static_cast<float>(params_.viscosity) * K.viscLapCoef * f.viscosity;
+    // Planes: the push of the mirrored fluid beyond them and its viscosity (WallIntegrals.h).
+    const glm::vec3 vi = particles_.velocity[i];
+    const float nu = params_.useViscosity ? static_cast<float>(params_.viscosity) : 0.0f;
+    for (const Plane& p : planes_) {
+        const float d = p.signedDistance(particles_.position[i]);
+        if (d >= K.h) continue;
+        float push = Pi > 0.0f ? Pi / rhoi * walls_.gradient(d) : 0.0f;
+        push -= 2.0f * nu * glm::dot(vi, p.normal) * walls_.laplacian(d);
+        a += push * p.normal;
+    }
     if (params_.useBoundaryRepulsion && repulsionAtContact_ > 0.0f) {
         // The paper's extra repulsion (section 4.4): grows quadratically from 0 at distance d0 to A at contact.
         const float d0 = repulsionRange_, A = repulsionAtContact_;
@@ -578,17 +587,8 @@ void Solver::applyBoundaries(double /*dt*/) {
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (kind[i]) continue;
-        for (std::size_t b = 0; b < nBoxes; ++b) {
-            const glm::vec3 q = x[i] - poses[b].position;
-            const glm::vec3 he = boxes[b].halfExtents;
-            const glm::vec3 depth = he - glm::abs(q);
-            if (!(depth.x > 0.0f && depth.y > 0.0f && depth.z > 0.0f)) continue;
-            const int axis = depth.x < depth.y ? (depth.x < depth.z ? 0 : 2) : (depth.y < depth.z ? 1 : 2);
-            glm::vec3 normal(0.0f);
-            normal[axis] = q[axis] < 0.0f ? -1.0f : 1.0f;
-            x[i][axis] = poses[b].position[axis] + normal[axis] * he[axis];
-            bounce(v[i], normal, poses[b].velocity);
-        }
+        // Planes first: a particle mirrored back inside may land in a box, which then moves
+        // it out through a face that is in the domain.
         for (int pass = 0; pass < 2; ++pass)
             for (std::size_t p = 0; p < nPlanes; ++p) {
                 const Plane& pl = planes[p];
@@ -597,6 +597,35 @@ void Solver::applyBoundaries(double /*dt*/) {
                 x[i] -= 2.0f * d * pl.normal;
                 bounce(v[i], pl.normal, glm::vec3(0.0f));
             }
+        for (std::size_t b = 0; b < nBoxes; ++b) {
+            const glm::vec3 q = x[i] - poses[b].position;
+            const glm::vec3 he = boxes[b].halfExtents;
+            const glm::vec3 depth = he - glm::abs(q);
+            // Closed: a particle clamped onto a plane the box stands on (depth 0) is inside too.
+            if (!(depth.x >= 0.0f && depth.y >= 0.0f && depth.z >= 0.0f)) continue;
+            // Leave through the nearest face whose outside is in the domain: a box standing on
+            // the floor must not let particles out through its bottom face, under itself.
+            float bestDepth = std::numeric_limits<float>::infinity();
+            glm::vec3 bestX = x[i], bestNormal(0.0f);
+            for (int axis = 0; axis < 3; ++axis)
+                for (float side : {-1.0f, 1.0f}) {
+                    const float travel = he[axis] - side * q[axis];  // distance to that face
+                    if (travel >= bestDepth) continue;
+                    glm::vec3 target = x[i];
+                    target[axis] = poses[b].position[axis] + side * he[axis];
+                    bool inDomain = true;
+                    for (std::size_t p = 0; p < nPlanes && inDomain; ++p)
+                        inDomain = planes[p].signedDistance(target) > 1e-4f * kernels_.h;
+                    if (!inDomain) continue;
+                    bestDepth = travel;
+                    bestX = target;
+                    bestNormal = glm::vec3(0.0f);
+                    bestNormal[axis] = side;
+                }
+            if (!std::isfinite(bestDepth)) continue;  // the box fills the domain around it
+            x[i] = bestX;
+            bounce(v[i], bestNormal, poses[b].velocity);
+        }
         for (std::size_t p = 0; p < nPlanes; ++p) {
             const float d = planes[p].signedDistance(x[i]);
             if (d < 0.0f) x[i] -= d * planes[p].normal;

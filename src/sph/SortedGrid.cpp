@@ -14,7 +14,7 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
     int hi[3] = {std::numeric_limits<int>::min(), std::numeric_limits<int>::min(), std::numeric_limits<int>::min()};
     for (std::size_t p = 0; p < n; ++p)
         for (int a = 0; a < 3; ++a) {
-            const int c = static_cast<int>(std::floor(position[p][a] * inv_));
+            const int c = cellIndex(position[p][a], inv_);
             lo[a] = std::min(lo[a], c);
             hi[a] = std::max(hi[a], c);
         }
@@ -39,9 +39,9 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
     key_.resize(n);
 #pragma omp parallel for schedule(static)
     for (std::size_t p = 0; p < n; ++p) {
-        const int ci = static_cast<int>(std::floor(position[p].x * inv_));
-        const int cj = static_cast<int>(std::floor(position[p].y * inv_));
-        const int ck = static_cast<int>(std::floor(position[p].z * inv_));
+        const int ci = cellIndex(position[p].x, inv_);
+        const int cj = cellIndex(position[p].y, inv_);
+        const int ck = cellIndex(position[p].z, inv_);
         key_[p] = dense_ ? static_cast<std::uint32_t>(
                                (static_cast<std::size_t>(ck - lo_[2]) * dim_[1] + (cj - lo_[1])) * dim_[0] +
                                (ci - lo_[0]))

@@ -19,6 +19,8 @@
 
 #include <glm/glm.hpp>
 
+#include "Kernels.h"
+
 namespace sph {
 
 class SortedGrid {
@@ -40,9 +42,9 @@ public:
     // 27 single cells in hashed mode. The solver's vectorised loops run over these ranges.
     template <class F>
     void forEachRange(const glm::vec3& x, F&& f) const {
-        const int ci = static_cast<int>(std::floor(x.x * inv_)) - lo_[0];
-        const int cj = static_cast<int>(std::floor(x.y * inv_)) - lo_[1];
-        const int ck = static_cast<int>(std::floor(x.z * inv_)) - lo_[2];
+        const int ci = cellIndex(x.x, inv_) - lo_[0];
+        const int cj = cellIndex(x.y, inv_) - lo_[1];
+        const int ck = cellIndex(x.z, inv_) - lo_[2];
         if (dense_) {
             const int R = kReach;
             const int i0 = std::max(ci - R, 0), i1 = std::min(ci + R, dim_[0] - 1);

@@ -7,17 +7,17 @@ namespace sph {
 namespace {
 
 // The integrals for h = 1, as functions of q = d/h. The density fraction is dimensionless; the
-// gradient integral scales as 1/h. Computed once per process.
+// gradient integral scales as 1/h and the Laplacian one as 1/h^2. Computed once per process.
 struct UnitTables {
     static constexpr int n = 256;
-    std::array<float, n + 1> density{}, gradient{};
+    std::array<float, n + 1> density{}, gradient{}, laplacian{};
     UnitTables() {
         const double pi = 3.14159265358979323846;
-        const double poly6 = 315.0 / (64.0 * pi), spiky = 45.0 / pi;
+        const double poly6 = 315.0 / (64.0 * pi), spiky = 45.0 / pi, visc = 45.0 / pi;
         const int nz = 300, nr = 300;
         for (int k = 0; k <= n; ++k) {
             const double d = static_cast<double>(k) / n;
-            double wint = 0.0, gint = 0.0;
+            double wint = 0.0, gint = 0.0, lint = 0.0;
             const double dz = (1.0 - d) / nz;
             for (int a = 0; a < nz; ++a) {
                 const double z = d + (a + 0.5) * dz;
@@ -26,16 +26,20 @@ struct UnitTables {
                 wint += pi * poly6 * s * s * s * s / 4.0 * dz;
                 // Spiky gradient along the normal, |W'(r)| z / r, over the disc of radius sqrt(1 - z^2).
                 const double R = std::sqrt(s), dr = R / nr;
-                double disc = 0.0;
+                double disc = 0.0, discLap = 0.0;
                 for (int b = 0; b < nr; ++b) {
                     const double rho = (b + 0.5) * dr;
                     const double r = std::sqrt(rho * rho + z * z);
-                    if (r < 1.0) disc += spiky * (1.0 - r) * (1.0 - r) * (z / r) * 2.0 * pi * rho * dr;
+                    if (r >= 1.0) continue;
+                    disc += spiky * (1.0 - r) * (1.0 - r) * (z / r) * 2.0 * pi * rho * dr;
+                    discLap += visc * (1.0 - r) * 2.0 * pi * rho * dr;  // lap W_visc = 45/(pi h^6)(h - r)
                 }
                 gint += disc * dz;
+                lint += discLap * dz;
             }
             density[k] = static_cast<float>(wint);
             gradient[k] = static_cast<float>(gint);
+            laplacian[k] = static_cast<float>(lint);
         }
     }
 };
@@ -47,14 +51,37 @@ const UnitTables& unitTables() {
 
 }  // namespace
 
+float WallIntegrals::calibrate(float spacing) {
+    // The lattice sum of Poly6 over the layers beyond the wall, for a particle half a spacing
+    // from it, as a fraction of the sum over the whole lattice, against the continuum integral.
+    const double h = h_, s = spacing, h2 = h * h;
+    const int n = static_cast<int>(std::ceil(h / s)) + 1;
+    double beyond = 0.0, total = 0.0;
+    for (int a = -n; a <= n; ++a)
+        for (int b = -n; b <= n; ++b)
+            for (int c = -n; c <= n; ++c) {
+                const double r2 = (a * a + b * b) * s * s + (c * s) * (c * s);
+                if (r2 >= h2) continue;
+                const double w = (h2 - r2) * (h2 - r2) * (h2 - r2);
+                total += w;
+                if (c * s + 0.5 * s < 0.0) beyond += w;  // layers below the wall at -s/2
+            }
+    scale_ = 1.0f;
+    const float continuum = density(0.5f * spacing);
+    scale_ = continuum > 0.0f && total > 0.0 ? static_cast<float>(beyond / total) / continuum : 1.0f;
+    return scale_;
+}
+
 void WallIntegrals::setRadius(float h) {
     h_ = h;
+    scale_ = 1.0f;
     invStep_ = kSamples / h;
     const UnitTables& u = unitTables();
     static_assert(UnitTables::n == kSamples);
     for (int k = 0; k <= kSamples; ++k) {
         densityTable_[k] = u.density[k];
         gradientTable_[k] = u.gradient[k] / h;
+        laplacianTable_[k] = u.laplacian[k] / (h * h);
     }
 }
 

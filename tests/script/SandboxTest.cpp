@@ -87,12 +87,12 @@ TEST_CASE("a runaway loop in a motion function is stopped with the smaller budge
           while t > 1 do end
           return {0, 0, 0}
         end } } })", "m.lua", {}, options);
-    CHECK(s.desc.obstacles[0].motion(0.5).position == glm::vec3(0.5f));
+    CHECK(s.desc.obstacles[0].motion(0.5).position == glm::vec3(0.0f));
     CHECK_THROWS_WITH_AS(s.desc.obstacles[0].motion(2.0),
                          "m.lua:4: motion of 'spin' at t = 2: instruction limit of 100000 exceeded (runaway loop?)",
                          ScriptError);
     // The state is usable after the error.
-    CHECK(s.desc.obstacles[0].motion(0.25).position == glm::vec3(0.5f));
+    CHECK(s.desc.obstacles[0].motion(0.25).position == glm::vec3(0.0f));
 }
 
 TEST_CASE("the memory cap stops a scene that allocates without end") {

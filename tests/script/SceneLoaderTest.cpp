@@ -84,17 +84,18 @@ TEST_CASE("a full scene gives the expected SceneDesc") {
     CHECK(gate.position.x == doctest::Approx(1.1));
     CHECK(gate.spacing == doctest::Approx(0.05));
     REQUIRE(gate.motion);
+    // Motions give the displacement from the declared position (the solver adds the centre).
     const sph::ObstaclePose early = gate.motion(0.05);
-    CHECK(early.position.y == doctest::Approx(1.0));
+    CHECK(early.position.y == doctest::Approx(0.0));
     CHECK(early.hasVelocity);
     CHECK(early.velocity.y == 0.0f);
     const sph::ObstaclePose late = gate.motion(0.5);
-    CHECK(late.position.x == doctest::Approx(1.1));
-    CHECK(late.position.y == doctest::Approx(1.0 + 0.4 * 2.5));
+    CHECK(late.position.x == doctest::Approx(0.0));
+    CHECK(late.position.y == doctest::Approx(0.4 * 2.5));
     CHECK(late.velocity.y == doctest::Approx(2.5));
 
     const sph::ObstaclePose post = d.obstacles[1].motion(0.25);
-    CHECK(post.position.x == doctest::Approx(4.35));
+    CHECK(post.position.x == doctest::Approx(0.25));
     CHECK_FALSE(post.hasVelocity);
     CHECK(d.obstacles[2].name == "box3");
     CHECK_FALSE(d.obstacles[2].motion);

@@ -45,9 +45,9 @@ TEST_CASE("dam_break.lua: the paper's particle counts at a spacing of about h/2"
 
         // The middle panel waits, then lifts upward at a few m/s.
         REQUIRE(gate.motion);
-        CHECK(gate.motion(0.0).position == gate.position);
+        CHECK(gate.motion(0.0).position == glm::vec3(0.0f));  // a displacement
         const sph::ObstaclePose lifting = gate.motion(0.2);
-        CHECK(lifting.position.y > gate.position.y);
+        CHECK(lifting.position.y > 0.0f);
         CHECK(lifting.velocity.y >= 2.0f);
         CHECK(lifting.velocity.y <= 3.0f);
         CHECK(gate.motion(100.0).velocity.y == 0.0f);  // stopped once clear

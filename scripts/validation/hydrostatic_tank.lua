@@ -1,0 +1,48 @@
+-- Hydrostatic tank: water at rest in a tank, a slab a few particles deep between two planes.
+-- Released from a uniform packing at the rest density, it compresses under its own weight and
+-- settles. `sphsim report` compares the time-averaged pressure at the floor with the weight per
+-- area rho0 g H0 (exact for any equation of state) and the settled depth with the depth the
+-- equation of state predicts for that weight.
+
+local depth_h0 = param("water_depth", 0.2, { min = 0.01, max = 10, description = "initial water depth H0, m" })
+local resolution = param("resolution", 20, { min = 4, max = 200, description = "particles across the depth H0" })
+local layers = param("layers", 4, { min = 1, max = 64, description = "particle layers across the slab" })
+local c0_factor = param("sound_speed_factor", 10, { min = 1, max = 200,
+  description = "speed of sound as a multiple of 2 sqrt(g H0)" })
+local seconds = param("duration", 1.0, { min = 0.05, max = 100, description = "simulated time, s" })
+
+local alpha = param("viscosity_alpha", 0.1, { min = 0, max = 1,
+  description = "artificial viscosity nu = alpha h c0 / 8, the water preset's rule with this scene's c0" })
+
+local g = 9.81
+local spacing = depth_h0 / resolution
+local width = depth_h0
+local vmax = 2 * math.sqrt(g * depth_h0)  -- the speeds of the dam break of the same depth
+local c0 = c0_factor * vmax
+
+-- A block holds floor(size / spacing) particles per axis: the pad keeps rounding from
+-- dropping a layer.
+local pad = 1e-3 * spacing
+
+scene {
+  name = "hydrostatic_tank",
+  preset = "water",
+  spacing = spacing,
+  expected_speed = vmax,
+  params = {
+    sound_speed = c0,
+    viscosity = alpha * 2 * spacing * c0 / 8,
+    stiffness = c0 * c0,
+    gravity = { 0, -g, 0 },
+    use_obstacles = false,
+    use_boundary_repulsion = false,
+  },
+  domain = { min = { 0, 0, 0 }, max = { width, 2 * depth_h0, layers * spacing } },
+  fluid = { block { min = { 0, 0, 0 }, max = { width + pad, depth_h0 + pad, layers * spacing + pad }, spacing = spacing } },
+  render = {
+    camera = { eye = { width / 2, depth_h0, 4 * width }, target = { width / 2, depth_h0 / 2, 0 }, fov = 40 },
+    color_by = "pressure",
+    point_radius = spacing / 2,
+  },
+  output = { fps = 100, frames = math.ceil(seconds * 100) },
+}

@@ -1,0 +1,486 @@
+#include "Panels.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+
+#include <imgui.h>
+
+#include "WindowRun.h"
+
+namespace sph::app {
+
+namespace {
+
+const ImVec4 kErrorColor(1.0f, 0.45f, 0.4f, 1.0f);
+const ImVec4 kDimColor(0.65f, 0.65f, 0.68f, 1.0f);
+const char* const kColorByNames[] = {"speed", "density", "pressure", "kind"};
+const char* const kSeriesNames[] = {"total", "neighbour search", "simulation update", "graphics update", "draw"};
+
+float seriesValue(const FrameTimingRow& r, int s) {
+    switch (s) {
+    case 0: return r.total;
+    case 1: return r.neighbor;
+    case 2: return r.simulate;
+    case 3: return r.graphicsUpdate;
+    default: return r.draw;
+    }
+}
+
+void tooltip(const char* text) {
+    if (ImGui::IsItemHovered()) {
+        ImGui::BeginTooltip();
+        ImGui::PushTextWrapPos(ImGui::GetFontSize() * 30.0f);
+        ImGui::TextUnformatted(text);
+        ImGui::PopTextWrapPos();
+        ImGui::EndTooltip();
+    }
+}
+
+void row(const char* name, const char* fmt, ...) IM_FMTARGS(2);
+void row(const char* name, const char* fmt, ...) {
+    ImGui::TableNextRow();
+    ImGui::TableNextColumn();
+    ImGui::TextUnformatted(name);
+    ImGui::TableNextColumn();
+    va_list args;
+    va_start(args, fmt);
+    ImGui::TextV(fmt, args);
+    va_end(args);
+}
+
+// The widget of one solver parameter, chosen from its type and range; true when edited.
+bool paramWidget(const ParamInfo& info, double& value) {
+    const std::string label = std::string(info.name) + "##param";
+    switch (info.type) {
+    case ParamType::Bool: {
+        bool on = value != 0.0;
+        if (!ImGui::Checkbox(label.c_str(), &on)) return false;
+        value = on ? 1.0 : 0.0;
+        return true;
+    }
+    case ParamType::Choice: {
+        int index = static_cast<int>(value);
+        const std::string preview = index >= 0 && index < static_cast<int>(info.choices.size()) ? info.choices[index] : "?";
+        bool changed = false;
+        if (ImGui::BeginCombo(label.c_str(), preview.c_str())) {
+            for (int i = 0; i < static_cast<int>(info.choices.size()); ++i)
+                if (ImGui::Selectable(info.choices[i].c_str(), i == index)) {
+                    value = i;
+                    changed = i != index;
+                }
+            ImGui::EndCombo();
+        }
+        return changed;
+    }
+    case ParamType::Integer: {
+        int v = static_cast<int>(value);
+        if (!ImGui::InputInt(label.c_str(), &v, 1, 10, ImGuiInputTextFlags_EnterReturnsTrue)) return false;
+        value = std::clamp(static_cast<double>(v), info.minValue, info.maxValue);
+        return true;
+    }
+    case ParamType::Real: break;
+    }
+    const double lo = info.minValue, hi = info.maxValue;
+    const std::string format = std::string("%.4g") + (*info.unit ? " " : "") + info.unit;
+    if (lo < 0.0 && hi - lo > 1000.0) {
+        // A signed quantity with a huge range (gravity): a slider would be all jumps, so drag
+        // in steps proportional to the value.
+        const float speed = static_cast<float>(std::max(std::abs(value), 1.0) * 0.005);
+        return ImGui::DragScalar(label.c_str(), ImGuiDataType_Double, &value, speed, &lo, &hi, format.c_str(),
+                                 ImGuiSliderFlags_AlwaysClamp);
+    }
+    // Ranges over several decades (stiffness 1e-6..1e9) get a logarithmic slider, so the
+    // scene's value is not squeezed into the first pixel.
+    const bool logarithmic = lo >= 0.0 && hi / std::max(lo, 1e-300) >= 1000.0;
+    return ImGui::SliderScalar(label.c_str(), ImGuiDataType_Double, &value, &lo, &hi, format.c_str(),
+                               ImGuiSliderFlags_AlwaysClamp | (logarithmic ? ImGuiSliderFlags_Logarithmic : 0));
+}
+
+std::string clockTime(std::chrono::system_clock::time_point t) {
+    const std::time_t tt = std::chrono::system_clock::to_time_t(t);
+    std::tm tm{};
+    localtime_r(&tt, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%H:%M:%S", &tm);
+    return buf;
+}
+
+}  // namespace
+
+void TimingHistory::add(const FrameTimingRow& r) {
+    for (int s = 0; s < kSeries; ++s) data_[s][next_] = seriesValue(r, s);
+    next_ = (next_ + 1) % kSize;
+    count_ = std::min(count_ + 1, kSize);
+    latest_ = r;
+}
+
+float TimingHistory::mean(int s) const {
+    if (count_ == 0) return 0.0f;
+    double sum = 0.0;
+    for (int i = 0; i < count_; ++i) sum += data_[s][i];
+    return static_cast<float>(sum / count_);
+}
+
+float TimingHistory::max(int s) const {
+    float m = 0.0f;
+    for (int i = 0; i < count_; ++i) m = std::max(m, data_[s][i]);
+    return m;
+}
+
+double Panels::shown(const std::string& key, double published, std::uint64_t applied) {
+    const auto it = pending_.find(key);
+    if (it == pending_.end()) return published;
+    if (applied >= it->second.second) {
+        pending_.erase(it);
+        return published;
+    }
+    return it->second.first;
+}
+
+PanelActions Panels::draw(const SimFrame& frame, const TimingHistory& timings, const UiInfo& ui) {
+    PanelActions actions;
+    if (visible) {
+        const ImGuiViewport* vp = ImGui::GetMainViewport();
+        const float w = vp->WorkSize.x, h = vp->WorkSize.y;
+
+        ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowSize(ImVec2(400, std::max(200.0f, h - 16)), ImGuiCond_FirstUseEver);
+        if (ImGui::Begin("Parameters")) {
+            drawRunControls(frame.status, ui, actions);
+            drawParameters(frame);
+        }
+        ImGui::End();
+
+        // Timings on the right below the legend; Diagnostics and Script start as title bars at
+        // the top, between the Parameters and the legend, and open downwards over the view.
+        const float rightX = std::max(416.0f, w - 388.0f);
+        ImGui::SetNextWindowPos(ImVec2(rightX, h * 0.42f), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowSize(ImVec2(380, std::max(200.0f, h * 0.58f - 8)), ImGuiCond_FirstUseEver);
+        if (ImGui::Begin("Timings")) drawTimings(frame, timings, ui);
+        ImGui::End();
+
+        ImGui::SetNextWindowPos(ImVec2(416, 8), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowSize(ImVec2(360, 340), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
+        if (ImGui::Begin("Diagnostics")) drawDiagnostics(frame);
+        ImGui::End();
+
+        // The script panel opens by itself when an edit is rejected: that is when it matters.
+        ImGui::SetNextWindowPos(ImVec2(416, 38), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowSize(ImVec2(360, 240), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
+        const bool problem = !frame.status.reload.lastError.empty() || !ui.shaderErrors.empty() ||
+                             !frame.status.runError.empty();
+        if (problem && problem != lastProblem_) ImGui::SetNextWindowCollapsed(false, ImGuiCond_Always);
+        lastProblem_ = problem;
+        if (ImGui::Begin("Script")) drawScript(frame.status, ui);
+        ImGui::End();
+    }
+    if (showHelp) drawHelp();
+    return actions;
+}
+
+void Panels::drawRunControls(const SimStatus& s, const UiInfo& ui, PanelActions& actions) {
+    if (ImGui::Button(s.paused ? "Resume" : "Pause", ImVec2(70, 0))) sim_.togglePause();
+    tooltip("Space");
+    ImGui::SameLine();
+    if (ImGui::Button("Step")) sim_.step();
+    tooltip("N: one output frame, then pause");
+    ImGui::SameLine();
+    if (ImGui::Button("Reset")) sim_.reset();
+    tooltip("R: rebuild the scene from the script as it is now");
+    ImGui::SameLine();
+    if (ImGui::Button("Screenshot")) actions.screenshot = true;
+    tooltip("P: write the view (without the panels) as a PNG");
+    ImGui::SameLine();
+    if (ImGui::Button(ui.recording ? "Stop rec" : "Record")) actions.toggleRecording = true;
+    tooltip("V: record every displayed frame (a video when ffmpeg is on PATH, else PNG files)");
+
+    bool realTime = s.realTime;
+    if (ImGui::Checkbox("real time", &realTime)) sim_.setRealTime(realTime);
+    tooltip("F: paced to the wall clock (simulated time = wall time x speed, never ahead), or as fast as possible");
+    ImGui::SameLine();
+    float speed = static_cast<float>(shown("speed", s.speed, s.appliedCommand));
+    ImGui::BeginDisabled(!s.realTime);
+    ImGui::SetNextItemWidth(-FLT_MIN);
+    if (ImGui::SliderFloat("##speed", &speed, static_cast<float>(SimulationThread::kMinSpeed),
+                           static_cast<float>(SimulationThread::kMaxSpeed), "speed %.3gx",
+                           ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp))
+        pending("speed", speed, sim_.setSpeed(speed));
+    ImGui::EndDisabled();
+    tooltip("+ / -: double or halve the simulated seconds per wall second");
+
+    ImGui::Text("t = %.3f s   frame %d   %s", s.time, s.frame, s.paused ? "PAUSED" : (s.behind ? "behind real time" : "running"));
+    if (!s.runError.empty()) {
+        ImGui::PushStyleColor(ImGuiCol_Text, kErrorColor);
+        ImGui::TextWrapped("%s", s.runError.c_str());
+        ImGui::PopStyleColor();
+    }
+    if (!ui.message.empty()) ImGui::TextColored(kDimColor, "%s", ui.message.c_str());
+    ImGui::Separator();
+}
+
+void Panels::drawParameters(const SimFrame& frame) {
+    const SimStatus& s = frame.status;
+    const StepStats& last = frame.snapshot.stats.last;
+    if (!s.commandError.empty()) {
+        ImGui::PushStyleColor(ImGuiCol_Text, kErrorColor);
+        ImGui::TextWrapped("%s", s.commandError.c_str());
+        ImGui::PopStyleColor();
+    }
+    ImGui::TextColored(kDimColor, "time step %.3g s   c = %.3g m/s   %.1f neighbours", last.dt, eosSoundSpeed(s.params),
+                       last.neighborsPerParticle);
+    tooltip("The last step's dt (the minimum of the three criteria of section 4.2, times the Courant factor), the "
+            "equation of state's reference speed of sound, and the mean number of neighbours per particle.");
+
+    ImGui::PushItemWidth(-170.0f);
+    const char* group = nullptr;
+    bool open = false;
+    for (const ParamInfo& info : paramTable()) {
+        if (!group || std::string_view(group) != info.group) {
+            group = info.group;
+            open = ImGui::CollapsingHeader(group, ImGuiTreeNodeFlags_DefaultOpen);
+        }
+        if (!open) continue;
+        const std::string key = std::string("param:") + info.name;
+        double value = shown(key, info.get(s.params), s.appliedCommand);
+        if (paramWidget(info, value)) pending(key, value, sim_.setParam(info, value));
+        if (ImGui::IsItemHovered()) {
+            ImGui::BeginTooltip();
+            ImGui::PushTextWrapPos(ImGui::GetFontSize() * 30.0f);
+            ImGui::Text("%s", info.description);
+            ImGui::TextColored(kDimColor, "range %g .. %g %s%s", info.minValue, info.maxValue, info.unit,
+                               info.type == ParamType::Real ? "   (Ctrl+click to type a value)" : "");
+            ImGui::TextColored(kDimColor, "saving the scene file sets it back to the file's value");
+            ImGui::PopTextWrapPos();
+            ImGui::EndTooltip();
+        }
+    }
+    ImGui::PopItemWidth();
+    drawSceneParams(s);
+    drawRenderOptions(frame);
+}
+
+void Panels::drawSceneParams(const SimStatus& s) {
+    if (!ImGui::CollapsingHeader("scene parameters (applied on reset)", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    if (s.sceneParams.empty()) {
+        ImGui::TextColored(kDimColor, "the scene declares none");
+        return;
+    }
+    ImGui::PushItemWidth(-170.0f);
+    for (const SceneParam& p : s.sceneParams) {
+        auto it = sceneEdits_.find(p.name);
+        double value = it != sceneEdits_.end() ? it->second : p.value;
+        const std::string label = p.name + "##scene";
+        if (ImGui::InputDouble(label.c_str(), &value, 0.0, 0.0, "%.6g"))
+            sceneEdits_[p.name] = std::clamp(value, p.minValue, p.maxValue);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("%s\nrange %g .. %g, now %g", p.description.c_str(), p.minValue, p.maxValue, p.value);
+    }
+    ImGui::PopItemWidth();
+    ImGui::BeginDisabled(sceneEdits_.empty());
+    if (ImGui::Button("Reset with these values")) {
+        script::Overrides overrides;
+        for (const auto& [name, value] : sceneEdits_) {
+            char buf[64];
+            std::snprintf(buf, sizeof buf, "%.17g", value);
+            overrides.emplace_back(name, buf);
+        }
+        sim_.reset(std::move(overrides));
+        sceneEdits_.clear();
+    }
+    ImGui::EndDisabled();
+}
+
+void Panels::drawRenderOptions(const SimFrame& frame) {
+    const SimStatus& s = frame.status;
+    if (!ImGui::CollapsingHeader("rendering", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    const std::uint64_t applied = s.appliedCommand;
+    ImGui::PushItemWidth(-170.0f);
+
+    int colorBy = static_cast<int>(shown("render:color_by", static_cast<int>(s.render.colorBy), applied));
+    if (ImGui::Combo("color by", &colorBy, kColorByNames, 4))
+        pending("render:color_by", colorBy, sim_.post([colorBy](Simulation& sim) {
+            sim.renderOptions().colorBy = static_cast<ColorBy>(colorBy);
+        }, "render:color_by"));
+    tooltip("C cycles through them");
+
+    const double lo = shown("render:color_min", s.render.colorMin, applied);
+    const double hi = shown("render:color_max", s.render.colorMax, applied);
+    bool automatic = !(hi > lo);
+    if (ImGui::Checkbox("automatic colour range", &automatic)) {
+        // Starting a fixed range from what is shown now keeps the picture the same.
+        const float newLo = automatic ? 0.0f : frame.snapshot.scalarMin;
+        const float newHi = automatic ? 0.0f : std::max(newLo + 1e-6f, frame.snapshot.scalarMax);
+        const auto t = sim_.post([newLo, newHi](Simulation& sim) {
+            sim.renderOptions().colorMin = newLo;
+            sim.renderOptions().colorMax = newHi;
+        });
+        pending("render:color_min", newLo, t);
+        pending("render:color_max", newHi, t);
+    }
+    if (!automatic) {
+        float range[2] = {static_cast<float>(lo), static_cast<float>(hi)};
+        const float speed = std::max(std::abs(range[1] - range[0]), 1e-3f) * 0.005f;
+        if (ImGui::DragFloat2("colour range", range, speed, 0.0f, 0.0f, "%.4g") && range[1] > range[0]) {
+            const auto t = sim_.post([lo = range[0], hi = range[1]](Simulation& sim) {
+                sim.renderOptions().colorMin = lo;
+                sim.renderOptions().colorMax = hi;
+            }, "render:range");
+            pending("render:color_min", range[0], t);
+            pending("render:color_max", range[1], t);
+        }
+    }
+
+    float radius = static_cast<float>(shown("render:point_radius", s.render.pointRadius, applied));
+    const float maxRadius = static_cast<float>(std::max(s.particleSpacing * 3.0, 1e-3));
+    if (ImGui::SliderFloat("point radius", &radius, 0.0f, maxRadius, radius > 0 ? "%.4g m" : "auto",
+                           ImGuiSliderFlags_AlwaysClamp))
+        pending("render:point_radius", radius, sim_.post([radius](Simulation& sim) {
+            sim.renderOptions().pointRadius = radius;
+        }, "render:point_radius"));
+    tooltip("0: half the particle spacing");
+
+    bool obstacles = shown("render:show_obstacles", s.render.showObstacles, applied) != 0.0;
+    if (ImGui::Checkbox("obstacles", &obstacles))
+        pending("render:show_obstacles", obstacles, sim_.post([obstacles](Simulation& sim) {
+            sim.renderOptions().showObstacles = obstacles;
+        }));
+    ImGui::SameLine();
+    bool planes = shown("render:show_planes", s.render.showPlanes, applied) != 0.0;
+    if (ImGui::Checkbox("domain box", &planes))
+        pending("render:show_planes", planes, sim_.post([planes](Simulation& sim) {
+            sim.renderOptions().showPlanes = planes;
+        }));
+
+    float bg[3];
+    for (int k = 0; k < 3; ++k)
+        bg[k] = static_cast<float>(shown("render:bg" + std::to_string(k), s.render.background[k], applied));
+    if (ImGui::ColorEdit3("background", bg)) {
+        const glm::vec3 c(bg[0], bg[1], bg[2]);
+        const auto t = sim_.post([c](Simulation& sim) { sim.renderOptions().background = c; }, "render:background");
+        for (int k = 0; k < 3; ++k) pending("render:bg" + std::to_string(k), bg[k], t);
+    }
+    ImGui::PopItemWidth();
+    ImGui::TextColored(kDimColor, "saving the scene file applies its render options");
+}
+
+void Panels::drawTimings(const SimFrame& frame, const TimingHistory& timings, const UiInfo& ui) {
+    const FrameTimingRow latest = timings.latest();
+    const SimStatus& s = frame.status;
+    const double rate = s.paused ? 0.0 : s.framesPerSecond;
+    ImGui::Text("display %.0f fps   simulation %.0f frames/s", ui.displayFps, rate);
+    ImGui::Text("%.2f simulated seconds per wall second", rate / std::max(s.fps, 1e-9));
+    if (ImGui::BeginTable("timings", 4, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg)) {
+        ImGui::TableSetupColumn("per frame");
+        ImGui::TableSetupColumn("ms");
+        ImGui::TableSetupColumn("share");
+        ImGui::TableSetupColumn("mean ms");
+        ImGui::TableHeadersRow();
+        for (int k = 0; k < TimingHistory::kSeries; ++k) {
+            const float v = seriesValue(latest, k);
+            ImGui::TableNextRow();
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(kSeriesNames[k]);
+            if (k == 0)
+                tooltip("What one frame costs done one part after another: the solver's wall time, the snapshot copy, "
+                        "the upload and the draw. The solver runs on its own thread, so the display can be faster.");
+            if (k == 3) tooltip("Copying the solver's state into the snapshot (simulation thread) plus uploading it to the GPU.");
+            if (k == 4) tooltip("Drawing particles, boxes and legend, measured to glFinish (the panels are not counted).");
+            ImGui::TableNextColumn();
+            ImGui::Text("%.3f", v);
+            ImGui::TableNextColumn();
+            if (k > 0 && latest.total > 0) ImGui::Text("%.1f%%", 100.0f * v / latest.total);
+            ImGui::TableNextColumn();
+            ImGui::Text("%.3f", timings.mean(k));
+        }
+        ImGui::EndTable();
+    }
+    for (int k = 0; k < TimingHistory::kSeries; ++k) {
+        char overlay[64];
+        std::snprintf(overlay, sizeof overlay, "%s  (max %.2f ms)", kSeriesNames[k], timings.max(k));
+        ImGui::PlotLines(("##plot" + std::to_string(k)).c_str(), timings.series(k), timings.count(), timings.offset(),
+                         overlay, 0.0f, std::max(timings.max(k) * 1.1f, 1e-3f),
+                         ImVec2(ImGui::GetContentRegionAvail().x, 30));  // 1.86's plots take no negative width
+    }
+}
+
+void Panels::drawDiagnostics(const SimFrame& frame) {
+    const Snapshot& snap = frame.snapshot;
+    const FrameStats& f = snap.stats;
+    const StepStats& l = f.last;
+    if (!ImGui::BeginTable("diag", 2, ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_RowBg)) return;
+    row("particles", "%zu fluid + %zu obstacle", snap.fluidCount, snap.obstacleCount);
+    row("simulated time", "%.4f s (frame %d)", frame.status.time, frame.status.frame);
+    row("steps this frame", "%d", f.steps);
+    row("dt", "%.3g s (min %.3g, max %.3g)", l.dt, f.dtMin, f.dtMax);
+    row("dt criteria", "v %.3g  a %.3g  c %.3g", l.dtVelocity, l.dtAcceleration, l.dtSoundSpeed);
+    row("density error", "max %.3g  mean %.3g", l.densityErrorMax, l.densityErrorMean);
+    row("density error (frame)", "max %.3g", f.densityErrorMaxOverFrame);
+    row("max speed", "%.3g m/s", l.maxSpeed);
+    row("max acceleration", "%.3g m/s^2", l.maxAcceleration);
+    row("max sound speed", "%.3g m/s", l.maxSoundSpeed);
+    row("kinetic energy", "%.4g J", l.kineticEnergy);
+    row("neighbours", "%.1f per particle", l.neighborsPerParticle);
+    row("NaN", "%zu", l.nanCount);
+    row("escaped", "%zu", l.escaped);
+    ImGui::EndTable();
+    if (!frame.status.runError.empty()) {
+        ImGui::PushStyleColor(ImGuiCol_Text, kErrorColor);
+        ImGui::TextWrapped("%s", frame.status.runError.c_str());
+        ImGui::PopStyleColor();
+    }
+}
+
+void Panels::drawScript(const SimStatus& s, const UiInfo& ui) {
+    ImGui::TextWrapped("%s (%s)", s.scenePath.c_str(), s.sceneName.c_str());
+    ImGui::TextColored(kDimColor, ui.watching ? "reloaded when saved" : "not watched (--no-watch)");
+    ImGui::Text("reloads %d, rejected %d, resets %d", s.reload.reloads, s.reload.failures, s.resets);
+    if (s.reload.lastReloadTime >= 0.0) {
+        const double ago =
+            std::chrono::duration<double>(std::chrono::system_clock::now() - s.reload.lastReloadWall).count();
+        ImGui::Text("last reload at t = %.3f s, %s (%.0f s ago)", s.reload.lastReloadTime,
+                    clockTime(s.reload.lastReloadWall).c_str(), ago);
+    }
+    if (!s.reload.lastError.empty()) {
+        ImGui::Separator();
+        if (!s.reload.errorFile.empty())
+            ImGui::Text("error in %s%s", s.reload.errorFile.c_str(),
+                        s.reload.errorLine > 0 ? (", line " + std::to_string(s.reload.errorLine)).c_str() : "");
+        ImGui::PushStyleColor(ImGuiCol_Text, kErrorColor);
+        ImGui::TextWrapped("%s", s.reload.lastError.c_str());
+        ImGui::PopStyleColor();
+        ImGui::TextColored(kDimColor, "still running the last good scene");
+    }
+    if (!ui.shaderErrors.empty()) {
+        ImGui::Separator();
+        ImGui::TextUnformatted("shaders (the last good version is in use)");
+        ImGui::PushStyleColor(ImGuiCol_Text, kErrorColor);
+        ImGui::TextWrapped("%s", ui.shaderErrors.c_str());
+        ImGui::PopStyleColor();
+    }
+}
+
+void Panels::drawHelp() {
+    const ImGuiViewport* vp = ImGui::GetMainViewport();
+    ImGui::SetNextWindowPos(ImVec2(vp->WorkPos.x + vp->WorkSize.x * 0.5f, vp->WorkPos.y + vp->WorkSize.y * 0.5f),
+                            ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+    ImGui::SetNextWindowBgAlpha(0.9f);
+    if (ImGui::Begin("Keys", &showHelp, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse)) {
+        if (ImGui::BeginTable("keys", 2, ImGuiTableFlags_SizingFixedFit)) {
+            for (const KeyBinding& k : keyBindings()) {
+                ImGui::TableNextRow();
+                ImGui::TableNextColumn();
+                ImGui::TextColored(ImVec4(0.95f, 0.85f, 0.5f, 1.0f), "%s", k.keys);
+                ImGui::TableNextColumn();
+                ImGui::TextUnformatted(k.action);
+            }
+            ImGui::EndTable();
+        }
+    }
+    ImGui::End();
+}
+
+}  // namespace sph::app

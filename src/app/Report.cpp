@@ -1,0 +1,261 @@
+#include "Report.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/core.h>
+
+#include "SvgPlot.h"
+#include "Validation.h"
+
+namespace sph::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Targets of the validation (issue "Accuracy and stability").
+constexpr double kFrontTarget = 0.05;     // RMS of Z = x/a, i.e. 0.05 a
+constexpr double kPressureTarget = 0.02;  // relative bottom pressure error
+constexpr double kDensityTarget = 0.01;   // mean |rho/rho0 - 1| of the dam break
+
+SweepSetting setting(std::string label, script::Overrides sets) { return {std::move(label), std::move(sets)}; }
+
+// Variations around a base resolution, one knob at a time so each row says what it costs.
+std::vector<SweepSetting> around(const std::string& res, const std::vector<std::string>& resolutions) {
+    std::vector<SweepSetting> s;
+    const script::Overrides base{{"resolution", res}};
+    auto with = [&](std::string name, std::string value) {
+        script::Overrides o = base;
+        o.emplace_back(std::move(name), std::move(value));
+        return o;
+    };
+    s.push_back(setting("water res " + res, base));
+    for (const auto& r : resolutions) s.push_back(setting("water res " + r, {{"resolution", r}}));
+    s.push_back(setting("res " + res + " courant 0.2", with("courant_factor", "0.2")));
+    s.push_back(setting("res " + res + " courant 0.8", with("courant_factor", "0.8")));
+    s.push_back(setting("res " + res + " c0 x5", with("sound_speed_factor", "5")));
+    s.push_back(setting("res " + res + " c0 x20", with("sound_speed_factor", "20")));
+    s.push_back(setting("res " + res + " ideal gas", with("eos", "ideal_gas")));
+    s.push_back(setting("res " + res + " hash grid", with("grid", "hash")));
+    s.push_back(setting("res " + res + " visc alpha 0.02", with("viscosity_alpha", "0.02")));
+    s.push_back(setting("res " + res + " visc alpha 0.3", with("viscosity_alpha", "0.3")));
+    return s;
+}
+
+std::string num(double v, const char* f = "{:.4g}") { return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : "nan"; }
+std::string pct(double v) { return std::isfinite(v) ? fmt::format("{:.2f}", 100.0 * v) : "nan"; }
+
+std::string targetLine(const char* what, double value, double target, const char* unit, double scale) {
+    if (!std::isfinite(value)) return fmt::format("{}: not measured (the run failed) - MISSED", what);
+    const bool met = std::abs(value) <= target;
+    std::string s = fmt::format("{}: {:.4g}{} (target <= {:.4g}{}) - ", what, value * scale, unit, target * scale, unit);
+    if (met) return s + "met";
+    return s + fmt::format("MISSED by {:.4g}{} ({:.0f} % over)", (std::abs(value) - target) * scale, unit,
+                           100.0 * (std::abs(value) / target - 1.0));
+}
+
+}  // namespace
+
+std::vector<SweepSetting> quickSweep() { return around("12", {"8", "16"}); }
+std::vector<SweepSetting> fullSweep() { return around("20", {"10", "15", "30", "40"}); }
+
+std::string reportCsv(const std::vector<ReportRow>& rows) {
+    std::string s =
+        "setting,particles,steps,wall_s_per_sim_s,front_rms_Z,front_shift_T,front_rms_unshifted_Z,height_rms_H,"
+        "density_error_mean,density_error_max,tank_wall_s_per_sim_s,bottom_pressure_error,tank_depth_error,status\n";
+    for (const auto& r : rows)
+        s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.setting.label, r.dam.cost.particles,
+                         r.dam.cost.steps, num(r.dam.cost.wallPerSimulatedSecond()), num(r.dam.frontFit.rms),
+                         num(r.dam.frontFit.shift), num(r.dam.frontFit.rmsUnshifted), num(r.dam.heightRms),
+                         num(r.dam.densityErrorMean), num(r.dam.densityErrorMax), num(r.tank.cost.wallPerSimulatedSecond()),
+                         num(r.tank.pressureError()), num(r.tank.depthError()),
+                         r.failure.empty() ? "ok" : "\"" + r.failure + "\"");
+    return s;
+}
+
+std::string reportMarkdown(const std::vector<ReportRow>& rows) {
+    std::string s =
+        "| setting | particles | wall s / sim s | front RMS (Z) | shift (T) | height RMS (H) | mean dens. err % | "
+        "max dens. err % | tank wall s / sim s | bottom p err % | tank depth err % | status |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& r : rows)
+        s += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.setting.label,
+                         r.dam.cost.particles, num(r.dam.cost.wallPerSimulatedSecond(), "{:.3g}"),
+                         num(r.dam.frontFit.rms, "{:.3f}"), num(r.dam.frontFit.shift, "{:.3f}"),
+                         num(r.dam.heightRms, "{:.3f}"), pct(r.dam.densityErrorMean), pct(r.dam.densityErrorMax),
+                         num(r.tank.cost.wallPerSimulatedSecond(), "{:.3g}"), pct(r.tank.pressureError()),
+                         pct(r.tank.depthError()), r.failure.empty() ? "ok" : r.failure);
+    return s;
+}
+
+int writeReport(const ReportConfig& cfg) {
+    std::FILE* log = cfg.log;
+    const fs::path scripts(cfg.scriptsDir);
+    const std::string dam = (scripts / "dam_break_martin_moyce.lua").string();
+    const std::string tank = (scripts / "hydrostatic_tank.lua").string();
+    for (const auto& f : {dam, tank})
+        if (!fs::exists(f)) { std::fprintf(stderr, "sphsim report: %s not found\n", f.c_str()); return 2; }
+    std::error_code ec;
+    fs::create_directories(cfg.outDir, ec);
+    if (ec) { std::fprintf(stderr, "sphsim report: cannot create %s: %s\n", cfg.outDir.c_str(), ec.message().c_str()); return 2; }
+
+    std::vector<ReportRow> rows;
+    const auto start = std::chrono::steady_clock::now();
+    for (const auto& set : cfg.sweep) {
+        ReportRow row;
+        row.setting = set;
+        try {
+            row.dam = runDamBreak(dam, set.sets);
+            if (!row.dam.cost.failure.empty()) row.failure = "dam break " + row.dam.cost.failure;
+            row.tank = runTank(tank, set.sets);
+            if (!row.tank.cost.failure.empty()) row.failure += (row.failure.empty() ? "" : "; ") + ("tank " + row.tank.cost.failure);
+        } catch (const std::exception& e) {
+            row.failure = e.what();
+        }
+        fmt::print(log, "  {:<28} {:>6} particles  {:>7.3g} s/s  front RMS {:<7}  tank p err {:>6} %  {}\n", set.label,
+                   row.dam.cost.particles, row.dam.cost.wallPerSimulatedSecond(), num(row.dam.frontFit.rms, "{:.3f}"),
+                   pct(row.tank.pressureError()), row.failure.empty() ? "" : row.failure);
+        std::fflush(log);
+        rows.push_back(std::move(row));
+    }
+
+    const fs::path out(cfg.outDir);
+    try {
+        auto write = [&](const char* name, const std::string& text) {
+            std::ofstream f(out / name, std::ios::trunc);
+            f << text;
+            if (!f) throw std::runtime_error("cannot write " + (out / name).string());
+        };
+        write("table.csv", reportCsv(rows));
+        const std::string md = reportMarkdown(rows);
+
+        // Speed against error, one point per setting, Pareto front (both minimised) joined.
+        std::vector<double> cost, err;
+        for (const auto& r : rows) { cost.push_back(r.dam.cost.wallPerSimulatedSecond()); err.push_back(r.dam.frontFit.rms); }
+        const auto front = paretoFront(cost, err);
+        Plot p;
+        p.title = "Dam break: cost against surge-front error";
+        p.xLabel = "wall seconds per simulated second";
+        p.yLabel = "front RMS error, Z = x/a (after shift)";
+        p.logX = true;
+        PlotSeries all{"settings", cost, err, "#1f77b4"};
+        for (const auto& r : rows) all.pointLabels.push_back(r.setting.label);
+        PlotSeries pf{"Pareto front", {}, {}, "#d62728", true, true, 6.0};
+        for (auto i : front) { pf.x.push_back(cost[i]); pf.y.push_back(err[i]); }
+        PlotSeries target{"target 0.05 a", {}, {}, "#2ca02c", true, false};
+        if (!front.empty()) {
+            double lo = 1e300, hi = 0;
+            for (double c : cost) if (std::isfinite(c) && c > 0) { lo = std::min(lo, c); hi = std::max(hi, c); }
+            target.x = {lo, hi};
+            target.y = {kFrontTarget, kFrontTarget};
+        }
+        p.series = {pf, all, target};
+        writeSvg((out / "speed_vs_error.svg").string(), p);
+
+        // The simulated curves (each shifted by its best shift) against the measurements.
+        const char* colors[] = {"#d62728", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf",
+                                "#1f77b4", "#2ca02c", "#aec7e8", "#ffbb78", "#98df8a", "#c5b0d5"};
+        Plot fp{"Surge front: simulation against Martin & Moyce (1952)", "T = t sqrt(2g/a)", "Z = x / a"};
+        Plot hp{"Residual height at the wall: simulation against Martin & Moyce (1952)", "tau = t sqrt(g/a)", "H = eta / (2a)"};
+        for (std::size_t k = 0; k < rows.size(); ++k) {
+            const auto& r = rows[k];
+            const double shift = r.dam.frontFit.shift;
+            PlotSeries f{fmt::format("{} (shift {:.2f})", r.setting.label, shift), {}, {}, colors[k % 14], true, false};
+            for (const auto& q : r.dam.front)
+                if (q.x + shift <= 4.0) { f.x.push_back(q.x + shift); f.y.push_back(q.y); }
+            PlotSeries h{r.setting.label, {}, {}, colors[k % 14], true, false};
+            for (const auto& q : r.dam.height)
+                if (q.x + shift / std::sqrt(2.0) <= 8.0) { h.x.push_back(q.x + shift / std::sqrt(2.0)); h.y.push_back(q.y); }
+            fp.series.push_back(f);
+            hp.series.push_back(h);
+        }
+        PlotSeries mf{"measured", {}, {}, "black", false, true, 4.5}, mh = mf;
+        for (const auto& q : martinMoyceFront()) { mf.x.push_back(q.x); mf.y.push_back(q.y); }
+        for (const auto& q : martinMoyceHeight()) { mh.x.push_back(q.x); mh.y.push_back(q.y); }
+        fp.series.push_back(mf);
+        hp.series.push_back(mh);
+        fp.width = hp.width = 900;
+        fp.height = hp.height = 540;
+        writeSvg((out / "front.svg").string(), fp);
+        writeSvg((out / "height.svg").string(), hp);
+
+        // The baseline against the targets, and the checks run once.
+        const ReportRow& b = rows.front();
+        std::string summary = "# Validation report\n\n";
+        summary += fmt::format("Baseline: {} ({} particles, a = {:g} m, spacing {:.4g} m, h = {:.4g} m).\n",
+                               b.setting.label, b.dam.cost.particles, b.dam.columnWidth, b.dam.spacing, b.dam.smoothingRadius);
+        summary += fmt::format("Front error: RMS of Z = x/a over the {} measured points, the simulation delayed by the best "
+                               "shift in [0, {:g}] of T ({:.3f} here; without shift: {}). The residual height uses the same "
+                               "physical delay. Front: largest x of a particle with >= {} neighbours within h, plus half "
+                               "a spacing.\n\n",
+                               martinMoyceFront().size(), kMaxShiftT, b.dam.frontFit.shift,
+                               num(b.dam.frontFit.rmsUnshifted, "{:.3f}"), kBodyNeighbours);
+        std::vector<std::string> targets{
+            targetLine("dam break front RMS (units of a)", b.dam.frontFit.rms, kFrontTarget, " a", 1.0),
+            targetLine("hydrostatic bottom pressure error", b.tank.pressureError(), kPressureTarget, " %", 100.0),
+            targetLine("dam break mean density error", b.dam.densityErrorMean, kDensityTarget, " %", 100.0)};
+        summary += "## Targets (baseline row)\n\n";
+        for (const auto& t : targets) summary += "- " + t + "\n";
+        summary += fmt::format("\nSecondary: residual-height RMS {} (H units), max density error {} %, tank depth {} m against "
+                               "{} m from the equation of state ({} %), tank mean density error {} %.\n",
+                               num(b.dam.heightRms, "{:.3f}"), pct(b.dam.densityErrorMax), num(b.tank.depth, "{:.4f}"),
+                               num(b.tank.expectedDepth, "{:.4f}"), pct(b.tank.depthError()), pct(b.tank.densityErrorMean));
+        std::vector<std::string> checks;
+        if (cfg.checks) {
+            try {
+                const auto sw = runStillWater((scripts / "still_water.lua").string(), {});
+                checks.push_back(fmt::format(
+                    "still water ({} particles, {:.2f} s): kinetic energy {:.3g} J at the end, peak {:.3g} J ({:.1f} %); "
+                    "escaped {}; density error at the end: max {} %, mean {} %{}",
+                    sw.cost.particles, sw.cost.simulatedSeconds, sw.finalKineticEnergy, sw.peakKineticEnergy,
+                    100.0 * sw.finalKineticEnergy / std::max(1e-300, sw.peakKineticEnergy), sw.escaped,
+                    pct(sw.densityErrorMaxFinal), pct(sw.densityErrorMeanFinal),
+                    sw.cost.failure.empty() ? "" : "; FAILED " + sw.cost.failure));
+                const auto ff = runFreeFall((scripts / "free_fall.lua").string(), {});
+                checks.push_back(fmt::format("free fall ({} particles, {:.2f} s): centre of mass fell {:.6f} m, g t^2/2 = "
+                                             "{:.6f} m, relative error {:.2e}{}",
+                                             ff.cost.particles, ff.cost.simulatedSeconds, ff.drop, ff.expectedDrop,
+                                             ff.relativeError(), ff.cost.failure.empty() ? "" : "; FAILED " + ff.cost.failure));
+            } catch (const std::exception& e) {
+                checks.push_back(std::string("checks failed: ") + e.what());
+            }
+            summary += "\n## Checks\n\n";
+            for (const auto& c : checks) summary += "- " + c + "\n";
+        }
+        summary += "\n## Pareto front (cost against front error)\n\n";
+        for (auto i : front) summary += fmt::format("- {}: {:.3g} wall s / sim s, front RMS {:.3f}\n", rows[i].setting.label, cost[i], err[i]);
+        summary += "\n## Table\n\n" + md;
+        write("table.md", md);
+        write("summary.md", summary);
+
+        fmt::print(log, "\n{}\n", md);
+        for (const auto& t : targets) fmt::print(log, "{}\n", t);
+        for (const auto& c : checks) fmt::print(log, "{}\n", c);
+        fmt::print(log, "Pareto front:");
+        for (auto i : front) fmt::print(log, " [{}]", rows[i].setting.label);
+        fmt::print(log, "\nwritten to {} in {:.0f} s\n", cfg.outDir,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sphsim report: %s\n", e.what());
+        return 2;
+    }
+    return 0;
+}
+
+int runReport(const ReportOptions& options) {
+    ReportConfig cfg;
+    cfg.outDir = options.outDir;
+    cfg.scriptsDir = (fs::path(dataDir()) / "scripts" / "validation").string();
+    cfg.sweep = options.quick ? quickSweep() : fullSweep();
+    fmt::print("sphsim report: {} settings ({} sweep), dam break and hydrostatic tank each, solver on 1 thread\n",
+               cfg.sweep.size(), options.quick ? "quick" : "full");
+    // One thread: on a shared machine the timings of a multi-threaded solver depend on the
+    // other load more than on the settings; one thread keeps the rows comparable.
+    for (auto& s : cfg.sweep) s.sets.insert(s.sets.begin(), {"threads", "1"});
+    return writeReport(cfg);
+}
+
+}  // namespace sph::app

@@ -1,0 +1,266 @@
+#include "SimulationThread.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "ScriptError.h"
+
+namespace sph::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// While paused the thread still wakes this often to pick up a saved scene file, so an edit
+// shows within the half second the user expects even when nothing runs.
+constexpr auto kIdlePoll = std::chrono::milliseconds(50);
+// Real time: a solver further behind the wall clock than this stops trying to catch up, so a
+// stall (a slow frame, a reload) is not followed by a burst of frames.
+constexpr double kMaxLagSeconds = 0.1;
+
+}  // namespace
+
+SimulationThread::SimulationThread(std::unique_ptr<Simulation> sim, const Options& options)
+    : sim_(std::move(sim)),
+      paused_(options.paused),
+      realTime_(options.realTime),
+      speed_(std::clamp(options.speed, kMinSpeed, kMaxSpeed)),
+      pauseAt_(options.pauseAtFrame) {
+    thread_ = std::thread([this] { run(); });
+}
+
+SimulationThread::~SimulationThread() { stop(); }
+
+void SimulationThread::stop() {
+    stop_.store(true, std::memory_order_release);
+    queue_.close();
+    if (thread_.joinable()) thread_.join();
+}
+
+std::uint64_t SimulationThread::setPaused(bool paused) {
+    return post([this, paused](Simulation&) {
+        if (paused_ && !paused) reanchor();
+        paused_ = paused;
+        stepsRequested_ = 0;
+    });
+}
+
+std::uint64_t SimulationThread::togglePause() {
+    return post([this](Simulation&) {
+        if (paused_) reanchor();
+        paused_ = !paused_;
+        stepsRequested_ = 0;
+    });
+}
+
+std::uint64_t SimulationThread::step() {
+    return post([this](Simulation&) {
+        paused_ = true;
+        ++stepsRequested_;
+    });
+}
+
+std::uint64_t SimulationThread::reset(script::Overrides sceneParams) {
+    return post([this, p = std::move(sceneParams)](Simulation&) {
+        resetRequested_ = true;
+        resetParams_ = p;
+    });
+}
+
+std::uint64_t SimulationThread::setSpeed(double speed) {
+    return post(
+        [this, speed](Simulation&) {
+            speed_ = std::clamp(speed, kMinSpeed, kMaxSpeed);
+            reanchor();
+        },
+        "speed");
+}
+
+std::uint64_t SimulationThread::setRealTime(bool realTime) {
+    return post([this, realTime](Simulation&) {
+        if (realTime && !realTime_) reanchor();
+        realTime_ = realTime;
+    });
+}
+
+std::uint64_t SimulationThread::setParam(const ParamInfo& param, double value) {
+    const ParamInfo* info = &param;  // paramTable() entries live as long as the program
+    return post(
+        [info, value](Simulation& sim) {
+            SolverParams p = sim.solver().params();
+            info->set(p, value);
+            sim.setParams(p);  // validates; throws without changing anything
+        },
+        std::string("param:") + param.name);
+}
+
+void SimulationThread::reanchor() {
+    anchorWall_ = Clock::now();
+    anchorSim_ = sim_->solver().time();
+    behind_ = false;
+}
+
+void SimulationThread::applyCommands() {
+    bool failed = false;
+    const std::size_t ran = queue_.applyAll(*sim_, [&](const std::string& message) {
+        if (!failed) commandError_.clear();
+        failed = true;
+        commandError_ += (commandError_.empty() ? "" : "\n") + message;
+        std::fprintf(stderr, "sphsim: %s\n", message.c_str());
+    });
+    if (ran > 0 && !failed) commandError_.clear();
+}
+
+void SimulationThread::publish(bool newFrame) {
+    SimFrame& f = frames_.back();
+    const auto t0 = Clock::now();
+    sim_->fillSnapshot(f.snapshot);
+    f.snapshot.stats = lastStats_;
+    SimStatus& s = f.status;
+    s.fillMs = msSince(t0);
+    s.frame = sim_->frame();
+    s.time = sim_->solver().time();
+    s.paused = paused_ && stepsRequested_ == 0;
+    s.realTime = realTime_;
+    s.speed = speed_;
+    s.behind = behind_;
+    s.newFrame = newFrame;
+    s.framesPerSecond = framesPerSecond_;
+    s.fps = sim_->fps();
+    s.advanceMs = advanceMs_;
+    s.params = sim_->solver().params();
+    s.render = sim_->renderOptions();
+    s.appliedCommand = queue_.applied();
+    s.commandError = commandError_;
+    s.runError = runError_;
+    s.diverged = pausedByError_ && !scriptError_;
+    s.reload = sim_->reloadStatus();
+    s.resets = sim_->resets();
+    s.sceneName = sim_->scene().name;
+    s.scenePath = sim_->scenePath();
+    s.sceneParams = sim_->scene().sceneParams;
+    s.particleSpacing = sim_->solver().particleSpacing();
+    frames_.publish();
+}
+
+void SimulationThread::advance() {
+    const auto t0 = Clock::now();
+    try {
+        lastStats_ = sim_->advanceFrame([this] { applyCommands(); });
+    } catch (const std::exception& e) {
+        // A motion function failed during the run. The scene stays as it is, paused, until a
+        // corrected file is saved (then it resumes by itself) or the user resets it.
+        runError_ = "frame " + std::to_string(sim_->frame() + 1) + ": " + e.what();
+        std::fprintf(stderr, "sphsim: %s (paused: fix the script, or reset)\n", runError_.c_str());
+        paused_ = true;
+        stepsRequested_ = 0;
+        pausedByError_ = true;
+        scriptError_ = true;
+        publish(false);
+        return;
+    }
+    advanceMs_ = msSince(t0);
+    if (stepsRequested_ > 0) --stepsRequested_;
+    if (auto why = sim_->divergence(lastStats_)) {
+        runError_ = "the simulation failed at frame " + std::to_string(lastStats_.frame) + ": " + *why;
+        std::fprintf(stderr, "sphsim: %s (paused: change the parameters and reset)\n", runError_.c_str());
+        paused_ = true;
+        stepsRequested_ = 0;
+        pausedByError_ = true;
+        scriptError_ = false;
+    }
+    if (pauseAt_ >= 0 && sim_->frame() >= pauseAt_) {
+        paused_ = true;
+        stepsRequested_ = 0;
+        pauseAt_ = -1;
+    }
+    ++rateFrames_;
+    const double rateSeconds = std::chrono::duration<double>(Clock::now() - rateStart_).count();
+    if (rateSeconds >= 0.5) {
+        framesPerSecond_ = rateFrames_ / rateSeconds;
+        rateFrames_ = 0;
+        rateStart_ = Clock::now();
+    }
+    publish(true);
+}
+
+void SimulationThread::doReset() {
+    resetRequested_ = false;
+    try {
+        sim_->reset(resetParams_);
+        runError_.clear();
+        commandError_.clear();
+        lastStats_ = {};
+        advanceMs_ = 0.0;
+        if (pausedByError_) paused_ = false;
+        pausedByError_ = scriptError_ = false;
+        std::fprintf(stderr, "sphsim: reset %s (%zu fluid + %zu obstacle particles)\n", sim_->scenePath().c_str(),
+                     sim_->solver().fluidCount(), sim_->solver().obstacleCount());
+    } catch (const std::exception& e) {
+        commandError_ = std::string("reset failed, still running the last good scene: ") + e.what();
+        std::fprintf(stderr, "sphsim: %s\n", commandError_.c_str());
+    }
+    resetParams_.clear();
+    reanchor();
+    publish(true);
+}
+
+void SimulationThread::run() {
+    reanchor();
+    rateStart_ = Clock::now();
+    publish(true);
+    while (!stop_.load(std::memory_order_acquire)) {
+        const bool wasPaused = paused_ && stepsRequested_ == 0;
+        const std::uint64_t appliedBefore = queue_.applied();
+        applyCommands();
+        if (stop_.load(std::memory_order_acquire)) break;
+        if (resetRequested_) {
+            doReset();
+            continue;
+        }
+        const bool stepping = stepsRequested_ > 0;
+        if (paused_ && !stepping) {
+            // Show edits and reloads at once while nothing runs, then sleep until the next
+            // command or the next look at the file.
+            const int reloadsBefore = sim_->reloadStatus().reloads;
+            const bool reloaded = sim_->pollReload();
+            if (reloaded && pausedByError_ && scriptError_ && sim_->reloadStatus().reloads != reloadsBefore) {
+                // The fixed script may fail again on the step that failed; trying is how we know.
+                runError_.clear();
+                pausedByError_ = scriptError_ = false;
+                paused_ = false;
+                reanchor();
+            }
+            if (reloaded || queue_.applied() != appliedBefore || !wasPaused) publish(false);
+            if (paused_) queue_.waitFor(kIdlePoll);
+            continue;
+        }
+        if (realTime_ && !stepping) {
+            // Simulated time follows the wall clock times the speed and never runs ahead: frame
+            // k+1 is published no earlier than anchorWall_ + (t_{k+1} - anchorSim_) / speed.
+            const double frameEnd = (sim_->frame() + 1) / sim_->fps();
+            const auto due = anchorWall_ + std::chrono::duration_cast<Clock::duration>(
+                                               std::chrono::duration<double>((frameEnd - anchorSim_) / speed_));
+            const auto now = Clock::now();
+            if (now < due) {
+                queue_.waitFor(std::min<Clock::duration>(due - now, kIdlePoll));
+                continue;
+            }
+            const double lag = std::chrono::duration<double>(now - due).count();
+            const double frameWall = 1.0 / (sim_->fps() * speed_);
+            behind_ = lag > 2.0 * frameWall;
+            if (lag > std::max(kMaxLagSeconds, 2.0 * frameWall)) {
+                // Forget the debt: this frame is due now, the next one a frame later.
+                anchorWall_ = now;
+                anchorSim_ = frameEnd;
+            }
+        } else {
+            behind_ = false;
+        }
+        advance();
+    }
+}
+
+}  // namespace sph::app

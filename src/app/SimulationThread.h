@@ -1,0 +1,130 @@
+// The simulation thread of the window: it owns the Simulation (solver and Lua state), steps it
+// continuously and publishes a frame to the render thread after every output frame.
+//
+// Everything the render thread asks for (pause, step, speed, parameter edits, reset) is a
+// command on a CommandQueue, run by this thread between solver steps; its control state is
+// therefore touched by this thread alone and needs no locks. What the render thread learns
+// comes back only through the published frames (a triple buffer), so neither thread ever
+// waits for the other.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "CommandQueue.h"
+#include "Simulation.h"
+#include "SnapshotBuffer.h"
+
+namespace sph::app {
+
+// The state of the run that comes with every published snapshot.
+struct SimStatus {
+    int frame = 0;             // output frames since the start or the last reset
+    double time = 0.0;         // simulated seconds
+    bool paused = false;
+    bool realTime = true;      // paced to the wall clock (else as fast as possible)
+    double speed = 1.0;        // simulated seconds per wall second in real time
+    bool behind = false;       // real time, but the solver cannot keep up
+    bool newFrame = false;     // false: the same frame again (after an edit while paused)
+    double framesPerSecond = 0.0;  // output frames per wall second, recently
+    double fps = 120.0;            // output frames per simulated second (the scene's)
+    double advanceMs = 0.0;    // wall time of the last frame's solver steps
+    double fillMs = 0.0;       // wall time of copying it into the snapshot
+    SolverParams params;
+    RenderOptions render;
+    std::uint64_t appliedCommand = 0;  // ticket of the last command run (CommandQueue::applied)
+    std::string commandError;  // the last command that failed (e.g. a parameter out of range)
+    std::string runError;      // why the run stopped by itself (divergence, motion function)
+    bool diverged = false;     // runError is a divergence (else a failing script)
+    ReloadStatus reload;
+    int resets = 0;
+    std::string sceneName, scenePath;
+    std::vector<SceneParam> sceneParams;  // as declared, values as in use
+    double particleSpacing = 0.0;
+};
+
+struct SimFrame {
+    Snapshot snapshot;
+    SimStatus status;
+};
+
+class SimulationThread {
+public:
+    struct Options {
+        bool realTime = true;
+        double speed = 1.0;
+        bool paused = false;
+        int pauseAtFrame = -1;  // >= 0: pause once this frame is published (--quit-after-frames)
+    };
+
+    // Starts the thread, which publishes the initial state at once and then runs.
+    SimulationThread(std::unique_ptr<Simulation> sim, const Options& options);
+    ~SimulationThread();  // stops and joins
+    SimulationThread(const SimulationThread&) = delete;
+    SimulationThread& operator=(const SimulationThread&) = delete;
+
+    // --- render thread -------------------------------------------------------------------
+    TripleBuffer<SimFrame>& frames() { return frames_; }
+
+    // A command for the Simulation, run between steps; see CommandQueue::push.
+    std::uint64_t post(CommandQueue::Command command, std::string key = {}) {
+        return queue_.push(std::move(command), std::move(key));
+    }
+    std::uint64_t setPaused(bool paused);
+    std::uint64_t togglePause();
+    std::uint64_t step();  // one output frame, then pause
+    // Rebuilds the scene from the script at the next frame boundary, with new values for the
+    // scene's own parameters when given. A script that fails keeps the running scene.
+    std::uint64_t reset(script::Overrides sceneParams = {});
+    std::uint64_t setSpeed(double speed);  // clamped to [1/64, 64]
+    std::uint64_t setRealTime(bool realTime);
+    std::uint64_t setParam(const ParamInfo& param, double value);
+
+    // Ends the thread after the current step (the destructor calls it too).
+    void stop();
+
+    static constexpr double kMinSpeed = 1.0 / 64.0, kMaxSpeed = 64.0;
+
+private:
+    using Clock = std::chrono::steady_clock;
+
+    void run();
+    void applyCommands();
+    void publish(bool newFrame);
+    void advance();
+    void doReset();
+    void reanchor();
+
+    std::unique_ptr<Simulation> sim_;
+    CommandQueue queue_;
+    TripleBuffer<SimFrame> frames_;
+
+    // Simulation thread only (commands run there).
+    bool paused_ = false, realTime_ = true;
+    double speed_ = 1.0;
+    int stepsRequested_ = 0;
+    int pauseAt_ = -1;
+    bool resetRequested_ = false;
+    script::Overrides resetParams_;
+    bool pausedByError_ = false;  // a reset resumes the run
+    bool scriptError_ = false;    // ... and so does a reload that fixes the script
+    std::string commandError_, runError_;
+    FrameStats lastStats_;
+    double advanceMs_ = 0.0;
+    bool behind_ = false;
+    Clock::time_point anchorWall_;  // real time: wall clock and simulated time that correspond
+    double anchorSim_ = 0.0;
+    Clock::time_point rateStart_;
+    int rateFrames_ = 0;
+    double framesPerSecond_ = 0.0;
+
+    std::atomic<bool> stop_{false};
+    std::thread thread_;  // last: starts once everything above is constructed
+};
+
+}  // namespace sph::app

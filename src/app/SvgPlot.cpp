@@ -1,0 +1,129 @@
+#include "SvgPlot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/core.h>
+
+namespace sph::app {
+
+namespace {
+
+std::string escape(const std::string& s) {
+    std::string out;
+    for (char c : s) {
+        if (c == '<') out += "&lt;";
+        else if (c == '>') out += "&gt;";
+        else if (c == '&') out += "&amp;";
+        else out += c;
+    }
+    return out;
+}
+
+struct Axis {
+    double lo = 0, hi = 1;
+    bool log = false;
+    double map(double v) const {  // to [0, 1]
+        if (log) return (std::log10(v) - std::log10(lo)) / (std::log10(hi) - std::log10(lo));
+        return (v - lo) / (hi - lo);
+    }
+    bool usable(double v) const { return std::isfinite(v) && (!log || v > 0); }
+    std::vector<double> ticks() const {
+        std::vector<double> t;
+        if (log) {
+            for (double d = std::pow(10.0, std::floor(std::log10(lo))); d <= hi * 1.0001; d *= 10)
+                for (double m : {1.0, 2.0, 5.0})
+                    if (m * d >= lo * 0.9999 && m * d <= hi * 1.0001) t.push_back(m * d);
+            return t;
+        }
+        const double raw = (hi - lo) / 6.0;
+        const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+        const double step = raw / mag < 2 ? 2 * mag : raw / mag < 5 ? 5 * mag : 10 * mag;
+        for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) t.push_back(std::abs(v) < 1e-12 * step ? 0 : v);
+        return t;
+    }
+};
+
+Axis fit(const std::vector<PlotSeries>& series, bool useX, bool log) {
+    Axis a;
+    a.log = log;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& s : series)
+        for (double v : useX ? s.x : s.y)
+            if (a.usable(v)) { lo = std::min(lo, v); hi = std::max(hi, v); }
+    if (!std::isfinite(lo)) { lo = log ? 1 : 0; hi = log ? 10 : 1; }
+    if (log) {
+        lo = std::pow(10.0, std::floor(std::log10(lo) * 4) / 4);
+        hi = std::pow(10.0, std::ceil(std::log10(hi) * 4) / 4);
+        if (hi <= lo) hi = lo * 10;
+    } else {
+        const double pad = hi > lo ? 0.05 * (hi - lo) : 0.5;
+        lo -= pad;
+        hi += pad;
+    }
+    a.lo = lo;
+    a.hi = hi;
+    return a;
+}
+
+}  // namespace
+
+std::string renderSvg(const Plot& plot) {
+    const double W = plot.width, H = plot.height, left = 80, right = 200, top = 40, bottom = 60;
+    const double pw = W - left - right, ph = H - top - bottom;
+    const Axis ax = fit(plot.series, true, plot.logX), ay = fit(plot.series, false, plot.logY);
+    auto X = [&](double v) { return left + ax.map(v) * pw; };
+    auto Y = [&](double v) { return top + (1.0 - ay.map(v)) * ph; };
+    std::string s = fmt::format(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" font-family=\"sans-serif\" "
+        "font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
+        plot.width, plot.height);
+    s += fmt::format("<text x=\"{}\" y=\"22\" font-size=\"15\" text-anchor=\"middle\">{}</text>\n", left + pw / 2,
+                     escape(plot.title));
+    s += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>\n", left, top,
+                     pw, ph);
+    for (double t : ax.ticks()) {
+        s += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2}\" stroke=\"#ddd\"/>\n", X(t), top, top + ph);
+        s += fmt::format("<text x=\"{:.1f}\" y=\"{}\" text-anchor=\"middle\">{:g}</text>\n", X(t), top + ph + 16, t);
+    }
+    for (double t : ay.ticks()) {
+        s += fmt::format("<line x1=\"{1}\" y1=\"{0:.1f}\" x2=\"{2}\" y2=\"{0:.1f}\" stroke=\"#ddd\"/>\n", Y(t), left, left + pw);
+        s += fmt::format("<text x=\"{}\" y=\"{:.1f}\" text-anchor=\"end\">{:g}</text>\n", left - 6, Y(t) + 4, t);
+    }
+    s += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", left + pw / 2, H - 15, escape(plot.xLabel));
+    s += fmt::format("<text transform=\"translate(18,{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n", top + ph / 2,
+                     escape(plot.yLabel));
+    int legend = 0;
+    for (const auto& ser : plot.series) {
+        std::string poly;
+        for (std::size_t k = 0; k < ser.x.size() && k < ser.y.size(); ++k) {
+            if (!ax.usable(ser.x[k]) || !ay.usable(ser.y[k])) continue;
+            const double px = X(ser.x[k]), py = Y(ser.y[k]);
+            poly += fmt::format("{:.1f},{:.1f} ", px, py);
+            if (ser.markers)
+                s += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"{}\" fill=\"{}\" fill-opacity=\"0.8\"/>\n", px, py,
+                                 ser.markerRadius, ser.color);
+            if (k < ser.pointLabels.size() && !ser.pointLabels[k].empty())
+                s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"9\" fill=\"#444\">{}</text>\n", px + 5, py - 4,
+                                 escape(ser.pointLabels[k]));
+        }
+        if (ser.line && !poly.empty())
+            s += fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"/>\n", poly, ser.color);
+        const double ly = top + 10 + 18 * legend++;
+        s += fmt::format("<rect x=\"{}\" y=\"{:.1f}\" width=\"12\" height=\"12\" fill=\"{}\"/>\n", left + pw + 12, ly - 10, ser.color);
+        s += fmt::format("<text x=\"{}\" y=\"{:.1f}\">{}</text>\n", left + pw + 30, ly, escape(ser.label));
+    }
+    s += "</svg>\n";
+    return s;
+}
+
+void writeSvg(const std::string& path, const Plot& plot) {
+    std::ofstream out(path, std::ios::trunc);
+    out << renderSvg(plot);
+    if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+}  // namespace sph::app

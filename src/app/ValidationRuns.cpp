@@ -1,0 +1,177 @@
+#include "ValidationRuns.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+#include "Solver.h"
+
+namespace sph::app {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using Clock = std::chrono::steady_clock;
+
+double sceneParam(const SceneDesc& d, const std::string& name) {
+    for (const auto& p : d.sceneParams)
+        if (p.name == name) return p.value;
+    throw std::runtime_error(d.file + ": the validation needs the scene parameter '" + name + "'");
+}
+
+std::vector<glm::vec3> fluidPositions(const Solver& s) {
+    std::vector<glm::vec3> out;
+    out.reserve(s.fluidCount());
+    const auto& p = s.particles();
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.isFluid(i)) out.push_back(p.position[i]);
+    return out;
+}
+
+double gravityMagnitude(const SolverParams& p) {
+    return std::sqrt(p.gravityX * p.gravityX + p.gravityY * p.gravityY + p.gravityZ * p.gravityZ);
+}
+
+// Loads the scene, builds the solver and calls onFrame(solver, frame stats) after each output
+// frame; stops at the scene's frame count or at divergence. Only advanceTo is timed.
+struct Driver {
+    script::LoadedScene loaded;
+    std::unique_ptr<Solver> solver;
+    Driver(const std::string& scene, const script::Overrides& sets)
+        : loaded(script::loadScene(scene, sets)), solver(std::make_unique<Solver>(loaded.desc)) {}
+
+    RunCost run(const std::function<void(const Solver&, const FrameStats&)>& onFrame) {
+        RunCost cost;
+        cost.particles = solver->fluidCount();
+        const int frames = loaded.desc.output.frames;
+        const double fps = loaded.desc.output.fps;
+        double wall = 0.0;
+        for (int f = 1; f <= frames; ++f) {
+            const auto t0 = Clock::now();
+            const FrameStats st = solver->advanceTo(f / fps);
+            wall += std::chrono::duration<double>(Clock::now() - t0).count();
+            cost.steps += st.steps;
+            if (auto why = solver->divergence(st.last)) {
+                cost.failure = "frame " + std::to_string(f) + ": " + *why;
+                break;
+            }
+            onFrame(*solver, st);
+        }
+        cost.wallSeconds = wall;
+        cost.simulatedSeconds = solver->time();
+        return cost;
+    }
+};
+
+}  // namespace
+
+DamBreakResult runDamBreak(const std::string& scene, const script::Overrides& sets) {
+    Driver d(scene, sets);
+    DamBreakResult r;
+    const Solver& s = *d.solver;
+    const double a = sceneParam(d.loaded.desc, "column_width");
+    const double g = gravityMagnitude(s.params());
+    const double h = s.params().smoothingRadius;
+    const double half = 0.5 * s.particleSpacing();  // a particle stands for a cell of its spacing
+    r.columnWidth = a;
+    r.spacing = s.particleSpacing();
+    r.smoothingRadius = h;
+    // The initial state: the column's faces, as the same measure reads them.
+    auto measure = [&](const Solver& solver) {
+        const auto x = fluidPositions(solver);
+        const double t = solver.time();
+        const double front = bodyExtent(x, 0, h, kBodyNeighbours) + half;
+        // The residual height is read within h of the back wall.
+        const double eta = bodyExtent(x, 1, h, kBodyNeighbours, [&](const glm::vec3& p) { return p.x < h; }) + half;
+        r.front.push_back({t * std::sqrt(2.0 * g / a), front / a});
+        if (!std::isnan(eta)) r.height.push_back({t * std::sqrt(g / a), eta / (2.0 * a)});
+    };
+    measure(s);
+    double errSum = 0.0;
+    int frames = 0;
+    r.cost = d.run([&](const Solver& solver, const FrameStats& st) {
+        measure(solver);
+        errSum += st.last.densityErrorMean;
+        ++frames;
+        r.densityErrorMax = std::max(r.densityErrorMax, st.densityErrorMaxOverFrame);
+    });
+    r.densityErrorMean = frames ? errSum / frames : kNaN;
+    r.frontFit = bestShift(r.front, martinMoyceFront(), 0.0, kMaxShiftT);
+    // The same physical delay in the other scaling: tau = T / sqrt(2).
+    r.heightRms = rmsWithShift(r.height, martinMoyceHeight(), r.frontFit.shift / std::sqrt(2.0));
+    return r;
+}
+
+TankResult runTank(const std::string& scene, const script::Overrides& sets) {
+    Driver d(scene, sets);
+    TankResult r;
+    const Solver& s = *d.solver;
+    const SolverParams& p = s.params();
+    const double g = gravityMagnitude(p);
+    const double H0 = sceneParam(d.loaded.desc, "water_depth");
+    const double sp = s.particleSpacing();
+    r.expectedPressure = p.restDensity * g * H0;  // the weight per floor area, for any EOS
+    r.expectedDepth = settledDepth(p, g, H0);
+    const int frames = d.loaded.desc.output.frames;
+    const int firstAveraged = static_cast<int>(std::ceil(0.6 * frames));
+    int frame = 0, averaged = 0;
+    double pSum = 0.0, dSum = 0.0, eSum = 0.0;
+    r.cost = d.run([&](const Solver& solver, const FrameStats& st) {
+        if (++frame < firstAveraged) return;
+        // Floor pressure from the bottom layer: P at a particle plus the weight of the water
+        // between it and the floor.
+        const auto& q = solver.particles();
+        double sum = 0.0;
+        int n = 0;
+        for (std::size_t i = 0; i < q.size(); ++i)
+            if (q.isFluid(i) && q.position[i].y < sp) {
+                sum += q.pressure[i] + q.density[i] * g * q.position[i].y;
+                ++n;
+            }
+        if (n == 0) return;
+        pSum += sum / n;
+        dSum += bodyExtent(fluidPositions(solver), 1, p.smoothingRadius, kBodyNeighbours) + 0.5 * sp;
+        eSum += st.last.densityErrorMean;
+        ++averaged;
+    });
+    r.bottomPressure = averaged ? pSum / averaged : kNaN;
+    r.depth = averaged ? dSum / averaged : kNaN;
+    r.densityErrorMean = averaged ? eSum / averaged : kNaN;
+    return r;
+}
+
+StillWaterResult runStillWater(const std::string& scene, const script::Overrides& sets) {
+    Driver d(scene, sets);
+    StillWaterResult r;
+    r.cost = d.run([&](const Solver&, const FrameStats& st) {
+        r.peakKineticEnergy = std::max(r.peakKineticEnergy, st.last.kineticEnergy);
+        r.finalKineticEnergy = st.last.kineticEnergy;
+        r.escaped = std::max(r.escaped, st.last.escaped);
+        r.densityErrorMaxFinal = st.last.densityErrorMax;
+        r.densityErrorMeanFinal = st.last.densityErrorMean;
+    });
+    return r;
+}
+
+FreeFallResult runFreeFall(const std::string& scene, const script::Overrides& sets) {
+    Driver d(scene, sets);
+    FreeFallResult r;
+    auto centreY = [](const Solver& s) {
+        const auto& p = s.particles();
+        double c = 0.0, m = 0.0;
+        for (std::size_t i = 0; i < p.size(); ++i)
+            if (p.isFluid(i)) { c += static_cast<double>(p.position[i].y) * p.mass[i]; m += p.mass[i]; }
+        return c / m;
+    };
+    const double y0 = centreY(*d.solver);
+    const double g = gravityMagnitude(d.solver->params());
+    r.cost = d.run([](const Solver&, const FrameStats&) {});
+    const double t = d.solver->time();
+    r.drop = y0 - centreY(*d.solver);
+    r.expectedDrop = 0.5 * g * t * t;
+    return r;
+}
+
+}  // namespace sph::app

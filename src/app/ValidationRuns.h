@@ -1,0 +1,73 @@
+// Running the validation scenes of scripts/validation/ in-process and measuring them: each run
+// loads its scene with the given overrides, drives the solver frame by frame as the headless
+// run does, and returns what the report tabulates. A run that diverges returns the solver's
+// message and the error figures it had (NaN where nothing was measured).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ReferenceData.h"
+#include "SceneLoader.h"
+#include "Validation.h"
+
+namespace sph::app {
+
+// What every run reports about its cost and health.
+struct RunCost {
+    std::size_t particles = 0;
+    double wallSeconds = 0.0;       // solver time only (advanceTo), not loading or measuring
+    double simulatedSeconds = 0.0;
+    long long steps = 0;
+    std::string failure;            // the divergence message, "" if the run completed
+    double wallPerSimulatedSecond() const { return simulatedSeconds > 0 ? wallSeconds / simulatedSeconds : 0.0; }
+};
+
+// Dam break of Martin & Moyce (scripts/validation/dam_break_martin_moyce.lua).
+struct DamBreakResult {
+    RunCost cost;
+    double columnWidth = 0.0, spacing = 0.0, smoothingRadius = 0.0;
+    std::vector<CurvePoint> front;   // T = t sqrt(2g/a), Z = x_front / a
+    std::vector<CurvePoint> height;  // tau = t sqrt(g/a), H = eta / (2a)
+    ShiftFit frontFit;               // best shift in [0, 0.3] of T
+    double heightRms = 0.0;          // RMS of H at the same physical shift
+    double densityErrorMean = 0.0;   // time average of the mean |rho/rho0 - 1|
+    double densityErrorMax = 0.0;    // largest over the run
+};
+
+// Neighbours within h a particle needs to count as part of the body, not spray.
+inline constexpr int kBodyNeighbours = 3;
+// The measured front's T range is shifted by the best value in [0, kMaxShiftT].
+inline constexpr double kMaxShiftT = 0.3;
+
+DamBreakResult runDamBreak(const std::string& scene, const script::Overrides& sets);
+
+// Hydrostatic tank (scripts/validation/hydrostatic_tank.lua), averaged over the last 40 %.
+struct TankResult {
+    RunCost cost;
+    double bottomPressure = 0.0, expectedPressure = 0.0;  // Pa; expected = rho0 g H0
+    double depth = 0.0, expectedDepth = 0.0;              // m; expected from the EOS
+    double densityErrorMean = 0.0;
+    double pressureError() const { return bottomPressure / expectedPressure - 1.0; }
+    double depthError() const { return depth / expectedDepth - 1.0; }
+};
+TankResult runTank(const std::string& scene, const script::Overrides& sets);
+
+// Still water (scripts/validation/still_water.lua).
+struct StillWaterResult {
+    RunCost cost;
+    double peakKineticEnergy = 0.0, finalKineticEnergy = 0.0;  // J
+    std::size_t escaped = 0;
+    double densityErrorMaxFinal = 0.0, densityErrorMeanFinal = 0.0;
+};
+StillWaterResult runStillWater(const std::string& scene, const script::Overrides& sets);
+
+// Free fall (scripts/validation/free_fall.lua): the centre of mass against y0 - g t^2 / 2.
+struct FreeFallResult {
+    RunCost cost;
+    double drop = 0.0, expectedDrop = 0.0;  // m, at the end
+    double relativeError() const { return drop / expectedDrop - 1.0; }
+};
+FreeFallResult runFreeFall(const std::string& scene, const script::Overrides& sets);
+
+}  // namespace sph::app
