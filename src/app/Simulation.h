@@ -65,6 +65,17 @@ public:
     RenderOptions& renderOptions() { return render_; }
     const RenderOptions& renderOptions() const { return render_; }
     int frame() const { return frame_; }
+
+    // The dynamic state at a frame boundary, to rewind to after a divergence.
+    struct Checkpoint {
+        Solver::State state;
+        int frame = -1;  // -1: none taken
+    };
+    Checkpoint checkpoint() const { return {solver_->saveState(), frame_}; }
+    void restore(const Checkpoint& c) {
+        solver_->restoreState(c.state);
+        frame_ = c.frame;
+    }
     // Output frames per simulated second; an edit of output.fps takes effect on reset, so the
     // frame grid stays regular while the scene runs.
     double fps() const { return fps_; }

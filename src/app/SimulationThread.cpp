@@ -164,12 +164,20 @@ void SimulationThread::advance() {
     advanceMs_ = msSince(t0);
     if (stepsRequested_ > 0) --stepsRequested_;
     if (auto why = sim_->divergence(lastStats_)) {
+        // Watchdog: rewind to the last good state and pause, naming the likely cause. The user
+        // can change a parameter and resume from there, or reset.
         runError_ = "the simulation failed at frame " + std::to_string(lastStats_.frame) + ": " + *why;
-        std::fprintf(stderr, "sphsim: %s (paused: change the parameters and reset)\n", runError_.c_str());
+        if (lastGood_.frame >= 0) {
+            sim_->restore(lastGood_);
+            runError_ += " -- rewound to frame " + std::to_string(lastGood_.frame);
+        }
+        std::fprintf(stderr, "sphsim: %s (paused: change the parameters and resume, or reset)\n", runError_.c_str());
         paused_ = true;
         stepsRequested_ = 0;
         pausedByError_ = true;
         scriptError_ = false;
+    } else if (sim_->frame() % kCheckpointFrames == 0 || lastGood_.frame < 0) {
+        lastGood_ = sim_->checkpoint();
     }
     if (pauseAt_ >= 0 && sim_->frame() >= pauseAt_) {
         paused_ = true;
@@ -190,6 +198,7 @@ void SimulationThread::doReset() {
     resetRequested_ = false;
     try {
         sim_->reset(resetParams_);
+        lastGood_ = {};
         runError_.clear();
         commandError_.clear();
         lastStats_ = {};

@@ -115,6 +115,9 @@ private:
     bool scriptError_ = false;    // ... and so does a reload that fixes the script
     std::string commandError_, runError_;
     FrameStats lastStats_;
+    // The last good state, taken every kCheckpointFrames frames: a divergence rewinds to it.
+    static constexpr int kCheckpointFrames = 10;
+    Simulation::Checkpoint lastGood_;
     double advanceMs_ = 0.0;
     bool behind_ = false;
     Clock::time_point anchorWall_;  // real time: wall clock and simulated time that correspond

@@ -223,3 +223,27 @@ TEST_CASE("as fast as possible runs ahead of the wall clock") {
     MESSAGE("simulated " << t << " s in " << wall << " s");
     CHECK(t > 1.2 * wall);
 }
+
+TEST_CASE("a divergence in the window rewinds to the last good state and pauses with the cause") {
+    SimulationThread::Options options;
+    options.realTime = false;
+    SimulationThread thread(smallTank(), options);
+    REQUIRE(waitForFrame(thread, [](const SimFrame& f) { return f.status.frame >= 25; }));
+    // A stiffness whose stable step is below the step floor: the step collapses at once.
+    thread.post([](Simulation& sim) {
+        sph::SolverParams p = sim.solver().params();
+        p.stiffness = 1e6;
+        p.minTimeStep = 1e-3;
+        sim.setParams(p);
+    });
+    REQUIRE(waitForFrame(thread, [](const SimFrame& f) { return f.status.diverged; }));
+    const SimStatus& s = thread.frames().front().status;
+    CHECK(s.paused);
+    CHECK(s.runError.find("time step collapsed") != std::string::npos);
+    CHECK(s.runError.find("stiffness") != std::string::npos);
+    CHECK(s.runError.find("rewound to frame") != std::string::npos);
+    CHECK(s.frame >= 20);
+    CHECK(s.frame % 10 == 0);  // a checkpoint
+    CHECK(s.time == doctest::Approx(s.frame / s.fps));
+    thread.stop();
+}

@@ -195,15 +195,26 @@ TEST_CASE("a NaN or negative parameter given between steps is rejected and the r
     CHECK(s.step().nanCount == 0);
 }
 
-// Skipped: an infinite position crashes the sorted grid (SIGSEGV in the neighbour search, before
-// the watchdog can see it): the cell index of an infinite coordinate is out of range. A NaN
-// velocity is caught (solver_test.cpp). Enable once the grid clamps non-finite positions.
-TEST_CASE("an infinite position injected into the state is reported by the watchdog" * doctest::skip()) {
-    SceneDesc sc = waterBox({0, 0, 0}, {0.1f, 0.1f, 0.1f}, 0.02, {0.2f, 0.2f, 0.1f});
-    Solver s(sc);
-    s.mutableParticles().position[2].y = std::numeric_limits<float>::infinity();
-    const FrameStats f = s.advanceTo(0.005);
-    auto why = s.divergence(f.last);
-    REQUIRE(why);
-    CHECK(why->find("NaN or infinite") != std::string::npos);
+// The grids clamp the cell of a non-finite coordinate (sph::cellIndex), so a particle that has
+// gone to infinity or NaN does not crash the neighbour search and the watchdog reports it.
+TEST_CASE("an infinite or NaN position injected into the state is reported by the watchdog") {
+    for (const char* grid : {"sorted", "hash"}) {
+        for (float bad : {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN(), 1e30f}) {
+            CAPTURE(grid);
+            CAPTURE(bad);
+            SceneDesc sc = waterBox({0, 0, 0}, {0.1f, 0.1f, 0.1f}, 0.02, {0.2f, 0.2f, 0.1f});
+            sc.planes.clear();  // so that 1e30 stays out there instead of being bounced back
+            sc.params.grid = std::string(grid) == "hash" ? 0 : 1;
+            Solver s(sc);
+            s.mutableParticles().position[2].y = bad;
+            const FrameStats f = s.advanceTo(0.005);
+            if (std::isfinite(bad)) {
+                CHECK(f.last.nanCount == 0);  // far away but finite: the others carry on
+                continue;
+            }
+            auto why = s.divergence(f.last);
+            REQUIRE(why);
+            CHECK(why->find("NaN or infinite") != std::string::npos);
+        }
+    }
 }
