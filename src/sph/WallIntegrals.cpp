@@ -14,7 +14,7 @@ struct UnitTables {
     UnitTables() {
         const double pi = 3.14159265358979323846;
         const double poly6 = 315.0 / (64.0 * pi), spiky = 45.0 / pi, visc = 45.0 / pi;
-        const int nz = 300, nr = 300;
+        const int nz = 160, nr = 160;  // midpoint rule: 1e-4 relative, a few ms at start-up
         for (int k = 0; k <= n; ++k) {
             const double d = static_cast<double>(k) / n;
             double wint = 0.0, gint = 0.0, lint = 0.0;

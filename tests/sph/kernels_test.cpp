@@ -76,3 +76,16 @@ TEST_CASE("kernels are finite at r = 0") {
     CHECK(std::isfinite(g.z));
     CHECK(g.z < 0.0f);  // along the fallback direction, with the gradient's (negative) sign
 }
+
+#include "WallIntegrals.h"
+
+TEST_CASE("wall integrals: half the kernel beyond a plane at contact, none beyond h") {
+    sph::WallIntegrals w(0.2f);
+    CHECK(w.density(0.0f) == doctest::Approx(0.5).epsilon(1e-4));
+    CHECK(w.density(0.2f) == 0.0f);
+    // The Spiky gradient integral at contact: int over the half-space of |W'| cos = 1.5 / h.
+    CHECK(w.gradient(0.0f) == doctest::Approx(1.5 / 0.2).epsilon(1e-3));
+    CHECK(w.gradient(0.1f) < w.gradient(0.05f));
+    // Laplacian integral at contact: half of int 45/(pi h^6) (h - r) dV = 7.5 / h^2.
+    CHECK(w.laplacian(0.0f) == doctest::Approx(7.5 / (0.2 * 0.2)).epsilon(1e-3));
+}

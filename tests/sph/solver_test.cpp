@@ -276,3 +276,24 @@ TEST_CASE("a saved state rewinds the run exactly") {
     s.advanceTo(0.1);
     CHECK(std::memcmp(first.data(), s.particles().position.data(), first.size() * sizeof(glm::vec3)) == 0);
 }
+
+TEST_CASE("the boundary planes give a resting lattice the rest density right at the wall") {
+    SceneDesc sc = boxScene({0, 0, 0}, {1.0f, 1.0f, 1.0f}, 0.1, {1.0f, 1.0f, 1.0f});  // fills the box
+    sc.params.gravityY = 0.0;
+    Solver s(sc);
+    s.step(1e-6);
+    // Every particle, in the first layer at each wall, at the edges and in the corners too.
+    double worst = 0.0;
+    for (float rho : s.particles().density) worst = std::max(worst, std::abs(rho / 20.0 - 1.0));
+    CHECK(worst < 0.08);  // corners: the planes' half-spaces overlap (WallIntegrals.h)
+    // A particle in the middle of a face's first layer reads rho0 exactly (the calibration).
+    const auto& p = s.particles();
+    int found = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (std::abs(p.position[i].y - 0.05f) < 1e-4f && std::abs(p.position[i].x - 0.55f) < 1e-4f &&
+            std::abs(p.position[i].z - 0.55f) < 1e-4f) {
+            CHECK(p.density[i] == doctest::Approx(20.0).epsilon(2e-3));
+            ++found;
+        }
+    CHECK(found == 1);
+}
