@@ -9,7 +9,7 @@ local resolution = param("resolution", 20, { min = 4, max = 200, description = "
 local layers = param("layers", 4, { min = 1, max = 64, description = "particle layers across the slab" })
 local c0_factor = param("sound_speed_factor", 10, { min = 1, max = 200,
   description = "speed of sound as a multiple of 2 sqrt(g H0)" })
-local seconds = param("duration", 1.0, { min = 0.05, max = 100, description = "simulated time, s" })
+local seconds = param("duration", 3.0, { min = 0.05, max = 100, description = "simulated time, s (the tank oscillates after its release; averages need a few periods)" })
 
 local alpha = param("viscosity_alpha", 0.1, { min = 0, max = 1,
   description = "artificial viscosity nu = alpha h c0 / 8, the water preset's rule with this scene's c0" })

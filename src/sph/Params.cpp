@@ -56,6 +56,10 @@ std::vector<ParamInfo> makeTable() {
              "Exponent gamma_t of the Tait equation P = B ((rho/rho0)^gamma_t - 1)."),
         real("sound_speed", "fluid", "m/s", &S::soundSpeed, 0.0, 1e5,
              "Tait reference speed of sound c0; 0 derives it from the stiffness K as sqrt(K)."),
+        choice("pressure_force", "fluid", &S::pressureForce, {"paper", "symmetric"},
+               "Pressure term: the paper's m_j (P_i + P_j) / (2 rho_i rho_j), which yields half of grad P / rho "
+               "(a resting column carries twice the hydrostatic pressure), or the standard "
+               "m_j (P_i / rho_i^2 + P_j / rho_j^2), which yields grad P / rho."),
         real("gravity_x", "forces", "m/s^2", &S::gravityX, -1e4, 1e4, "Gravity, x component."),
         real("gravity_y", "forces", "m/s^2", &S::gravityY, -1e4, 1e4, "Gravity, y component (y is up)."),
         real("gravity_z", "forces", "m/s^2", &S::gravityZ, -1e4, 1e4, "Gravity, z component."),
@@ -209,6 +213,7 @@ std::optional<SolverParams> preset(std::string_view name, double spacing, double
         p.smoothingRadius = 2.0 * s;
         p.restDensity = 1000.0;
         p.equationOfState = static_cast<int>(EquationOfState::Tait);
+        p.pressureForce = static_cast<int>(PressureForce::Symmetric);  // hydrostatic pressure right
         p.taitExponent = 7.0;
         p.soundSpeed = c0;
         p.stiffness = c0 * c0;  // B = rho0 c0^2 / 7 is formed from c0 in the EOS

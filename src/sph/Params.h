@@ -12,6 +12,7 @@ namespace sph {
 
 enum class GridKind : int { Hash = 0, Sorted = 1 };
 enum class EquationOfState : int { IdealGas = 0, Tait = 1 };
+enum class PressureForce : int { Paper = 0, Symmetric = 1 };
 
 struct SolverParams {
     // Fluid (paper section 4.1)
@@ -24,6 +25,7 @@ struct SolverParams {
     double taitExponent = 7.0;      // exponent of the Tait equation
     double soundSpeed = 0.0;        // Tait: c0 (m/s); 0 derives it from the stiffness
     double gravityX = 0.0, gravityY = -9.8, gravityZ = 0.0;
+    int pressureForce = static_cast<int>(PressureForce::Paper);
 
     // Time step (section 4.2)
     double courantFactor = 1.0;
@@ -50,6 +52,7 @@ struct SolverParams {
 
     EquationOfState eos() const { return static_cast<EquationOfState>(equationOfState); }
     GridKind gridKind() const { return static_cast<GridKind>(grid); }
+    PressureForce pressureForm() const { return static_cast<PressureForce>(pressureForce); }
 };
 
 enum class ParamType { Real, Integer, Bool, Choice };

@@ -285,10 +285,10 @@ void Solver::gatherPairData() {
     // density and forces without a branch in the loops.
     const std::size_t n = particles_.size();
     // Padding past the end: far away and massless, so vector loads there contribute nothing.
-    for (auto* a : {&px_, &py_, &pz_, &vx_, &vy_, &vz_, &meff_, &vol_}) a->resize(n + simd::kLanes);
+    for (auto* a : {&px_, &py_, &pz_, &vx_, &vy_, &vz_, &meff_, &vol_, &pterm_, &pweight_}) a->resize(n + simd::kLanes);
     for (std::size_t k = n; k < n + simd::kLanes; ++k) {
         px_[k] = py_[k] = pz_[k] = 1e18f;  // squared, still finite in float
-        vx_[k] = vy_[k] = vz_[k] = meff_[k] = vol_[k] = 0.0f;
+        vx_[k] = vy_[k] = vz_[k] = meff_[k] = vol_[k] = pterm_[k] = pweight_[k] = 0.0f;
     }
     const bool obstacles = params_.useObstacles != 0;
     const auto& x = particles_.position;
@@ -317,6 +317,13 @@ void Solver::finishDensity(std::size_t i, float sum, float count) {
     particles_.density[i] = rho;
     particles_.pressure[i] = eos_.pressure(rho);
     vol_[i] = meff_[i] / rho;
+    if (params_.pressureForm() == PressureForce::Symmetric) {
+        pterm_[i] = particles_.pressure[i] / (rho * rho);
+        pweight_[i] = meff_[i];
+    } else {
+        pterm_[i] = particles_.pressure[i];
+        pweight_[i] = vol_[i];
+    }
     neighborCount_[i] = count;
 }
 
@@ -345,7 +352,7 @@ namespace {
 // functions of their own with local accumulators so that the compiler keeps the sums in
 // vector registers (accumulating into captured references defeats the vectoriser).
 struct PairArrays {
-    const float *x, *y, *z, *vx, *vy, *vz, *mass, *volume, *pressure;
+    const float *x, *y, *z, *vx, *vy, *vz, *mass, *volume, *pterm, *pweight;
 };
 
 // Per-lane sums, carried across a particle's ranges and added across lanes once at the end.
@@ -386,7 +393,7 @@ inline void forceRange(const PairArrays& a, const ParticleI& p, simd::vf H, simd
         const vf r = simd::sqrt(select(apart, r2, one));
         const vf hr = select(inside, H - r, zero);
         const vf V = load(a.volume + j);
-        const vf sp = select(apart, (p.P + load(a.pressure + j)) * V * hr * hr / r, zero);
+        const vf sp = select(apart, (p.P + load(a.pterm + j)) * load(a.pweight + j) * hr * hr / r, zero);
         acc.px += sp * dx; acc.py += sp * dy; acc.pz += sp * dz;
         // Coincident neighbours (r = 0) still feel viscosity: (h - 0) weights their velocity.
         const vf sv = V * select(inside & ~apart, H, hr);
@@ -405,7 +412,7 @@ void Solver::densityPassSorted(const SortedGrid& grid) {
     const std::size_t n = particles_.size();
     const simd::vf H2 = simd::splat(kernels_.h2);
     const PairArrays a{px_.data(), py_.data(), pz_.data(), vx_.data(), vy_.data(), vz_.data(),
-                       meff_.data(), vol_.data(), particles_.pressure.data()};
+                       meff_.data(), vol_.data(), pterm_.data(), pweight_.data()};
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         const simd::vf x = simd::splat(a.x[i]), y = simd::splat(a.y[i]), z = simd::splat(a.z[i]);
@@ -419,11 +426,16 @@ void Solver::densityPassSorted(const SortedGrid& grid) {
 // The pair terms of section 4.1, shared by both paths. With V_j = m_j / rho_j:
 //   pressure:  a_i -= sum_j m_j (P_i + P_j) / (2 rho_i rho_j) grad W_spiky(r_ij)
 //            = -spikyCoef / (2 rho_i) sum_j (P_i + P_j) V_j (h - r)^2 r_ij / r
+//   or, with pressure_force = symmetric (standard SPH),
+//   pressure:  a_i -= sum_j m_j (P_i / rho_i^2 + P_j / rho_j^2) grad W_spiky(r_ij)
 //   viscosity: a_i += nu sum_j V_j (v_j - v_i) lap W_visc(r_ij) = nu viscLapCoef sum_j V_j (h - r)(v_j - v_i)
 // (The paper writes m_j / m_i and omits the 1/rho_i of the pressure term; with its m = 1 the
-// forms agree. Its epsilon is a kinematic viscosity, as here.)
+// forms agree. Its epsilon is a kinematic viscosity, as here.) The paper's average
+// (P_i + P_j) / 2 makes the sum approximate grad P / (2 rho): a fluid at rest carries twice its
+// hydrostatic pressure. The symmetric form approximates grad P / rho and is what the water
+// preset uses.
 struct Solver::ForceSums {
-    glm::vec3 pressure{0.0f};   // sum (P_i + P_j) V_j (h - r)^2 r_ij / r
+    glm::vec3 pressure{0.0f};   // sum (pterm_i + pterm_j) pweight_j (h - r)^2 r_ij / r
     glm::vec3 viscosity{0.0f};  // sum V_j (h - r) (v_j - v_i)
 };
 
@@ -431,7 +443,8 @@ glm::vec3 Solver::finishAcceleration(std::size_t i, const ForceSums& f) const {
     const Kernels& K = kernels_;
     const glm::vec3 g(params_.gravityX, params_.gravityY, params_.gravityZ);
     const float rhoi = particles_.density[i];
-    glm::vec3 a = g - (K.spikyGradCoef / (2.0f * rhoi)) * f.pressure;
+    const bool symmetric = params_.pressureForm() == PressureForce::Symmetric;
+    glm::vec3 a = g - (symmetric ? K.spikyGradCoef : K.spikyGradCoef / (2.0f * rhoi)) * f.pressure;
     const float Pi = particles_.pressure[i];
     if (params_.useViscosity) a += static_cast<float>(params_.viscosity) * K.viscLapCoef * f.viscosity;
     // Planes: the push of the mirrored fluid beyond them and its viscosity (WallIntegrals.h).
@@ -440,7 +453,9 @@ glm::vec3 Solver::finishAcceleration(std::size_t i, const ForceSums& f) const {
     for (const Plane& p : planes_) {
         const float d = p.signedDistance(particles_.position[i]);
         if (d >= K.h) continue;
-        float push = Pi > 0.0f ? Pi / rhoi * walls_.gradient(d) : 0.0f;
+        // The mirrored pair: (P_i + P_i) / (2 rho_i) per volume for the paper's form, 2 P_i / rho_i
+        // for the symmetric one.
+        float push = Pi > 0.0f ? (symmetric ? 2.0f : 1.0f) * Pi / rhoi * walls_.gradient(d) : 0.0f;
         push -= 2.0f * nu * glm::dot(vi, p.normal) * walls_.laplacian(d);
         a += push * p.normal;
     }
@@ -464,7 +479,8 @@ void Solver::forcePass(const Grid& grid) {
     const std::size_t n = particles_.size();
     const glm::vec3* x = particles_.position.data();
     const glm::vec3* v = particles_.velocity.data();
-    const float* P = particles_.pressure.data();
+    const float* P = pterm_.data();
+    const float* W = pweight_.data();
     const float* V = vol_.data();
     const std::uint32_t* id = particles_.id.data();
     const float h = kernels_.h, eps = 1e-6f * h;
@@ -477,7 +493,7 @@ void Solver::forcePass(const Grid& grid) {
             const float r = std::sqrt(r2), hr = h - r;
             // Coincident particles have no direction: a fixed one per pair pushes them apart.
             const glm::vec3 dir = r > eps ? rij * (1.0f / r) : pairDirection(id[i], id[j]);
-            f.pressure += ((Pi + P[j]) * V[j] * hr * hr) * dir;
+            f.pressure += ((Pi + P[j]) * W[j] * hr * hr) * dir;
             f.viscosity += (V[j] * hr) * (v[j] - v[i]);
         });
         particles_.acceleration[i] = finishAcceleration(i, f);
@@ -492,14 +508,14 @@ void Solver::forcePassSorted(const SortedGrid& grid) {
     const float h = kernels_.h, eps = 1e-6f * h, eps2 = eps * eps;
     const simd::vf H = simd::splat(h), H2 = simd::splat(kernels_.h2), E2 = simd::splat(eps2);
     const PairArrays a{px_.data(), py_.data(), pz_.data(), vx_.data(), vy_.data(), vz_.data(),
-                       meff_.data(), vol_.data(), particles_.pressure.data()};
+                       meff_.data(), vol_.data(), pterm_.data(), pweight_.data()};
     const std::uint32_t* id = particles_.id.data();
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (particles_.kind[i]) { particles_.acceleration[i] = glm::vec3(0.0f); continue; }
         using simd::splat;
         const ParticleI p{splat(a.x[i]), splat(a.y[i]), splat(a.z[i]), splat(a.vx[i]), splat(a.vy[i]),
-                          splat(a.vz[i]), splat(a.pressure[i])};
+                          splat(a.vz[i]), splat(a.pterm[i])};
         ForceSums8 acc;
         grid.forEachRange(particles_.position[i],
                           [&](std::uint32_t b, std::uint32_t e) { forceRange(a, p, H, H2, E2, b, e, acc); });
@@ -508,10 +524,10 @@ void Solver::forcePassSorted(const SortedGrid& grid) {
         f.viscosity = {simd::sum(acc.qx), simd::sum(acc.qy), simd::sum(acc.qz)};
         if (simd::sum(acc.coincident) > 1.0f) {  // more than the particle itself
             const glm::vec3* x = particles_.position.data();
-            const float Pi = a.pressure[i];
+            const float Pi = a.pterm[i];
             grid.forEachNeighbor(static_cast<std::uint32_t>(i), x, [&](std::uint32_t j, const glm::vec3&, float r2) {
                 if (r2 > eps2) return;
-                f.pressure += ((Pi + a.pressure[j]) * a.volume[j] * h * h) * pairDirection(id[i], id[j]);
+                f.pressure += ((Pi + a.pterm[j]) * a.pweight[j] * h * h) * pairDirection(id[i], id[j]);
             });
         }
         particles_.acceleration[i] = finishAcceleration(i, f);

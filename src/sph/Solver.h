@@ -126,6 +126,9 @@ private:
     std::vector<float> neighborCount_;  // per particle, from the density pass
     // Flat per-particle copies for the pair loops (see gatherPairData).
     std::vector<float> px_, py_, pz_, vx_, vy_, vz_, meff_, vol_;
+    // The pressure term of a pair is (pterm_i + pterm_j) pweight_j: P and V for the paper's
+    // form, P / rho^2 and m for the symmetric one (see finishDensity).
+    std::vector<float> pterm_, pweight_;
     std::vector<double> energy_, error_;  // per-particle values summed in a fixed order
     std::size_t fluidCount_ = 0;
     double spacing_ = 0.1;
