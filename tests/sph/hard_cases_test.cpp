@@ -7,21 +7,15 @@
 #include <string>
 
 #include "Solver.h"
+#include "TestScenes.h"
 
 using namespace sph;
 
 namespace {
 
 SceneDesc waterBox(glm::vec3 fluidMin, glm::vec3 fluidMax, double spacing, glm::vec3 boxMax, double speed = 2.0) {
-    SceneDesc sc;
-    sc.params = *preset("water", spacing, speed);
+    SceneDesc sc = test::blockInBox(fluidMin, fluidMax, spacing, boxMax, "water", speed);
     sc.params.threads = 1;
-    sc.planes = boxPlanes({0, 0, 0}, boxMax);
-    FluidBlock b;
-    b.min = fluidMin;
-    b.max = fluidMax;
-    b.spacing = spacing;
-    sc.fluids.push_back(b);
     return sc;
 }
 

@@ -6,21 +6,14 @@
 #include <cstring>
 
 #include "Solver.h"
+#include "TestScenes.h"
 
 using namespace sph;
 
 namespace {
 
 SceneDesc boxScene(glm::vec3 fluidMin, glm::vec3 fluidMax, double spacing, glm::vec3 boxMax) {
-    SceneDesc sc;
-    sc.params = *preset("paper");
-    sc.planes = boxPlanes({0, 0, 0}, boxMax);
-    FluidBlock b;
-    b.min = fluidMin;
-    b.max = fluidMax;
-    b.spacing = spacing;
-    sc.fluids.push_back(b);
-    return sc;
+    return test::blockInBox(fluidMin, fluidMax, spacing, boxMax, "paper");
 }
 
 glm::dvec3 centreOfMass(const Solver& s) {
