@@ -48,8 +48,8 @@ scene {
   },
   render = {
     camera = {
-      eye = { 0.5 * tank_length, 0.9 * tank_length, depth / 2 + 1.25 * tank_length },
-      target = { 0.5 * tank_length, 0, depth / 2 },
+      eye = { 0.42 * tank_length, 0.75 * tank_length, depth / 2 + 1.0 * tank_length },
+      target = { 0.42 * tank_length, 0.1 * tank_length, depth / 2 },
       up = { 0, 1, 0 },
       fov = 45,
     },
