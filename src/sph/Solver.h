@@ -1,13 +1,16 @@
 // The SPH solver of the paper's section 4: one explicit function of (parameters, state) per
 // stage. A step runs, in order of execution:
-//   1. obstacles     place obstacle particles at the scene's pose for time t
-//   2. neighbours    rebuild the spatial grid (paper's hash grid or the sorted grid)
+//   1. obstacles     obstacle particles are at the scene's pose for time t (placed at the end
+//                    of the previous step, or at set-up)
+//   2. neighbours    rebuild the spatial grid (paper's hash grid, or the sorted grid, which
+//                    also re-orders every particle array by cell)
 //   3. density       rho_i = sum_j m_j W_poly6, clamped at rho0; P_i from the EOS
 //   4. forces        pressure (Spiky gradient), viscosity (viscosity Laplacian), gravity,
 //                    boundary planes (the pressure of the mirrored fluid beyond them)
 //   5. time step     dt = C * min(h / max(1, v_max), sqrt(h / a_max), h / c_max), capped
 //   6. integrate     leapfrog: v += a (dt_prev + dt)/2, x += v dt (fluid only)
-//   7. boundaries    bounce off planes with restitution; no particle ends outside
+//   7. boundaries    obstacles move to time t + dt; fluid bounces off planes and obstacle boxes
+//                    with restitution: no particle ends outside a plane or inside a box
 //   8. statistics    density error, speed, energy, NaN and escape counts
 // Parameters, obstacle motions and planes change only between steps (setParams etc.).
 #pragma once
