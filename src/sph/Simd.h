@@ -41,6 +41,18 @@ inline vi firstLanes(std::ptrdiff_t count) {
     return lane < (vi{} + c);
 }
 inline vf select(vi mask, vf a, vf b) { return mask ? a : b; }
+// True if any lane of the mask is set.
+inline bool any(vi mask) {
+#if defined(__AVX__)
+    return _mm256_movemask_ps(reinterpret_cast<__m256&>(mask)) != 0;
+#elif defined(__SSE__)
+    return _mm_movemask_ps(reinterpret_cast<__m128&>(mask)) != 0;
+#else
+    for (int k = 0; k < kLanes; ++k)
+        if (mask[k]) return true;
+    return false;
+#endif
+}
 inline float sum(vf v) {
     float s = 0.0f;
     for (int k = 0; k < kLanes; ++k) s += v[k];

@@ -367,8 +367,9 @@ inline void densityRange(const PairArrays& a, simd::vf x, simd::vf y, simd::vf z
     for (std::size_t j = b; j < e; j += kLanes) {
         const vf dx = x - load(a.x + j), dy = y - load(a.y + j), dz = z - load(a.z + j);
         const vf d = H2 - (dx * dx + dy * dy + dz * dz);
-        const vf m = load(a.mass + j);
         const vi inside = (d > zero) & firstLanes(static_cast<std::ptrdiff_t>(e - j));
+        if (!simd::any(inside)) continue;  // most chunks hold no neighbour (see forceRange)
+        const vf m = load(a.mass + j);
         const vf dm = select(inside, d, zero);
         acc.sum += m * dm * dm * dm;
         acc.count += select(inside & (m > zero), one, zero);
@@ -389,6 +390,9 @@ inline void forceRange(const PairArrays& a, const ParticleI& p, simd::vf H, simd
         const vf dx = p.x - load(a.x + j), dy = p.y - load(a.y + j), dz = p.z - load(a.z + j);
         const vf r2 = dx * dx + dy * dy + dz * dz;
         const vi inside = (r2 < H2) & firstLanes(static_cast<std::ptrdiff_t>(e - j));
+        // Two thirds of the 8-candidate chunks of a row hold no neighbour at all (the sphere
+        // fills 15 % of the 27 cells): skipping them beats the occasional mispredicted branch.
+        if (!simd::any(inside)) continue;
         const vi apart = inside & (r2 > E2);  // excludes the particle itself and coincident ones
         const vf r = simd::sqrt(select(apart, r2, one));
         const vf hr = select(inside, H - r, zero);

@@ -29,7 +29,8 @@ public:
     // dam break and rejected: half-width cells (kReach = 2) visit a (2.5 h)^3 block instead of
     // (3 h)^3, 42 % fewer candidates, but in 25 shorter ranges instead of 9: no faster. Skipping
     // the rows and end cells the sphere cannot reach: 13 % slower (the branches cost more than
-    // the masked vector lanes they save).
+    // the masked vector lanes they save). Ordering the particles of a cell by octant, so that
+    // more 8-candidate chunks are entirely out of reach and skipped: no faster.
     static constexpr int kReach = 1;
     // Computes the cell of every particle and the order that sorts them by cell; the cell
     // ranges then describe the particles once the caller has permuted its arrays by order()
