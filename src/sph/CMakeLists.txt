@@ -6,6 +6,8 @@ add_library(sph STATIC
   HashGrid.cpp
   SortedGrid.cpp
   Solver.cpp
+  SolverBoundaries.cpp
+  SolverPairs.cpp
   Export.cpp
   WallIntegrals.cpp
 )

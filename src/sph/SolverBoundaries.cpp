@@ -1,0 +1,117 @@
+// The boundaries of a step (paper section 4.4): obstacles placed where the scene's motion puts
+// them, and fluid particles kept inside the planes and outside the obstacle boxes.
+#include <cmath>
+#include <limits>
+
+#include "Solver.h"
+
+namespace sph {
+
+void Solver::placeObstacles(double t, double /*dt*/) {
+    if (obstacles_.empty()) return;
+    for (std::size_t o = 0; o < obstacles_.size(); ++o) {
+        const ObstacleDesc& d = obstacles_[o];
+        ObstaclePose pose;
+        if (d.motion) {
+            pose = d.motion(t);
+            if (!pose.hasVelocity) {  // central difference of the scene's displacement
+                const double eps = 1e-4;
+                const ObstaclePose a = d.motion(std::max(0.0, t - eps)), b = d.motion(t + eps);
+                pose.velocity = (b.position - a.position) / static_cast<float>(t + eps - std::max(0.0, t - eps));
+                pose.hasVelocity = true;
+            }
+        }
+        pose.position += d.position;  // from displacement to centre
+        obstaclePoses_[o] = pose;
+    }
+    const std::size_t n = particles_.size();
+    auto& x = particles_.position;
+    auto& v = particles_.velocity;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        const int o = particles_.obstacle[i];
+        if (o < 0) continue;
+        x[i] = obstaclePoses_[o].position + particles_.localOffset[i];
+        v[i] = obstaclePoses_[o].velocity;
+    }
+}
+
+void Solver::applyBoundaries(double /*dt*/) {
+    // A particle that crossed a plane is mirrored back inside and its normal velocity reversed
+    // and scaled by the restitution (a bounce). Mirroring can push a particle in a corner through
+    // a neighbouring plane, so the planes are visited twice and then, as a last resort, the
+    // particle is projected onto any plane it is still behind: none ends the step outside.
+    //
+    // Obstacle boxes are impenetrable in the same way (beyond the paper, whose particle-only
+    // obstacles leak when the fluid is soft or pressed hard: a particle squeezes between the
+    // obstacle's particles). A fluid particle inside a box leaves through the nearest face with
+    // its velocity relative to the obstacle bounced. The particles of the obstacle still give
+    // it density and pressure, so the fluid feels it before touching it.
+    const std::size_t n = particles_.size();
+    const float e = static_cast<float>(params_.restitution);
+    const float friction = static_cast<float>(params_.boundaryFriction);
+    auto& x = particles_.position;
+    auto& v = particles_.velocity;
+    const auto& kind = particles_.kind;
+    const Plane* planes = planes_.data();
+    const std::size_t nPlanes = planes_.size();
+    const std::size_t nBoxes = params_.useObstacles ? obstacles_.size() : 0;
+    const ObstaclePose* poses = obstaclePoses_.data();
+    const ObstacleDesc* boxes = obstacles_.data();
+    auto bounce = [&](glm::vec3& vel, const glm::vec3& normal, const glm::vec3& wallVelocity) {
+        const glm::vec3 rel = vel - wallVelocity;
+        const float vn = glm::dot(rel, normal);
+        if (vn >= 0.0f) return;
+        const glm::vec3 vt = rel - vn * normal;
+        vel = wallVelocity + (1.0f - friction) * vt - e * vn * normal;
+    };
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (kind[i]) continue;
+        // Planes first: a particle mirrored back inside may land in a box, which then moves
+        // it out through a face that is in the domain.
+        for (int pass = 0; pass < 2; ++pass)
+            for (std::size_t p = 0; p < nPlanes; ++p) {
+                const Plane& pl = planes[p];
+                const float d = pl.signedDistance(x[i]);
+                if (!(d < 0.0f)) continue;
+                x[i] -= 2.0f * d * pl.normal;
+                bounce(v[i], pl.normal, glm::vec3(0.0f));
+            }
+        for (std::size_t b = 0; b < nBoxes; ++b) {
+            const glm::vec3 q = x[i] - poses[b].position;
+            const glm::vec3 he = boxes[b].halfExtents;
+            const glm::vec3 depth = he - glm::abs(q);
+            // Closed: a particle clamped onto a plane the box stands on (depth 0) is inside too.
+            if (!(depth.x >= 0.0f && depth.y >= 0.0f && depth.z >= 0.0f)) continue;
+            // Leave through the nearest face whose outside is in the domain: a box standing on
+            // the floor must not let particles out through its bottom face, under itself.
+            float bestDepth = std::numeric_limits<float>::infinity();
+            glm::vec3 bestX = x[i], bestNormal(0.0f);
+            for (int axis = 0; axis < 3; ++axis)
+                for (float side : {-1.0f, 1.0f}) {
+                    const float travel = he[axis] - side * q[axis];  // distance to that face
+                    if (travel >= bestDepth) continue;
+                    glm::vec3 target = x[i];
+                    target[axis] = poses[b].position[axis] + side * he[axis];
+                    bool inDomain = true;
+                    for (std::size_t p = 0; p < nPlanes && inDomain; ++p)
+                        inDomain = planes[p].signedDistance(target) > 1e-4f * kernels_.h;
+                    if (!inDomain) continue;
+                    bestDepth = travel;
+                    bestX = target;
+                    bestNormal = glm::vec3(0.0f);
+                    bestNormal[axis] = side;
+                }
+            if (!std::isfinite(bestDepth)) continue;  // the box fills the domain around it
+            x[i] = bestX;
+            bounce(v[i], bestNormal, poses[b].velocity);
+        }
+        for (std::size_t p = 0; p < nPlanes; ++p) {
+            const float d = planes[p].signedDistance(x[i]);
+            if (d < 0.0f) x[i] -= d * planes[p].normal;
+        }
+    }
+}
+
+}  // namespace sph
