@@ -41,6 +41,24 @@ double latticeKernelSum(const Kernels& k, const glm::dvec3& s) {
     return sum;
 }
 
+// The first moment of the Spiky gradient over a cubic lattice of spacing s:
+// sum_j V_j (x_j - x_i)_y (grad_i W_ij)_y, which is 1 for the continuum kernel (a consistent
+// gradient) and less on a lattice: 0.956 at h = 2 spacings. Its inverse corrects the symmetric
+// pressure force, so that a resting column carries its hydrostatic pressure and not 4.6 % more.
+double latticeGradientMoment(const Kernels& k, double s) {
+    const int n = static_cast<int>(std::ceil(k.h / s));
+    double sum = 0.0;
+    for (int a = -n; a <= n; ++a)
+        for (int b = -n; b <= n; ++b)
+            for (int c = -n; c <= n; ++c) {
+                const double r = std::sqrt(static_cast<double>(a * a + b * b + c * c)) * s;
+                if (r <= 0.0 || r >= k.h) continue;
+                // grad_i W points from i towards j: its y component is |W'| (b s) / r.
+                sum += s * s * s * (b * s) * (-k.spikyGradientMagnitude(static_cast<float>(r))) * (b * s) / r;
+            }
+    return sum;
+}
+
 }  // namespace
 
 double Solver::DtCriteria::min() const { return std::min({velocity, acceleration, soundSpeed}); }
@@ -112,6 +130,7 @@ void Solver::buildParticles(const SceneDesc& scene) {
     if (total == 0) throw SceneError("the scene has no fluid particles (add a fluid block)");
     spacing_ = std::cbrt(blocks[0].step.x * blocks[0].step.y * blocks[0].step.z);
     walls_.calibrate(static_cast<float>(spacing_));
+    gradientCorrection_ = static_cast<float>(1.0 / latticeGradientMoment(kernels_, spacing_));
     if (kernels_.h < 1.01 * spacing_)
         throw SceneError("smoothing_radius " + std::to_string(kernels_.h) + " is not larger than the particle spacing " +
                          std::to_string(spacing_) + ": particles would have no neighbours");
@@ -193,6 +212,7 @@ void Solver::setParams(const SolverParams& p) {
         kernels_ = k;
         walls_.setRadius(k.h);
         walls_.calibrate(static_cast<float>(spacing_));
+        gradientCorrection_ = static_cast<float>(1.0 / latticeGradientMoment(kernels_, spacing_));
     }
     params_ = p;
 }

@@ -120,6 +120,7 @@ private:
     Eos eos_;
     WallIntegrals walls_;
     float repulsionRange_ = 0.1f, repulsionAtContact_ = 0.0f;  // boundary planes, per step
+    float gradientCorrection_ = 1.0f;  // symmetric pressure force: 1 / the lattice's gradient moment
     ParticleSet particles_;
     std::vector<Plane> planes_;
     std::vector<ObstacleDesc> obstacles_;

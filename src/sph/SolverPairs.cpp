@@ -202,7 +202,9 @@ glm::vec3 Solver::finishAcceleration(std::size_t i, const ForceSums& f) const {
     const glm::vec3 g(params_.gravityX, params_.gravityY, params_.gravityZ);
     const float rhoi = particles_.density[i];
     const bool symmetric = params_.pressureForm() == PressureForce::Symmetric;
-    glm::vec3 a = g - (symmetric ? K.spikyGradCoef : K.spikyGradCoef / (2.0f * rhoi)) * f.pressure;
+    // The symmetric form is corrected to a consistent gradient on the scene's lattice
+    // (Solver::gradientCorrection_); the paper's form is kept as the paper wrote it.
+    glm::vec3 a = g - (symmetric ? K.spikyGradCoef * gradientCorrection_ : K.spikyGradCoef / (2.0f * rhoi)) * f.pressure;
     const float Pi = particles_.pressure[i];
     if (params_.useViscosity) a += static_cast<float>(params_.viscosity) * K.viscLapCoef * f.viscosity;
     // Planes: the push of the mirrored fluid beyond them and its viscosity (WallIntegrals.h).
