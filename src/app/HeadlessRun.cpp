@@ -23,14 +23,8 @@ double msSince(Clock::time_point t) { return std::chrono::duration<double, std::
 }  // namespace
 
 int runHeadless(const RunOptions& opt) {
-    std::unique_ptr<Simulation> sim;
-    try {
-        sim = std::make_unique<Simulation>(opt.scene, opt.sets);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "sphsim: %s\n", e.what());
-        return kExitBadInput;
-    }
-    if (opt.watch) sim->enableHotReload();
+    std::unique_ptr<Simulation> sim = Simulation::open(opt.scene, opt.sets, opt.watch);
+    if (!sim) return kExitBadInput;
     const int frames = opt.frames >= 0 ? opt.frames : sim->scene().output.frames;
     const auto format = parseExportFormat(opt.exportFormat);
     const bool render = !opt.noRender;

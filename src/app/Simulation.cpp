@@ -16,6 +16,19 @@ Simulation::Simulation(std::string scenePath, script::Overrides overrides)
 
 Simulation::~Simulation() = default;
 
+std::unique_ptr<Simulation> Simulation::open(const std::string& scenePath, const script::Overrides& overrides,
+                                             bool watch) {
+    std::unique_ptr<Simulation> sim;
+    try {
+        sim = std::make_unique<Simulation>(scenePath, overrides);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sphsim: %s\n", e.what());
+        return nullptr;
+    }
+    if (watch) sim->enableHotReload();
+    return sim;
+}
+
 void Simulation::enableHotReload() {
     if (!watcher_) watcher_ = std::make_unique<script::FileWatcher>();
     watcher_->start(scene_.files);

@@ -35,6 +35,11 @@ public:
     Simulation(std::string scenePath, script::Overrides overrides);
     ~Simulation();
 
+    // For the runs: loads the scene, watching it for saves when watch is set. On a bad scene it
+    // prints the error (naming file and line) on stderr and returns null.
+    static std::unique_ptr<Simulation> open(const std::string& scenePath, const script::Overrides& overrides,
+                                            bool watch);
+
     // Watches the scene file and its includes; a save is applied at the next step boundary.
     void enableHotReload();
 

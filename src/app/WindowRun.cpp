@@ -488,14 +488,8 @@ int WindowApp::run() {
 }  // namespace
 
 int runWindow(const RunOptions& options) {
-    std::unique_ptr<Simulation> sim;
-    try {
-        sim = std::make_unique<Simulation>(options.scene, options.sets);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "sphsim: %s\n", e.what());
-        return kExitBadInput;
-    }
-    if (options.watch) sim->enableHotReload();
+    std::unique_ptr<Simulation> sim = Simulation::open(options.scene, options.sets, options.watch);
+    if (!sim) return kExitBadInput;
 
     std::unique_ptr<render::WindowContext> window;
     try {
