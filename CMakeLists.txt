@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(SPHSIM_NATIVE "Compile for this machine's CPU (-march=native: AVX where it has it, 1.5x faster)" ON)
+option(SPHSIM_NATIVE "Compile for this machine's CPU (-march=native: AVX where it has it, about 2x faster)" ON)
 option(SPHSIM_TSAN "Build with the thread sanitizer" OFF)
 option(SPHSIM_BUILD_TESTS "Build the tests" ON)
 
