@@ -14,16 +14,16 @@
 #include <fmt/core.h>
 
 #include "FrameRecord.h"
+#include "HeadlessRun.h"
 #include "HeadlessRenderer.h"
 #include "OffscreenContext.h"
+#include "Stopwatch.h"
 #include "Simulation.h"
 
 namespace sph::app {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 std::string cpuModel() {
     std::ifstream in("/proc/cpuinfo");
@@ -119,15 +119,7 @@ int runBench(const BenchOptions& opt) {
                                      rec.stats.frame, why->c_str());
                         return 3;
                     }
-                    if (renderer) {
-                        const auto tg = Clock::now();
-                        sim->fillSnapshot(snapshot);
-                        const double fillMs = msSince(tg);
-                        render::FrameTimings t;
-                        renderer->render(snapshot, sim->renderOptions(), &t);
-                        rec.graphicsUpdateMs = fillMs + 1000.0 * t.uploadSeconds;
-                        rec.drawMs = 1000.0 * t.drawSeconds;
-                    }
+                    if (renderer) renderFrame(*sim, *renderer, snapshot, rec);
                     rec.totalMs = msSince(t0);
                     rec.fluidParticles = sim->solver().fluidCount();
                     if (f == 0) continue;  // warm-up

@@ -13,14 +13,22 @@
 #include "ImageWriter.h"
 #include "OffscreenContext.h"
 #include "Progress.h"
+#include "Stopwatch.h"
 #include "Simulation.h"
 
 namespace sph::app {
 
-namespace {
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
-}  // namespace
+render::Image renderFrame(const Simulation& sim, render::HeadlessRenderer& renderer, Snapshot& snapshot,
+                          FrameRecord& rec) {
+    const auto t0 = Clock::now();
+    sim.fillSnapshot(snapshot);
+    const double fillMs = msSince(t0);
+    render::FrameTimings timings;
+    render::Image image = renderer.render(snapshot, sim.renderOptions(), &timings);
+    rec.graphicsUpdateMs = fillMs + 1000.0 * timings.uploadSeconds;
+    rec.drawMs = 1000.0 * timings.drawSeconds;
+    return image;
+}
 
 int runHeadless(const RunOptions& opt) {
     std::unique_ptr<Simulation> sim = Simulation::open(opt.scene, opt.sets, opt.watch);
@@ -28,7 +36,6 @@ int runHeadless(const RunOptions& opt) {
     const int frames = opt.frames >= 0 ? opt.frames : sim->scene().output.frames;
     const auto format = parseExportFormat(opt.exportFormat);
     const bool render = !opt.noRender;
-    const bool wantImages = render && (opt.pngEvery > 0 || !opt.screenshot.empty());
     if (opt.pngEvery > 0 || opt.exportEvery > 0) std::filesystem::create_directories(opt.outDir);
 
     std::unique_ptr<StatsCsv> csv;
@@ -80,16 +87,9 @@ int runHeadless(const RunOptions& opt) {
             return kExitDiverged;
         }
         if (render) {
-            const auto tg = Clock::now();
-            sim->fillSnapshot(snapshot);
-            const double fillMs = msSince(tg);
-            render::FrameTimings timings;
-            const bool needImage = (opt.pngEvery > 0 && f % opt.pngEvery == 0) || (f == frames && wantImages);
-            image = renderer->render(snapshot, sim->renderOptions(), &timings);
-            rec.graphicsUpdateMs = fillMs + 1000.0 * timings.uploadSeconds;
-            rec.drawMs = 1000.0 * timings.drawSeconds;
+            image = renderFrame(*sim, *renderer, snapshot, rec);
             try {
-                if (opt.pngEvery > 0 && f % opt.pngEvery == 0 && needImage)
+                if (opt.pngEvery > 0 && f % opt.pngEvery == 0)
                     render::writePng(std::filesystem::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image.width,
                                      image.height, image.rgba);
                 if (f == frames && !opt.screenshot.empty())

@@ -1,3 +1,4 @@
+#include "Stopwatch.h"
 #include "SimulationThread.h"
 
 #include <algorithm>
@@ -9,9 +10,7 @@ namespace sph::app {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 // While paused the thread still wakes this often to pick up a saved scene file, so an edit
 // shows within the half second the user expects even when nothing runs.

@@ -47,6 +47,7 @@
 #include "Panels.h"
 #include "ParticleRenderer.h"
 #include "Recorder.h"
+#include "Stopwatch.h"
 #include "SimulationThread.h"
 #include "WindowContext.h"
 
@@ -77,9 +78,7 @@ const std::vector<KeyBinding>& keyBindings() {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 bool sameCamera(const CameraDesc& a, const CameraDesc& b) {
     return a.eye == b.eye && a.target == b.target && a.up == b.up && a.fovDegrees == b.fovDegrees;

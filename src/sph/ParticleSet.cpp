@@ -13,15 +13,13 @@ void ParticleSet::reserve(std::size_t n) {
     forEachArray([n](auto& a) { a.reserve(n); });
 }
 
-void ParticleSet::permute(const std::vector<std::uint32_t>& order) {
-    // One scratch buffer, reused for every array and every call: a fresh allocation per array
-    // per step would page-fault through megabytes each step.
+void ParticleSet::permute(const std::vector<std::uint32_t>& order, std::vector<std::byte>& scratch) {
     const std::size_t n = order.size();
     forEachArray([&](auto& a) {
         using T = typename std::decay_t<decltype(a)>::value_type;
         static_assert(std::is_trivially_copyable_v<T>);
-        scratch_.resize(n * sizeof(T));
-        T* out = reinterpret_cast<T*>(scratch_.data());
+        scratch.resize(n * sizeof(T));
+        T* out = reinterpret_cast<T*>(scratch.data());
         const T* in = a.data();
 #pragma omp parallel for schedule(static)
         for (std::size_t k = 0; k < n; ++k) out[k] = in[order[k]];

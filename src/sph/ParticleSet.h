@@ -41,14 +41,17 @@ struct ParticleSet {
     std::size_t size() const { return position.size(); }
     void resize(std::size_t n);
     void reserve(std::size_t n);
-    // Reorders every array so that new index k holds old index order[k].
-    void permute(const std::vector<std::uint32_t>& order);
+    // Reorders every array so that new index k holds old index order[k]. The solver passes a
+    // scratch buffer it keeps between steps (a fresh allocation per array per step would
+    // page-fault through megabytes each step); the one-argument form allocates its own.
+    void permute(const std::vector<std::uint32_t>& order, std::vector<std::byte>& scratch);
+    void permute(const std::vector<std::uint32_t>& order) {
+        std::vector<std::byte> scratch;
+        permute(order, scratch);
+    }
     std::size_t bytesPerParticle() const;
 
     bool isFluid(std::size_t i) const { return kind[i] == static_cast<std::uint8_t>(ParticleKind::Fluid); }
-
-private:
-    std::vector<std::byte> scratch_;  // reused by permute()
 };
 
 }  // namespace sph

@@ -193,7 +193,7 @@ void Solver::buildParticles(const SceneDesc& scene) {
     neighborCount_.assign(particles_.size(), 0.0f);
     energy_.assign(particles_.size(), 0.0);
     error_.assign(particles_.size(), 0.0);
-    placeObstacles(0.0, 0.0);
+    placeObstacles(0.0);
 }
 
 void Solver::setParams(const SolverParams& p) {
@@ -225,7 +225,7 @@ void Solver::setObstacleMotions(const std::vector<ObstacleDesc>& obstacles) {
         obstacles_[o].motion = obstacles[o].motion;
         obstacles_[o].position = obstacles[o].position;
     }
-    placeObstacles(time_, 0.0);
+    placeObstacles(time_);
 }
 
 void Solver::setPlanes(const std::vector<Plane>& planes) { planes_ = planes; }
@@ -237,7 +237,7 @@ void Solver::restoreState(const State& s) {
     particles_ = s.particles;
     time_ = s.time;
     previousDt_ = s.previousDt;
-    placeObstacles(time_, 0.0);
+    placeObstacles(time_);
 }
 
 void Solver::findNeighbors() {
@@ -249,7 +249,7 @@ void Solver::findNeighbors() {
     const auto& order = sortedGrid_->order();
     bool identity = true;
     for (std::size_t k = 0; k < order.size() && identity; ++k) identity = order[k] == k;
-    if (!identity) particles_.permute(order);
+    if (!identity) particles_.permute(order, permuteScratch_);
 }
 
 void Solver::integrate(double dt) {
@@ -292,14 +292,16 @@ void Solver::collectStats(StepStats& s) {
     const float tolerance = 1e-4f * kernels_.h;
     double errMax = 0.0, vmax = 0.0;
     std::size_t nan = 0, escaped = 0;
-    // Kinetic energy, density error, neighbours: one value per particle, summed in order.
+    long long neighbors = 0;  // whole numbers: an exact, thread-independent sum
+    // Kinetic energy and density error: one value per particle, summed in order.
     std::vector<double>& ke = energy_;
     std::vector<double>& err = error_;
-#pragma omp parallel for schedule(static) reduction(max : errMax, vmax) reduction(+ : nan, escaped)
+#pragma omp parallel for schedule(static) reduction(max : errMax, vmax) reduction(+ : nan, escaped, neighbors)
     for (std::size_t i = 0; i < n; ++i) {
         ke[i] = 0.0;
         err[i] = 0.0;
         if (kind[i]) continue;
+        neighbors += static_cast<long long>(neighborCount_[i]);
         const bool finite = std::isfinite(x[i].x) && std::isfinite(x[i].y) && std::isfinite(x[i].z) &&
                             std::isfinite(v[i].x) && std::isfinite(v[i].y) && std::isfinite(v[i].z) &&
                             std::isfinite(particles_.density[i]);
@@ -319,10 +321,7 @@ void Solver::collectStats(StepStats& s) {
     s.maxSpeed = vmax;
     s.nanCount = nan;
     s.escaped = escaped;
-    double neighbors = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-        if (!kind[i]) neighbors += neighborCount_[i];
-    s.neighborsPerParticle = neighbors / fluid;
+    s.neighborsPerParticle = static_cast<double>(neighbors) / fluid;
 }
 
 StepStats Solver::step(double maxDt) {
@@ -367,9 +366,9 @@ StepStats Solver::step(double maxDt) {
 
     integrate(dt);                                   // 6. integrate the fluid
     time_ += dt;
-    placeObstacles(time_, dt);                       // obstacles at the new time (for the
+    placeObstacles(time_);                           // obstacles at the new time (for the
                                                      // boundaries, the next step, the snapshot)
-    applyBoundaries(dt);                             // 7. planes and boxes: never inside them
+    applyBoundaries();                               // 7. planes and boxes: never inside them
     collectStats(s);                                 // 8. diagnostics
     s.time = time_;
     s.simulateMs = msSince(t0) - s.neighborMs;

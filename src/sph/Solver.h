@@ -97,12 +97,12 @@ public:
 
 private:
     void buildParticles(const SceneDesc& scene);
-    void placeObstacles(double t, double dt);
+    void placeObstacles(double t);
     void findNeighbors();
     void computeDensityPressure();
     void computeForces();
     void integrate(double dt);
-    void applyBoundaries(double dt);
+    void applyBoundaries();
     void collectStats(StepStats& s);
 
     struct ForceSums;
@@ -133,14 +133,13 @@ private:
     // The pressure term of a pair is (pterm_i + pterm_j) pweight_j: P and V for the paper's
     // form, P / rho^2 and m for the symmetric one (see finishDensity).
     std::vector<float> pterm_, pweight_;
+    std::vector<std::byte> permuteScratch_;  // reused by the sorted grid's re-ordering
     std::vector<double> energy_, error_;  // per-particle values summed in a fixed order
     std::size_t fluidCount_ = 0;
     double spacing_ = 0.1;
     double time_ = 0.0;
     double previousDt_ = 0.0;  // the leapfrog kick spans half of the previous and this step
-    double pendingNeighborMs_ = 0.0;
     StepStats last_;
-    bool forcesValid_ = false;
 };
 
 }  // namespace sph

@@ -7,7 +7,7 @@
 
 namespace sph {
 
-void Solver::placeObstacles(double t, double /*dt*/) {
+void Solver::placeObstacles(double t) {
     if (obstacles_.empty()) return;
     for (std::size_t o = 0; o < obstacles_.size(); ++o) {
         const ObstacleDesc& d = obstacles_[o];
@@ -36,7 +36,7 @@ void Solver::placeObstacles(double t, double /*dt*/) {
     }
 }
 
-void Solver::applyBoundaries(double /*dt*/) {
+void Solver::applyBoundaries() {
     // A particle that crossed a plane is mirrored back inside and its normal velocity reversed
     // and scaled by the restitution (a bounce). Mirroring can push a particle in a corner through
     // a neighbouring plane, so the planes are visited twice and then, as a last resort, the
