@@ -30,23 +30,14 @@ local length = 15 * a
 -- dropping a layer.
 local pad = 1e-3 * spacing
 
+local water_params = include("water_params.lua")
+
 scene {
   name = "dam_break_martin_moyce",
   preset = "water",
   spacing = spacing,
   expected_speed = vmax,
-  params = {
-    -- Both equations of state get the same speed of sound: Tait through c0, the linear law
-    -- P = K (rho - rho0) through K = c0^2.
-    sound_speed = c0,
-    viscosity = alpha * 2 * spacing * c0 / 8,
-    stiffness = c0 * c0,
-    gravity = { 0, -g, 0 },
-    -- Only what this flow needs: no obstacles, no extra wall repulsion (the planes' mirrored
-    -- pressure holds the fluid), viscosity on (it is the preset's stabilising term).
-    use_obstacles = false,
-    use_boundary_repulsion = false,
-  },
+  params = water_params(spacing, c0, alpha, g),
   domain = { min = { 0, 0, 0 }, max = { length, 4 * a, depth } },
   fluid = { block { min = { 0, 0, 0 }, max = { a + pad, 2 * a + pad, depth + pad }, spacing = spacing } },
   render = {

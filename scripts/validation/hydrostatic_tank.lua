@@ -24,19 +24,14 @@ local c0 = c0_factor * vmax
 -- dropping a layer.
 local pad = 1e-3 * spacing
 
+local water_params = include("water_params.lua")
+
 scene {
   name = "hydrostatic_tank",
   preset = "water",
   spacing = spacing,
   expected_speed = vmax,
-  params = {
-    sound_speed = c0,
-    viscosity = alpha * 2 * spacing * c0 / 8,
-    stiffness = c0 * c0,
-    gravity = { 0, -g, 0 },
-    use_obstacles = false,
-    use_boundary_repulsion = false,
-  },
+  params = water_params(spacing, c0, alpha, g),
   domain = { min = { 0, 0, 0 }, max = { width, 2 * depth_h0, layers * spacing } },
   fluid = { block { min = { 0, 0, 0 }, max = { width + pad, depth_h0 + pad, layers * spacing + pad }, spacing = spacing } },
   render = {
