@@ -5,9 +5,15 @@ add_library(sph STATIC
   ParticleSet.cpp
   HashGrid.cpp
   SortedGrid.cpp
+  Model.cpp
+  Neighbors.cpp
+  Boundary.cpp
+  Boundaries.cpp
+  Stages.cpp
+  SceneBuild.cpp
   Solver.cpp
-  SolverBoundaries.cpp
-  SolverPairs.cpp
+  wcsph/Wcsph.cpp
+  dfsph/Dfsph.cpp
   Export.cpp
   WallIntegrals.cpp
 )

@@ -127,12 +127,20 @@ void HashGrid::build(const std::vector<glm::vec3>& position, float h) {
         start_[p + 1] = count;
     }
     for (std::size_t p = 0; p < n; ++p) start_[p + 1] += start_[p];
-    list_.resize(start_[n]);
+    // Padded past the end with the index of the padding particle (n: far away and massless in
+    // the solver's pair arrays), so vector loads of a whole lane group stay in bounds.
+    list_.assign(start_[n] + kListPadding, static_cast<std::uint32_t>(n));
 #pragma omp parallel for schedule(static)
     for (std::size_t p = 0; p < n; ++p) {
         std::uint32_t e = start_[p];
         visit(p, [&](std::uint32_t q) { list_[e++] = q; });
     }
+}
+
+const HashGrid::Cell* HashGrid::cellAt(const glm::vec3& x) const {
+    if (h_ <= 0.0f) return nullptr;
+    const float inv = 1.0f / h_;
+    return findCell(cellIndex(x.x, inv), cellIndex(x.y, inv), cellIndex(x.z, inv));
 }
 
 std::size_t HashGrid::memoryBytes() const {

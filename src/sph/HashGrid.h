@@ -12,6 +12,8 @@
 
 #include <glm/glm.hpp>
 
+#include "Kernels.h"
+
 namespace sph {
 
 class HashGrid {
@@ -48,9 +50,35 @@ public:
         }
     }
 
+    // The CSR neighbour lists: particle i's neighbours are listData()[listStart(i) ..
+    // listStart(i + 1) - 1]; the array is padded with kListPadding entries past its end.
+    static constexpr std::size_t kListPadding = 16;
+    std::uint32_t listStart(std::uint32_t i) const { return start_[i]; }
+    const std::uint32_t* listData() const { return list_.data(); }
+
+    // Visits every particle j within h of an arbitrary point x: f(j, x - x_j, r^2).
+    template <class F>
+    void forEachNear(const glm::vec3& x, const glm::vec3* pos, F&& f) const {
+        const float inv = h_ > 0.0f ? 1.0f / h_ : 0.0f, h2 = h_ * h_;
+        if (inv == 0.0f) return;
+        const int ci = cellIndex(x.x, inv), cj = cellIndex(x.y, inv), ck = cellIndex(x.z, inv);
+        for (int dk = -1; dk <= 1; ++dk)
+            for (int dj = -1; dj <= 1; ++dj)
+                for (int di = -1; di <= 1; ++di) {
+                    const Cell* c = findCell(ci + di, cj + dj, ck + dk);
+                    if (!c) continue;
+                    for (std::uint32_t q : c->particles) {
+                        const glm::vec3 d = x - pos[q];
+                        const float r2 = glm::dot(d, d);
+                        if (r2 < h2) f(q, d, r2);
+                    }
+                }
+    }
+
     std::size_t cellCount() const { return liveCells_; }
-    std::size_t neighborCount() const { return list_.size(); }
+    std::size_t neighborCount() const { return list_.empty() ? 0 : list_.size() - kListPadding; }
     const Cell* findCell(int i, int j, int k) const;
+    const Cell* cellAt(const glm::vec3& x) const;
     std::size_t memoryBytes() const;
 
 private:

@@ -40,6 +40,9 @@ ParamInfo choice(const char* name, const char* group, int SolverParams::*f,
 std::vector<ParamInfo> makeTable() {
     using S = SolverParams;
     return {
+        choice("solver", "solver", &S::solver, {"wcsph", "dfsph"},
+               "Pressure solver: the paper's explicit weakly compressible SPH, or the implicit, incompressible "
+               "DFSPH (constant-density and divergence-free solves; no speed-of-sound time-step limit)."),
         real("smoothing_radius", "fluid", "m", &S::smoothingRadius, 1e-4, 100.0,
              "Kernel support h: particles closer than h interact; also the grid cell width."),
         real("rest_density", "fluid", "kg/m^3", &S::restDensity, 1e-3, 1e5,
@@ -60,11 +63,31 @@ std::vector<ParamInfo> makeTable() {
                "Pressure term: the paper's m_j (P_i + P_j) / (2 rho_i rho_j), which yields half of grad P / rho "
                "(a resting column carries twice the hydrostatic pressure), or the standard "
                "m_j (P_i / rho_i^2 + P_j / rho_j^2), which yields grad P / rho."),
+        choice("density", "wcsph", &S::density, {"summation", "continuity"},
+               "WCSPH density: the paper's kernel sum, or the continuity equation (integrated; with density "
+               "diffusion), which keeps free-surface particles at the rest density."),
+        real("density_diffusion", "wcsph", "", &S::densityDiffusion, 0.0, 1.0,
+             "delta of the delta-SPH density diffusion (continuity density only; hydrostatic part removed, "
+             "Fourtakas et al. 2019); 0 = off."),
+        real("artificial_viscosity", "wcsph", "", &S::artificialViscosity, 0.0, 1.0,
+             "alpha of Monaghan's artificial viscosity, acting on approaching pairs only (WCSPH); 0 = off."),
+        real("dfsph_density_tolerance", "dfsph", "%", &S::dfsphDensityTolerance, 1e-4, 10.0,
+             "DFSPH: the constant-density solve iterates until the mean density error is below this."),
+        real("dfsph_divergence_tolerance", "dfsph", "%", &S::dfsphDivergenceTolerance, 1e-4, 10.0,
+             "DFSPH: the divergence-free solve iterates until the mean density change per step is below this."),
+        integer("dfsph_min_iterations", "dfsph", "", &S::dfsphMinIterations, 1, 100,
+                "DFSPH: fewest iterations of the constant-density solve."),
+        integer("dfsph_max_iterations", "dfsph", "", &S::dfsphMaxIterations, 1, 10000,
+                "DFSPH: most iterations of each solve; the step goes on with the residual reported."),
+        boolean("dfsph_divergence_solve", "dfsph", &S::dfsphDivergenceSolve,
+                "DFSPH: run the divergence-free solve (keeps the density from drifting between steps)."),
         real("gravity_x", "forces", "m/s^2", &S::gravityX, -1e4, 1e4, "Gravity, x component."),
         real("gravity_y", "forces", "m/s^2", &S::gravityY, -1e4, 1e4, "Gravity, y component (y is up)."),
         real("gravity_z", "forces", "m/s^2", &S::gravityZ, -1e4, 1e4, "Gravity, z component."),
         real("courant_factor", "time step", "", &S::courantFactor, 1e-3, 1.0,
              "Safety factor C of the three time-step criteria; above 1 is rejected as unstable."),
+        real("viscous_factor", "time step", "", &S::viscousFactor, 1e-3, 0.5,
+             "C_nu of the viscous limit dt <= C_nu h^2 / nu, for every solver."),
         real("max_time_step", "time step", "s", &S::maxTimeStep, 1e-8, 1.0,
              "Upper bound of the adaptive time step."),
         real("min_time_step", "time step", "s", &S::minTimeStep, 1e-12, 1e-2,

@@ -13,8 +13,13 @@ namespace sph {
 enum class GridKind : int { Hash = 0, Sorted = 1 };
 enum class EquationOfState : int { IdealGas = 0, Tait = 1 };
 enum class PressureForce : int { Paper = 0, Symmetric = 1 };
+enum class SolverKind : int { Wcsph = 0, Dfsph = 1 };
+enum class DensityMode : int { Summation = 0, Continuity = 1 };
 
 struct SolverParams {
+    // Pressure solver: the paper's explicit WCSPH, or DFSPH (Bender & Koschier 2015, 2017)
+    int solver = static_cast<int>(SolverKind::Wcsph);
+
     // Fluid (paper section 4.1)
     double smoothingRadius = 0.2;   // h
     double restDensity = 20.0;      // rho0
@@ -27,8 +32,23 @@ struct SolverParams {
     double gravityX = 0.0, gravityY = -9.8, gravityZ = 0.0;
     int pressureForce = static_cast<int>(PressureForce::Paper);
 
+    // WCSPH stabilisation (water): density from the continuity equation with delta-SPH density
+    // diffusion (Molteni & Colagrossi 2009, Fourtakas et al. 2019), and Monaghan's artificial
+    // viscosity on approaching pairs.
+    int density = static_cast<int>(DensityMode::Summation);
+    double densityDiffusion = 0.1;       // delta
+    double artificialViscosity = 0.0;    // alpha of Monaghan's Pi_ij
+
+    // DFSPH (dfsph/Dfsph.h)
+    double dfsphDensityTolerance = 0.05;     // mean density error, percent
+    double dfsphDivergenceTolerance = 0.1;   // mean density change per step, percent
+    int dfsphMinIterations = 2;
+    int dfsphMaxIterations = 100;
+    int dfsphDivergenceSolve = 1;
+
     // Time step (section 4.2)
     double courantFactor = 1.0;
+    double viscousFactor = 0.125;   // C_nu of dt <= C_nu h^2 / nu (every solver)
     double maxTimeStep = 1.0 / 120.0;
     double minTimeStep = 1e-7;      // a step below this is treated as divergence
 
@@ -53,6 +73,8 @@ struct SolverParams {
     EquationOfState eos() const { return static_cast<EquationOfState>(equationOfState); }
     GridKind gridKind() const { return static_cast<GridKind>(grid); }
     PressureForce pressureForm() const { return static_cast<PressureForce>(pressureForce); }
+    SolverKind solverKind() const { return static_cast<SolverKind>(solver); }
+    DensityMode densityMode() const { return static_cast<DensityMode>(density); }
 };
 
 enum class ParamType { Real, Integer, Bool, Choice };

@@ -26,16 +26,22 @@ struct ParticleSet {
     std::vector<std::int32_t> obstacle;   // obstacle index, -1 for fluid
     std::vector<glm::vec3> localOffset;   // obstacle particles: offset from the obstacle pose
     std::vector<std::uint32_t> id;        // stable identity, survives sorting
+    // Pressure-solver state carried from step to step (DFSPH's warm starts, dfsph/Dfsph.h):
+    // p / rho^2 of the constant-density solve and of the divergence-free solve.
+    std::vector<float> kappa;             // m^5 / (kg s^2)
+    std::vector<float> kappaV;
 
     template <class F>
     void forEachArray(F&& f) {
         f(position); f(velocity); f(acceleration); f(mass); f(density); f(pressure);
         f(kind); f(obstacle); f(localOffset); f(id);
+        f(kappa); f(kappaV);
     }
     template <class F>
     void forEachArray(F&& f) const {
         f(position); f(velocity); f(acceleration); f(mass); f(density); f(pressure);
         f(kind); f(obstacle); f(localOffset); f(id);
+        f(kappa); f(kappaV);
     }
 
     std::size_t size() const { return position.size(); }

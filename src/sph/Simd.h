@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 
 #if defined(__SSE__)
@@ -41,6 +42,19 @@ inline vi firstLanes(std::ptrdiff_t count) {
     return lane < (vi{} + c);
 }
 inline vf select(vi mask, vf a, vf b) { return mask ? a : b; }
+// Loads p[index[0]], ..., p[index[kLanes - 1]]: the lanes of a neighbour list.
+inline vf gather(const float* p, const std::uint32_t* index) {
+#if defined(__AVX2__)
+    __m256i idx;
+    std::memcpy(&idx, index, sizeof idx);
+    __m256 r = _mm256_i32gather_ps(p, idx, 4);
+    return reinterpret_cast<vf&>(r);
+#else
+    vf v;
+    for (int k = 0; k < kLanes; ++k) v[k] = p[index[k]];
+    return v;
+#endif
+}
 // True if any lane of the mask is set.
 inline bool any(vi mask) {
 #if defined(__AVX__)

@@ -1,16 +1,18 @@
-// The SPH solver of the paper's section 4: one explicit function of (parameters, state) per
-// stage. A step runs, in order of execution:
+// The simulator's facade: a model (Model.h: parameters, kernels, walls, boundaries), its data
+// (SimData.h: particles, time, scratch) and a pressure solver (PressureSolver.h), stepped
+// through the stages in order of execution:
 //   1. obstacles     obstacle particles are at the scene's pose for time t (placed at the end
 //                    of the previous step, or at set-up)
 //   2. neighbours    rebuild the spatial grid (paper's hash grid, or the sorted grid, which
-//                    also re-orders every particle array by cell)
-//   3. density       rho_i = sum_j m_j W_poly6, clamped at rho0; P_i from the EOS
-//   4. forces        pressure (Spiky gradient), viscosity (viscosity Laplacian), gravity,
-//                    boundary planes (the pressure of the mirrored fluid beyond them)
-//   5. time step     dt = C * min(h / max(1, v_max), sqrt(h / a_max), h / c_max), capped
-//   6. integrate     leapfrog: v += a (dt_prev + dt)/2, x += v dt (fluid only)
-//   7. boundaries    obstacles move to time t + dt; fluid bounces off planes and obstacle boxes
-//                    with restitution: no particle ends outside a plane or inside a box
+//                    also re-orders every particle array by cell); per-step neighbour lists
+//                    for solvers that iterate (DFSPH)
+//   3. contacts      each fluid particle's solids within h (Boundary.h)
+//   4. pressure      the pressure solver's advance(): density, pressure, forces, the time step
+//                    and the fluid's new positions and velocities (wcsph/, dfsph/)
+//   5. obstacles     to time t + dt
+//   6. boundaries    fluid bounces off planes, obstacle boxes and shapes with restitution: no
+//                    particle ends inside a solid
+//   7. forces        the fluid's force on each obstacle
 //   8. statistics    density error, speed, energy, NaN and escape counts
 // Parameters, obstacle motions and planes change only between steps (setParams etc.).
 #pragma once
@@ -23,22 +25,24 @@
 #include <string>
 #include <vector>
 
-#include "Eos.h"
-#include "Kernels.h"
-#include "ParticleSet.h"
-#include "Scene.h"
+#include "Boundary.h"
+#include "Model.h"
+#include "Neighbors.h"
+#include "PressureSolver.h"
+#include "SimData.h"
+#include "Stages.h"
 #include "Stats.h"
-#include "WallIntegrals.h"
 
 namespace sph {
-
-class HashGrid;
-class SortedGrid;
 
 // Thrown for a scene that cannot be built (bad counts, invalid parameters, ...).
 struct SceneError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
+
+// Builds the particles of a scene: fluid blocks on cubic lattices, obstacle boxes of particles
+// (section 4.4). Returns the particle set, sets data.fluidCount and model.spacing.
+void buildParticles(const SceneDesc& scene, Model& model, SimData& data);
 
 class Solver {
 public:
@@ -53,6 +57,8 @@ public:
     // Hot reload: new motions for the obstacles, matched by index (same count required).
     void setObstacleMotions(const std::vector<ObstacleDesc>& obstacles);
     void setPlanes(const std::vector<Plane>& planes);
+    // Solids other than planes (shapes); they take effect at the next step.
+    BoundarySet& boundaries() { return solids_; }
 
     // --- stepping ----------------------------------------------------------------------
     // One adaptive step, never longer than maxDt.
@@ -63,21 +69,27 @@ public:
     FrameStats advanceTo(double frameEnd, const std::function<void()>& betweenSteps = {});
 
     // --- state -------------------------------------------------------------------------
-    double time() const { return time_; }
-    const SolverParams& params() const { return params_; }
-    const Kernels& kernels() const { return kernels_; }
-    // Velocities are the leapfrog's half-step velocities v_{n+1/2} (see integrate()).
-    const ParticleSet& particles() const { return particles_; }
-    ParticleSet& mutableParticles() { return particles_; }  // tests and fault injection
-    const std::vector<Plane>& planes() const { return planes_; }
-    const std::vector<ObstacleDesc>& obstacles() const { return obstacles_; }
-    const ObstaclePose& obstaclePose(std::size_t o) const { return obstaclePoses_[o]; }  // centre, velocity
-    std::size_t fluidCount() const { return fluidCount_; }
-    std::size_t obstacleCount() const { return particles_.size() - fluidCount_; }
-    double particleSpacing() const { return spacing_; }
+    double time() const { return data_.time; }
+    const SolverParams& params() const { return model_.params; }
+    const Kernels& kernels() const { return model_.kernels; }
+    const Model& model() const { return model_; }
+    // WCSPH: the leapfrog's half-step velocities v_{n+1/2}; DFSPH: v_{n+1}.
+    const ParticleSet& particles() const { return data_.particles; }
+    ParticleSet& mutableParticles() { return data_.particles; }  // tests and fault injection
+    const std::vector<Plane>& planes() const { return model_.planes; }
+    const std::vector<ObstacleDesc>& obstacles() const { return model_.obstacles; }
+    const ObstaclePose& obstaclePose(std::size_t o) const { return data_.obstaclePoses[o]; }  // centre, velocity
+    // The force (N) of the fluid on each obstacle at the last step: the reaction of the
+    // pressure and viscosity its particles exert on the fluid.
+    const std::vector<glm::dvec3>& obstacleForces() const { return data_.obstacleForces; }
+    std::size_t fluidCount() const { return data_.fluidCount; }
+    std::size_t obstacleCount() const { return data_.particles.size() - data_.fluidCount; }
+    double particleSpacing() const { return model_.spacing; }
     const StepStats& lastStep() const { return last_; }
+    // The neighbour search of the last step (for probes: particles near a point).
+    const NeighborSearch& neighbors() const { return neighbors_; }
     std::size_t gridMemoryBytes() const;
-    std::size_t memoryBytes() const;  // particles + grid
+    std::size_t memoryBytes() const;  // particles, grid, neighbour lists and scratch
 
     // A copy of the dynamic state (particles, time, integrator memory), to rewind to after a
     // divergence. Parameters, planes and obstacles are not part of it.
@@ -85,60 +97,29 @@ public:
         ParticleSet particles;
         double time = 0.0, previousDt = 0.0;
     };
-    State saveState() const { return {particles_, time_, previousDt_}; }
+    State saveState() const { return {data_.particles, data_.time, data_.previousDt}; }
     void restoreState(const State& s);
 
     // Why the run should stop (NaN, escapes, density error, step collapse), or nothing.
     std::optional<std::string> divergence(const StepStats& s) const;
 
-    // The three time-step criteria of section 4.2 for given maxima; the step is their minimum.
-    struct DtCriteria { double velocity, acceleration, soundSpeed; double min() const; };
-    static DtCriteria timeStepCriteria(const SolverParams& p, double vmax, double amax, double cmax);
+    // The time-step criteria (Stages.h) for given maxima; the step is their minimum.
+    using DtCriteria = sph::DtCriteria;
+    static DtCriteria timeStepCriteria(const SolverParams& p, double vmax, double amax, double cmax) {
+        return sph::timeStepCriteria(p, vmax, amax, cmax);
+    }
 
 private:
-    void buildParticles(const SceneDesc& scene);
-    void placeObstacles(double t);
-    void findNeighbors();
-    void computeDensityPressure();
-    void computeForces();
-    void integrate(double dt);
-    void applyBoundaries();
-    void collectStats(StepStats& s);
+    void selectPressureSolver();
+    StepContext context() { return {model_, data_, neighbors_, contacts_}; }
 
-    struct ForceSums;
-    void gatherPairData();
-    void finishDensity(std::size_t i, float sum, float count);
-    glm::vec3 finishAcceleration(std::size_t i, const ForceSums& f) const;
-    template <class Grid> void densityPass(const Grid& g);
-    template <class Grid> void forcePass(const Grid& g);
-    void densityPassSorted(const SortedGrid& g);
-    void forcePassSorted(const SortedGrid& g);
-    double sumInOrder(const std::vector<double>& v) const;
-
-    SolverParams params_;
-    Kernels kernels_;
-    Eos eos_;
-    WallIntegrals walls_;
-    float repulsionRange_ = 0.1f, repulsionAtContact_ = 0.0f;  // boundary planes, per step
-    float gradientCorrection_ = 1.0f;  // symmetric pressure force: 1 / the lattice's gradient moment
-    ParticleSet particles_;
-    std::vector<Plane> planes_;
-    std::vector<ObstacleDesc> obstacles_;
-    std::vector<ObstaclePose> obstaclePoses_;
-    std::unique_ptr<HashGrid> hashGrid_;
-    std::unique_ptr<SortedGrid> sortedGrid_;
-    std::vector<float> neighborCount_;  // per particle, from the density pass
-    // Flat per-particle copies for the pair loops (see gatherPairData).
-    std::vector<float> px_, py_, pz_, vx_, vy_, vz_, meff_, vol_;
-    // The pressure term of a pair is (pterm_i + pterm_j) pweight_j: P and V for the paper's
-    // form, P / rho^2 and m for the symmetric one (see finishDensity).
-    std::vector<float> pterm_, pweight_;
+    Model model_;
+    SimData data_;
+    NeighborSearch neighbors_;
+    BoundarySet solids_;
+    BoundaryContacts contacts_;
+    std::unique_ptr<PressureSolver> pressure_;
     std::vector<std::byte> permuteScratch_;  // reused by the sorted grid's re-ordering
-    std::vector<double> energy_, error_;  // per-particle values summed in a fixed order
-    std::size_t fluidCount_ = 0;
-    double spacing_ = 0.1;
-    double time_ = 0.0;
-    double previousDt_ = 0.0;  // the leapfrog kick spans half of the previous and this step
     StepStats last_;
 };
 

@@ -3,14 +3,15 @@
 #include <cmath>
 #include <limits>
 
-#include "Solver.h"
+#include "Stages.h"
 
 namespace sph {
 
-void Solver::placeObstacles(double t) {
-    if (obstacles_.empty()) return;
-    for (std::size_t o = 0; o < obstacles_.size(); ++o) {
-        const ObstacleDesc& d = obstacles_[o];
+void placeObstacles(const Model& m, SimData& data, double t) {
+    if (m.obstacles.empty()) return;
+    data.obstaclePoses.resize(m.obstacles.size());
+    for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
+        const ObstacleDesc& d = m.obstacles[o];
         ObstaclePose pose;
         if (d.motion) {
             pose = d.motion(t);
@@ -22,21 +23,22 @@ void Solver::placeObstacles(double t) {
             }
         }
         pose.position += d.position;  // from displacement to centre
-        obstaclePoses_[o] = pose;
+        data.obstaclePoses[o] = pose;
     }
-    const std::size_t n = particles_.size();
-    auto& x = particles_.position;
-    auto& v = particles_.velocity;
+    const std::size_t n = data.particles.size();
+    auto& x = data.particles.position;
+    auto& v = data.particles.velocity;
+    const auto& poses = data.obstaclePoses;
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-        const int o = particles_.obstacle[i];
+        const int o = data.particles.obstacle[i];
         if (o < 0) continue;
-        x[i] = obstaclePoses_[o].position + particles_.localOffset[i];
-        v[i] = obstaclePoses_[o].velocity;
+        x[i] = poses[o].position + data.particles.localOffset[i];
+        v[i] = poses[o].velocity;
     }
 }
 
-void Solver::applyBoundaries() {
+void applyBoundaries(const Model& m, SimData& data, const BoundarySet& solids) {
     // A particle that crossed a plane is mirrored back inside and its normal velocity reversed
     // and scaled by the restitution (a bounce). Mirroring can push a particle in a corner through
     // a neighbouring plane, so the planes are visited twice and then, as a last resort, the
@@ -47,17 +49,18 @@ void Solver::applyBoundaries() {
     // obstacle's particles). A fluid particle inside a box leaves through the nearest face with
     // its velocity relative to the obstacle bounced. The particles of the obstacle still give
     // it density and pressure, so the fluid feels it before touching it.
-    const std::size_t n = particles_.size();
-    const float e = static_cast<float>(params_.restitution);
-    const float friction = static_cast<float>(params_.boundaryFriction);
-    auto& x = particles_.position;
-    auto& v = particles_.velocity;
-    const auto& kind = particles_.kind;
-    const Plane* planes = planes_.data();
-    const std::size_t nPlanes = planes_.size();
-    const std::size_t nBoxes = params_.useObstacles ? obstacles_.size() : 0;
-    const ObstaclePose* poses = obstaclePoses_.data();
-    const ObstacleDesc* boxes = obstacles_.data();
+    const std::size_t n = data.particles.size();
+    const float e = static_cast<float>(m.params.restitution);
+    const float friction = static_cast<float>(m.params.boundaryFriction);
+    auto& x = data.particles.position;
+    auto& v = data.particles.velocity;
+    const auto& kind = data.particles.kind;
+    const Plane* planes = solids.planes().data();
+    const std::size_t nPlanes = solids.planes().size();
+    const std::size_t nBoxes = m.params.useObstacles ? m.obstacles.size() : 0;
+    const ObstaclePose* poses = data.obstaclePoses.data();
+    const ObstacleDesc* boxes = m.obstacles.data();
+    const float tolerance = 1e-4f * m.kernels.h;
     auto bounce = [&](glm::vec3& vel, const glm::vec3& normal, const glm::vec3& wallVelocity) {
         const glm::vec3 rel = vel - wallVelocity;
         const float vn = glm::dot(rel, normal);
@@ -96,7 +99,7 @@ void Solver::applyBoundaries() {
                     target[axis] = poses[b].position[axis] + side * he[axis];
                     bool inDomain = true;
                     for (std::size_t p = 0; p < nPlanes && inDomain; ++p)
-                        inDomain = planes[p].signedDistance(target) > 1e-4f * kernels_.h;
+                        inDomain = planes[p].signedDistance(target) > tolerance;
                     if (!inDomain) continue;
                     bestDepth = travel;
                     bestX = target;
@@ -107,6 +110,12 @@ void Solver::applyBoundaries() {
             x[i] = bestX;
             bounce(v[i], bestNormal, poses[b].velocity);
         }
+        // Other solids (shapes): out along the normal, the velocity relative to the solid bounced.
+        solids.forEachOther(x[i], 0.0f, [&](const BoundaryContact& c) {
+            if (!(c.distance < 0.0f)) return;
+            x[i] -= c.distance * c.normal;
+            bounce(v[i], c.normal, c.velocity);
+        });
         for (std::size_t p = 0; p < nPlanes; ++p) {
             const float d = planes[p].signedDistance(x[i]);
             if (d < 0.0f) x[i] -= d * planes[p].normal;

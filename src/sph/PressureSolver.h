@@ -1,0 +1,43 @@
+// The pressure solver of a step, behind one small interface: the explicit, weakly compressible
+// solver of the paper (wcsph/) and the implicit, incompressible DFSPH (dfsph/). A third (IISPH,
+// PBF) is one folder more. The facade (Solver) runs the stages every solver shares around it:
+//   neighbours -> boundary contacts -> pair data -> [PressureSolver::advance] -> obstacles at
+//   t + dt -> boundaries -> obstacle forces -> statistics
+// advance() runs from the density to the fluid's new positions and velocities.
+#pragma once
+
+#include <memory>
+
+#include "Boundary.h"
+#include "Model.h"
+#include "Neighbors.h"
+#include "SimData.h"
+#include "Stats.h"
+
+namespace sph {
+
+struct StepContext {
+    const Model& model;
+    SimData& data;
+    const NeighborSearch& neighbors;
+    const BoundaryContacts& contacts;
+};
+
+class PressureSolver {
+public:
+    virtual ~PressureSolver() = default;
+    virtual SolverKind kind() const = 0;
+    // Whether the pair sums run often enough per step to pay for per-step neighbour lists.
+    virtual bool wantsNeighborLists() const = 0;
+    // Density, pressure, forces, the time step (never longer than maxDt) and the integration
+    // of the fluid to t + dt. Returns dt; fills the solver's diagnostics in s.
+    virtual double advance(const StepContext& c, double maxDt, StepStats& s) = 0;
+    // The force of the fluid on every obstacle particle at this step, into data.particleForce
+    // (the reaction of the pair forces the obstacle's particles exert on the fluid).
+    virtual void obstacleParticleForces(const StepContext& c) const = 0;
+};
+
+std::unique_ptr<PressureSolver> makeWcsph();
+std::unique_ptr<PressureSolver> makeDfsph();
+
+}  // namespace sph

@@ -1,0 +1,129 @@
+// Building the particles of a scene (section 4.4 for the obstacles), out of the stepper.
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "Solver.h"
+
+namespace sph {
+
+namespace {
+
+// Most particles a scene may create: beyond this the memory (about 100 bytes a particle plus
+// the grid) is more than a desktop has, and a typo such as count = 1e12 must not try.
+constexpr long long kMaxParticles = 50'000'000;
+
+}  // namespace
+
+void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
+    ParticleSet& particles = data.particles;
+    const std::vector<ObstacleDesc>& obstacles = model.obstacles;
+    struct Lattice { glm::vec3 origin; glm::dvec3 step; glm::ivec3 n; long long count; };
+    std::vector<Lattice> blocks;
+    long long total = 0;
+    for (std::size_t b = 0; b < scene.fluids.size(); ++b) {
+        const FluidBlock& f = scene.fluids[b];
+        const glm::dvec3 size = glm::dvec3(f.max) - glm::dvec3(f.min);
+        const std::string where = "fluid block " + std::to_string(b + 1) +
+                                  (f.line ? " (line " + std::to_string(f.line) + ")" : std::string());
+        if (!(size.x > 0 && size.y > 0 && size.z > 0)) throw SceneError(where + ": max must exceed min on every axis");
+        if ((f.count > 0) == (f.spacing > 0)) throw SceneError(where + ": give either count or spacing");
+        if (f.count < 0 || f.count > kMaxParticles)
+            throw SceneError(where + ": count " + std::to_string(f.count) + " is outside [1, " +
+                             std::to_string(kMaxParticles) + "]");
+        Lattice L{f.min, {}, {}, 0};
+        if (f.count > 0) {
+            // Columns on a square-ish lattice across x and z; layers fill up from the bottom,
+            // the top layer partly, so the block holds exactly count particles.
+            const double s = std::cbrt(size.x * size.y * size.z / static_cast<double>(f.count));
+            L.n.x = std::max(1, static_cast<int>(std::lround(size.x / s)));
+            L.n.z = std::max(1, static_cast<int>(std::lround(size.z / s)));
+            const long long perLayer = static_cast<long long>(L.n.x) * L.n.z;
+            L.n.y = static_cast<int>((f.count + perLayer - 1) / perLayer);
+            L.step = {size.x / L.n.x, s, size.z / L.n.z};
+            L.count = f.count;
+        } else {
+            const double s = f.spacing;
+            const double nx = std::floor(size.x / s), ny = std::floor(size.y / s), nz = std::floor(size.z / s);
+            if (nx * ny * nz > static_cast<double>(kMaxParticles))
+                throw SceneError(where + ": spacing " + std::to_string(s) + " gives more than " +
+                                 std::to_string(kMaxParticles) + " particles");
+            L.n = glm::ivec3(std::max(1.0, nx), std::max(1.0, ny), std::max(1.0, nz));
+            L.step = {s, s, s};
+            L.count = static_cast<long long>(L.n.x) * L.n.y * L.n.z;
+        }
+        total += L.count;
+        if (total > kMaxParticles) throw SceneError("the scene asks for more than " + std::to_string(kMaxParticles) + " particles");
+        blocks.push_back(L);
+    }
+    if (total == 0) throw SceneError("the scene has no fluid particles (add a fluid block)");
+    model.spacing = std::cbrt(blocks[0].step.x * blocks[0].step.y * blocks[0].step.z);
+    const double spacing = model.spacing;
+    if (model.kernels.h < 1.01 * spacing)
+        throw SceneError("smoothing_radius " + std::to_string(model.kernels.h) + " is not larger than the particle spacing " +
+                         std::to_string(spacing) + ": particles would have no neighbours");
+    model.update();
+    const Kernels& kernels = model.kernels;
+
+    const float rho0 = model.rho0();
+    particles.reserve(static_cast<std::size_t>(total));
+    std::uint32_t nextId = 0;
+    auto add = [&](const glm::vec3& x, const glm::vec3& v, float m, ParticleKind kind, int obstacle,
+                   const glm::vec3& offset) {
+        particles.position.push_back(x);
+        particles.velocity.push_back(v);
+        particles.acceleration.push_back(glm::vec3(0.0f));
+        particles.mass.push_back(m);
+        particles.density.push_back(rho0);
+        particles.pressure.push_back(0.0f);
+        particles.kind.push_back(static_cast<std::uint8_t>(kind));
+        particles.obstacle.push_back(obstacle);
+        particles.localOffset.push_back(offset);
+        particles.id.push_back(nextId++);
+        particles.kappa.push_back(0.0f);
+        particles.kappaV.push_back(0.0f);
+    };
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+        const Lattice& L = blocks[b];
+        const float m = static_cast<float>(rho0 / latticeKernelSum(kernels, L.step));
+        long long placed = 0;
+        for (int j = 0; j < L.n.y && placed < L.count; ++j)
+            for (int k = 0; k < L.n.z && placed < L.count; ++k)
+                for (int i = 0; i < L.n.x && placed < L.count; ++i, ++placed) {
+                    const glm::vec3 x = L.origin + glm::vec3((i + 0.5) * L.step.x, (j + 0.5) * L.step.y,
+                                                             (k + 0.5) * L.step.z);
+                    add(x, scene.fluids[b].velocity, m, ParticleKind::Fluid, -1, glm::vec3(0.0f));
+                }
+    }
+    data.fluidCount = particles.size();
+
+    // Obstacles: solid boxes of particles on their own lattice (section 4.4).
+    for (std::size_t o = 0; o < obstacles.size(); ++o) {
+        const ObstacleDesc& d = obstacles[o];
+        const double s = d.spacing > 0 ? d.spacing : spacing;
+        glm::ivec3 n;
+        glm::dvec3 step;
+        for (int a = 0; a < 3; ++a) {
+            n[a] = std::max(1, static_cast<int>(std::lround(2.0 * d.halfExtents[a] / s)));
+            step[a] = 2.0 * d.halfExtents[a] / n[a];
+            if (!(d.halfExtents[a] > 0)) throw SceneError("obstacle '" + d.name + "': its box has no size");
+        }
+        if (static_cast<double>(n.x) * n.y * n.z + static_cast<double>(particles.size()) > kMaxParticles)
+            throw SceneError("obstacle '" + d.name + "' needs too many particles");
+        glm::dvec3 latticeStep = step;
+        for (int a = 0; a < 3; ++a) if (n[a] == 1) latticeStep[a] = s;  // a one-layer panel
+        const float m = static_cast<float>(rho0 / latticeKernelSum(kernels, latticeStep));
+        for (int k = 0; k < n.z; ++k)
+            for (int j = 0; j < n.y; ++j)
+                for (int i = 0; i < n.x; ++i) {
+                    const glm::vec3 off = glm::vec3((i + 0.5) * step.x, (j + 0.5) * step.y, (k + 0.5) * step.z) -
+                                          d.halfExtents;
+                    add(d.position + off, glm::vec3(0.0f), m, ParticleKind::Obstacle, static_cast<int>(o), off);
+                }
+    }
+    data.obstaclePoses.assign(obstacles.size(), ObstaclePose{});
+    data.obstacleForces.assign(obstacles.size(), glm::dvec3(0.0));
+    data.resizeScratch();
+}
+
+}  // namespace sph

@@ -1,0 +1,70 @@
+// The data of a simulation: everything a step changes (MuJoCo's mjData). The particles (every
+// per-particle array registered once in ParticleSet, so the spatial sort permutes them all),
+// the time and integrator memory, the obstacles' poses and forces, and the scratch arrays the
+// stages fill each step (registered once here, so resizing cannot forget one).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "ParticleSet.h"
+#include "Scene.h"
+#include "Simd.h"
+
+namespace sph {
+
+// Flat float copies of what the pair loops read, in the grid's order and padded with
+// simd::kLanes entries past the last particle (plus one padding particle at index n that
+// neighbour lists point to): far away and massless, so vector loads there add nothing.
+struct PairArrays {
+    const float *x, *y, *z, *vx, *vy, *vz, *mass, *volume, *pterm, *pweight, *rho;
+};
+
+struct SimData {
+    ParticleSet particles;
+    std::size_t fluidCount = 0;
+    double time = 0.0;
+    double previousDt = 0.0;  // the leapfrog kick spans half of the previous and this step
+    std::vector<ObstaclePose> obstaclePoses;
+    std::vector<glm::dvec3> obstacleForces;  // N, the fluid's force on each obstacle, last step
+
+    // --- scratch, refilled every step ---------------------------------------------------
+    std::vector<float> px, py, pz, vx, vy, vz;  // positions and velocities (padded)
+    std::vector<float> meff;     // mass; 0 for obstacle particles when obstacles are off
+    std::vector<float> vol;      // m / rho
+    std::vector<float> pterm, pweight;  // the pressure factors of a pair (see wcsph/)
+    std::vector<float> rho;      // density (padded copy)
+    std::vector<float> rhoSum;   // sum_j m_j W_poly6, the particle itself included
+    std::vector<float> neighborCount;  // neighbours within h (fluid and obstacle)
+    std::vector<double> energy, error;  // per-particle values summed in a fixed order
+    std::vector<glm::dvec3> particleForce;  // obstacle particles: the fluid's force on each
+
+    template <class F>
+    void forEachPaddedArray(F&& f) {
+        f(px); f(py); f(pz); f(vx); f(vy); f(vz); f(meff); f(vol); f(pterm); f(pweight); f(rho);
+    }
+    template <class F>
+    void forEachScratchArray(F&& f) {
+        f(rhoSum); f(neighborCount); f(energy); f(error); f(particleForce);
+    }
+    // Sizes every scratch array for the current particle count.
+    void resizeScratch() {
+        const std::size_t n = particles.size();
+        forEachPaddedArray([n](auto& a) { a.resize(n + simd::kLanes + 1); });
+        forEachScratchArray([n](auto& a) { a.resize(n); });
+    }
+    PairArrays pairArrays() const {
+        return {px.data(), py.data(), pz.data(), vx.data(), vy.data(), vz.data(), meff.data(),
+                vol.data(), pterm.data(), pweight.data(), rho.data()};
+    }
+    std::size_t scratchBytes() const {
+        std::size_t b = 0;
+        const_cast<SimData*>(this)->forEachPaddedArray([&b](const auto& a) { b += a.capacity() * sizeof(a[0]); });
+        const_cast<SimData*>(this)->forEachScratchArray([&b](const auto& a) { b += a.capacity() * sizeof(a[0]); });
+        return b;
+    }
+};
+
+}  // namespace sph

@@ -1,0 +1,21 @@
+// Vector loads over a neighbour span (Neighbors.h): contiguous loads for the sorted grid's
+// ranges, gathers for neighbour lists. A pair sum is one template over the span type, so the
+// same sum runs over either grid.
+#pragma once
+
+#include "Neighbors.h"
+#include "Simd.h"
+
+namespace sph::simd {
+
+// Lanes k..k+kLanes-1 of the span's candidates.
+inline vf load(const float* a, const RangeSpan& s, std::uint32_t k) { return load(a + s.begin + k); }
+inline vf load(const float* a, const ListSpan& s, std::uint32_t k) { return gather(a, s.index + k); }
+// The lanes of group k that are inside the span.
+template <class S>
+inline vi lanesIn(const S& s, std::uint32_t k) { return firstLanes(static_cast<std::ptrdiff_t>(s.size() - k)); }
+// The candidate index of lane l of group k (scalar code paths).
+inline std::uint32_t indexAt(const RangeSpan& s, std::uint32_t k) { return s.begin + k; }
+inline std::uint32_t indexAt(const ListSpan& s, std::uint32_t k) { return s.index[k]; }
+
+}  // namespace sph::simd

@@ -1,0 +1,196 @@
+#include "Stages.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "Spans.h"
+
+namespace sph {
+
+void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, std::vector<std::byte>& scratch) {
+    const auto* order = nb.build(m.params.gridKind(), d.particles.position, m.kernels.h);
+    if (order) {
+        bool identity = true;
+        for (std::size_t k = 0; k < order->size() && identity; ++k) identity = (*order)[k] == k;
+        if (!identity) d.particles.permute(*order, scratch);
+    }
+    nb.finishBuild(d.particles.position, withLists);
+}
+
+void gatherPairData(const Model& m, SimData& d) {
+    // The effective mass is 0 for obstacle particles when obstacles are switched off, which
+    // removes them from every sum without a branch in the loops.
+    const std::size_t n = d.particles.size();
+    d.resizeScratch();
+    for (std::size_t k = n; k < d.px.size(); ++k) {
+        d.px[k] = d.py[k] = d.pz[k] = 1e18f;  // squared, still finite in float
+        d.vx[k] = d.vy[k] = d.vz[k] = d.meff[k] = d.vol[k] = d.pterm[k] = d.pweight[k] = 0.0f;
+        d.rho[k] = m.rho0();
+    }
+    const bool obstacles = m.params.useObstacles != 0;
+    const auto& x = d.particles.position;
+    const auto& v = d.particles.velocity;
+    const auto& kind = d.particles.kind;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        d.px[i] = x[i].x; d.py[i] = x[i].y; d.pz[i] = x[i].z;
+        d.vx[i] = v[i].x; d.vy[i] = v[i].y; d.vz[i] = v[i].z;
+        d.meff[i] = (obstacles || !kind[i]) ? d.particles.mass[i] : 0.0f;
+        d.rho[i] = d.particles.density[i];
+    }
+}
+
+namespace {
+
+struct DensitySums {
+    simd::vf sum = simd::splat(0.0f), count = simd::splat(0.0f);
+};
+
+template <class S>
+inline void densitySpan(const PairArrays& a, simd::vf x, simd::vf y, simd::vf z, simd::vf H2, const S& s,
+                        DensitySums& acc) {
+    using namespace simd;
+    const vf zero = splat(0.0f), one = splat(1.0f);
+    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
+        const vf dx = x - load(a.x, s, k), dy = y - load(a.y, s, k), dz = z - load(a.z, s, k);
+        const vf dd = H2 - (dx * dx + dy * dy + dz * dz);
+        const vi inside = (dd > zero) & lanesIn(s, k);
+        if (!simd::any(inside)) continue;  // most chunks of a range hold no neighbour
+        const vf mass = load(a.mass, s, k);
+        const vf dm = select(inside, dd, zero);
+        acc.sum += mass * dm * dm * dm;
+        acc.count += select(inside & (mass > zero), one, zero);
+    }
+}
+
+}  // namespace
+
+template <class Select>
+void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& selected) {
+    const std::size_t n = d.particles.size();
+    const simd::vf H2 = simd::splat(m.kernels.h2);
+    const PairArrays a = d.pairArrays();
+    const bool self = nb.spansIncludeSelf();
+    const float h2 = m.kernels.h2, coef = m.kernels.poly6Coef;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!selected(i)) continue;
+        if (!m.params.useObstacles && d.particles.kind[i]) {
+            d.rhoSum[i] = 0.0f;
+            d.neighborCount[i] = 0.0f;
+            continue;
+        }
+        const simd::vf x = simd::splat(a.x[i]), y = simd::splat(a.y[i]), z = simd::splat(a.z[i]);
+        DensitySums acc;
+        nb.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
+                       [&](const auto& s) { densitySpan(a, x, y, z, H2, s, acc); });
+        float sum = simd::sum(acc.sum), count = simd::sum(acc.count);
+        if (self) count -= a.mass[i] > 0.0f ? 1.0f : 0.0f;  // the particle itself was in its range
+        else sum += a.mass[i] * h2 * h2 * h2;                 // r = 0
+        d.rhoSum[i] = coef * sum;
+        d.neighborCount[i] = count;
+    }
+}
+
+void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb) {
+    densitySum(m, d, nb, [](std::size_t) { return true; });
+}
+
+void densitySumObstacles(const Model& m, SimData& d, const NeighborSearch& nb) {
+    const auto& kind = d.particles.kind;
+    densitySum(m, d, nb, [&kind](std::size_t i) { return kind[i] != 0; });
+}
+
+float insideFraction(const Model& m, const BoundaryContacts& c, std::size_t i) {
+    float inside = 1.0f;
+    for (const BoundaryContact* k = c.begin(i); k != c.end(i); ++k) inside *= 1.0f - m.walls.density(k->distance);
+    return std::max(inside, 0.125f);
+}
+
+double DtCriteria::min() const { return std::min({velocity, acceleration, soundSpeed, viscous}); }
+
+DtCriteria timeStepCriteria(const SolverParams& p, double vmax, double amax, double cmax) {
+    // Paper section 4.2, with the minimum instead of the paper's max(...): each criterion is an
+    // upper bound for a stable step, so the step must satisfy all of them. The viscous limit
+    // of explicit diffusion (Morris et al. 1997) keeps a thick fluid from exploding.
+    const double h = p.smoothingRadius, C = p.courantFactor;
+    const double inf = std::numeric_limits<double>::infinity();
+    DtCriteria c;
+    c.velocity = C * h / std::max(1.0, vmax);
+    c.acceleration = amax > 0.0 ? C * std::sqrt(h / amax) : inf;
+    c.soundSpeed = cmax > 0.0 ? C * h / cmax : inf;
+    const double nu = p.useViscosity ? p.viscosity : 0.0;
+    c.viscous = nu > 0.0 ? p.viscousFactor * h * h / nu : inf;
+    return c;
+}
+
+double chooseTimeStep(const SolverParams& p, const DtCriteria& c, double maxDt, StepStats& s) {
+    s.dtVelocity = c.velocity;
+    s.dtAcceleration = c.acceleration;
+    s.dtSoundSpeed = c.soundSpeed;
+    s.dtViscous = c.viscous;
+    double dt = std::min(c.min(), p.maxTimeStep);
+    s.dtCollapsed = dt < p.minTimeStep;
+    if (dt >= maxDt) dt = maxDt;                  // land exactly on the frame time
+    else if (dt > 0.5 * maxDt) dt = 0.5 * maxDt;  // two equal steps rather than a sliver
+    s.dt = dt;
+    return dt;
+}
+
+void collectStats(const Model& m, SimData& d, StepStats& s) {
+    const std::size_t n = d.particles.size();
+    const auto& x = d.particles.position;
+    const auto& v = d.particles.velocity;
+    const auto& kind = d.particles.kind;
+    const float rho0 = m.rho0();
+    const float tolerance = 1e-4f * m.kernels.h;
+    double errMax = 0.0, vmax = 0.0;
+    std::size_t nan = 0, escaped = 0, isolated = 0;
+    long long neighbors = 0;  // whole numbers: an exact, thread-independent sum
+    // Kinetic energy and density error: one value per particle, summed in order.
+    std::vector<double>& ke = d.energy;
+    std::vector<double>& err = d.error;
+#pragma omp parallel for schedule(static) reduction(max : errMax, vmax) reduction(+ : nan, escaped, neighbors, isolated)
+    for (std::size_t i = 0; i < n; ++i) {
+        ke[i] = 0.0;
+        err[i] = 0.0;
+        if (kind[i]) continue;
+        neighbors += static_cast<long long>(d.neighborCount[i]);
+        if (d.neighborCount[i] < 3.0f) ++isolated;
+        const bool finite = std::isfinite(x[i].x) && std::isfinite(x[i].y) && std::isfinite(x[i].z) &&
+                            std::isfinite(v[i].x) && std::isfinite(v[i].y) && std::isfinite(v[i].z) &&
+                            std::isfinite(d.particles.density[i]);
+        if (!finite) { ++nan; continue; }
+        for (const Plane& p : m.planes)
+            if (p.signedDistance(x[i]) < -tolerance) { ++escaped; break; }
+        const double speed2 = glm::dot(v[i], v[i]);
+        ke[i] = 0.5 * d.particles.mass[i] * speed2;
+        vmax = std::max(vmax, std::sqrt(speed2));
+        // Compression only: a particle below rho0 (the free surface) counts as no error.
+        err[i] = std::max(0.0, static_cast<double>(d.particles.density[i]) / rho0 - 1.0);
+        errMax = std::max(errMax, err[i]);
+    }
+    const double fluid = static_cast<double>(std::max<std::size_t>(1, d.fluidCount));
+    double keSum = 0.0, errSum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) { keSum += ke[i]; errSum += err[i]; }
+    s.kineticEnergy = keSum;
+    s.densityErrorMax = errMax;
+    s.densityErrorMean = errSum / fluid;
+    s.maxSpeed = vmax;
+    s.nanCount = nan;
+    s.escaped = escaped;
+    s.isolated = isolated;
+    s.neighborsPerParticle = static_cast<double>(neighbors) / fluid;
+}
+
+void sumObstacleForces(SimData& d) {
+    for (auto& f : d.obstacleForces) f = glm::dvec3(0.0);
+    const std::size_t n = d.particles.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        const int o = d.particles.obstacle[i];
+        if (o >= 0 && static_cast<std::size_t>(o) < d.obstacleForces.size()) d.obstacleForces[o] += d.particleForce[i];
+    }
+}
+
+}  // namespace sph

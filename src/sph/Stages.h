@@ -1,0 +1,54 @@
+// The stages every pressure solver shares, as free functions of (model, data, neighbours).
+// In order of execution within a step (Solver.h lists the whole step):
+//   findNeighbors      rebuild the grid; the sorted grid re-orders every particle array
+//   gatherPairData     flat, padded copies of positions, velocities and masses for the sums
+//   densitySum         sum_j m_j W_poly6 and the neighbour count, over the spans
+//   timeStepCriteria   dt = C * min(criteria), capped
+//   placeObstacles     obstacle particles at the scene's pose for time t
+//   applyBoundaries    no fluid particle ends inside a solid
+//   collectStats       density error, speed, energy, NaN and escape counts
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "Boundary.h"
+#include "Model.h"
+#include "Neighbors.h"
+#include "SimData.h"
+#include "Stats.h"
+
+namespace sph {
+
+void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, std::vector<std::byte>& permuteScratch);
+void gatherPairData(const Model& m, SimData& d);
+// rhoSum[i] = sum_j m_j (h^2 - r^2)^3 (times poly6Coef), neighborCount[i]; for the particles
+// [0, n) where select(i) is true.
+template <class Select>
+void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& select);
+void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb);
+void densitySumObstacles(const Model& m, SimData& d, const NeighborSearch& nb);
+
+// The fraction of particle i's kernel left inside the fluid by the solids within h (the
+// product of the fractions inside each contact's half-space: exact for orthogonal planes and a
+// kernel separable in their normals, close for Poly6). Floored at 1/8 (a corner).
+float insideFraction(const Model& m, const BoundaryContacts& c, std::size_t i);
+
+// The time-step criteria (paper section 4.2, with the minimum instead of the paper's max),
+// plus the viscous limit C_nu h^2 / nu of explicit diffusion.
+struct DtCriteria {
+    double velocity, acceleration, soundSpeed, viscous;
+    double min() const;
+};
+DtCriteria timeStepCriteria(const SolverParams& p, double vmax, double amax, double cmax);
+// The step from the criteria: capped at max_time_step, shortened to land exactly on maxDt
+// (the frame time), or split in two equal steps rather than leave a sliver. Fills s.
+double chooseTimeStep(const SolverParams& p, const DtCriteria& c, double maxDt, StepStats& s);
+
+void placeObstacles(const Model& m, SimData& d, double t);
+void applyBoundaries(const Model& m, SimData& d, const BoundarySet& solids);
+void collectStats(const Model& m, SimData& d, StepStats& s);
+// Sums data.particleForce per obstacle in index order (thread-count independent).
+void sumObstacleForces(SimData& d);
+
+}  // namespace sph

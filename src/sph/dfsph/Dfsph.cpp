@@ -1,0 +1,485 @@
+// Divergence-free SPH (Bender & Koschier 2015, 2017: "BK17"): an implicit, incompressible
+// pressure solver. Two Jacobi-style solves correct the velocities so that the density stays at
+// rho0 (the constant-density solve) and does not change (the divergence-free solve). No speed of
+// sound limits the step: it follows the CFL condition on the velocity. One step:
+//   1. density     rho_i = sum_j m_j W_poly6 + rho0 (1 - inside_i)    (the solids' share, additive)
+//   2. factor      alpha_i = 1 / ((S_i + 2 b_i) . (S_i + b_i) + sum_j |m_j grad W_ij|^2)   (BK17 eq. 11)
+//                  S_i = sum_fluid m_j grad W_ij, b_i = sum_solid m_b grad W_ib (the solids'
+//                  density gradient); the 2 is the mirrored pressure of the solids (below)
+//   3. divergence  make D rho_i / Dt = 0 with the velocities of the last step     (BK17 alg. 2)
+//   4. forces      non-pressure accelerations: gravity, viscosity, the solids' viscosity
+//   5. time step   dt = C min(h / v_max, sqrt(h / a_max), C_nu h^2 / nu / C)
+//   6. predict     v* = v + dt a
+//   7. density     make rho*_i = rho_i + dt D rho_i / Dt equal rho0 (compressions only) (BK17 alg. 3)
+//   8. integrate   x += dt v*
+// Pressure: a velocity change -dt sum_j m_j (k_i + k_j) grad W_ij with k = p / rho^2; a solid
+// mirrors the particle's own pressure (p_b = p_i, so a factor 2 on k_i), as the planes of the
+// WCSPH solver do. Both solves are warm-started from the previous step's k.
+#include <algorithm>
+#include <cmath>
+
+#include "../PressureSolver.h"
+#include "../Spans.h"
+#include "../Stages.h"
+
+namespace sph {
+
+namespace {
+
+using simd::vf;
+using simd::vi;
+
+struct ParticleI {
+    vf x, y, z, vx, vy, vz, k;
+};
+
+// One pair's gradient weight: grad W_ij = coef (h - r)^2 / r r_ij, 0 for r = 0 and r >= h.
+struct PairGeom {
+    vf dx, dy, dz, g;  // r_ij and coef (h - r)^2 / r
+    vi inside;
+};
+
+template <class S>
+inline bool pairGeometry(const PairArrays& a, const ParticleI& p, vf H, vf H2, vf E2, vf coef, const S& s,
+                         std::uint32_t k, PairGeom& out) {
+    using namespace simd;
+    out.dx = p.x - load(a.x, s, k);
+    out.dy = p.y - load(a.y, s, k);
+    out.dz = p.z - load(a.z, s, k);
+    const vf r2 = out.dx * out.dx + out.dy * out.dy + out.dz * out.dz;
+    out.inside = (r2 < H2) & lanesIn(s, k);
+    if (!simd::any(out.inside)) return false;
+    const vi apart = out.inside & (r2 > E2);
+    const vf r = simd::sqrt(select(apart, r2, splat(1.0f)));
+    const vf hr = H - r;
+    out.g = select(apart, coef * hr * hr / r, splat(0.0f));
+    return true;
+}
+
+struct FactorSums8 {
+    vf sx = simd::splat(0.0f), sy = sx, sz = sx;  // sum over fluid m_j grad W
+    vf bx = sx, by = sx, bz = sx;                 // sum over obstacle particles m_b grad W
+    vf sq = sx;                                   // sum over fluid |m_j grad W|^2
+};
+
+// pweight holds the fluid mass (0 for obstacle particles), mass the effective mass of both.
+template <class S>
+inline void factorSpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, vf E2, vf coef, const S& s,
+                       FactorSums8& acc) {
+    using namespace simd;
+    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
+        PairGeom q;
+        if (!pairGeometry(a, p, H, H2, E2, coef, s, k, q)) continue;
+        const vf mf = load(a.pweight, s, k), mb = load(a.mass, s, k) - mf;
+        const vf gx = q.g * q.dx, gy = q.g * q.dy, gz = q.g * q.dz;
+        acc.sx += mf * gx; acc.sy += mf * gy; acc.sz += mf * gz;
+        acc.bx += mb * gx; acc.by += mb * gy; acc.bz += mb * gz;
+        acc.sq += mf * mf * (gx * gx + gy * gy + gz * gz);
+    }
+}
+
+// sum_j m_j (v_i - v_j) . grad W_ij: the rate of density change of i (obstacle particles move).
+template <class S>
+inline void densityRateSpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, vf E2, vf coef, const S& s,
+                            vf& acc) {
+    using namespace simd;
+    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
+        PairGeom q;
+        if (!pairGeometry(a, p, H, H2, E2, coef, s, k, q)) continue;
+        const vf vr = (p.vx - load(a.vx, s, k)) * q.dx + (p.vy - load(a.vy, s, k)) * q.dy +
+                      (p.vz - load(a.vz, s, k)) * q.dz;
+        acc += load(a.mass, s, k) * q.g * vr;
+    }
+}
+
+// sum_j m_j (k_i + k_j) grad W_ij (pterm holds k: 0 for obstacle particles).
+template <class S>
+inline void pressureSpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, vf E2, vf coef, const S& s,
+                         vf& ax, vf& ay, vf& az) {
+    using namespace simd;
+    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
+        PairGeom q;
+        if (!pairGeometry(a, p, H, H2, E2, coef, s, k, q)) continue;
+        const vf w = load(a.mass, s, k) * (p.k + load(a.pterm, s, k)) * q.g;
+        ax += w * q.dx; ay += w * q.dy; az += w * q.dz;
+    }
+}
+
+// sum_j V_j (h - r) (v_j - v_i): the viscosity Laplacian sum (paper 4.1).
+template <class S>
+inline void viscositySpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, const S& s, vf& ax, vf& ay,
+                          vf& az, vf& count) {
+    using namespace simd;
+    const vf zero = splat(0.0f), one = splat(1.0f);
+    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
+        const vf dx = p.x - load(a.x, s, k), dy = p.y - load(a.y, s, k), dz = p.z - load(a.z, s, k);
+        const vf r2 = dx * dx + dy * dy + dz * dz;
+        const vi inside = (r2 < H2) & lanesIn(s, k);
+        if (!simd::any(inside)) continue;
+        const vf w = select(inside, load(a.volume, s, k) * (H - simd::sqrt(r2)), zero);
+        ax += w * (load(a.vx, s, k) - p.vx);
+        ay += w * (load(a.vy, s, k) - p.vy);
+        az += w * (load(a.vz, s, k) - p.vz);
+        count += select(inside & (load(a.mass, s, k) > zero), one, zero);
+    }
+}
+
+class Dfsph final : public PressureSolver {
+public:
+    SolverKind kind() const override { return SolverKind::Dfsph; }
+    bool wantsNeighborLists() const override { return true; }
+    double advance(const StepContext& c, double maxDt, StepStats& s) override;
+    void obstacleParticleForces(const StepContext& c) const override;
+
+private:
+    void computeDensityAndFactor(const StepContext& c);
+    // D rho / Dt of every fluid particle from the current (flat) velocities, into rate_.
+    void computeDensityRate(const StepContext& c);
+    // v_i -= dt (sum_j m_j (k_i + k_j) grad W_ij + k_i extra_i) with k in data.pterm.
+    void applyPressure(const StepContext& c, double dt);
+    int divergenceSolve(const StepContext& c, double dt);
+    int densitySolve(const StepContext& c, double dt, double& residual);
+    void nonPressureForces(const StepContext& c);
+    double meanOverFluid(const SimData& d, const std::vector<float>& v) const;
+
+    ParticleI particle(const PairArrays& a, std::size_t i) const {
+        using simd::splat;
+        return {splat(a.x[i]), splat(a.y[i]), splat(a.z[i]), splat(a.vx[i]), splat(a.vy[i]), splat(a.vz[i]),
+                splat(a.pterm[i])};
+    }
+
+    // Per particle, this step:
+    std::vector<float> invDenominator_;  // alpha_i / rho_i of BK17 (1 / the denominator)
+    std::vector<glm::vec3> extra_;       // b_obstacles + 2 b_walls: the solids' part of k_i's push
+    std::vector<glm::vec3> wallGradient_;  // b_walls = -rho0 sum_c G(d_c) n_c
+    std::vector<float> wallFlux_;        // sum_c v_c . b_wall_c (moving solids)
+    std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
+    std::vector<float> total_;           // k accumulated over a solve
+    float minNeighbors_ = 20.0f;
+};
+
+double Dfsph::meanOverFluid(const SimData& d, const std::vector<float>& v) const {
+    double s = 0.0;  // in index order: thread-count independent
+    for (std::size_t i = 0; i < d.particles.size(); ++i)
+        if (!d.particles.kind[i]) s += v[i];
+    return s / static_cast<double>(std::max<std::size_t>(1, d.fluidCount));
+}
+
+void Dfsph::computeDensityAndFactor(const StepContext& c) {
+    const Model& m = c.model;
+    SimData& d = c.data;
+    densitySumAll(m, d, c.neighbors);
+    const std::size_t n = d.particles.size();
+    invDenominator_.assign(n, 0.0f);
+    extra_.assign(n, glm::vec3(0.0f));
+    wallGradient_.assign(n, glm::vec3(0.0f));
+    wallFlux_.assign(n, 0.0f);
+    rate_.assign(n, 0.0f);
+    total_.assign(n, 0.0f);
+    const float rho0 = m.rho0();
+    // pweight: the fluid mass (the obstacle particles' share of the sums is kept apart).
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        const bool fluid = !d.particles.kind[i];
+        const float rho = fluid ? d.rhoSum[i] + rho0 * (1.0f - insideFraction(m, c.contacts, i)) : rho0;
+        d.particles.density[i] = rho;
+        d.rho[i] = rho;
+        d.vol[i] = d.meff[i] / rho;
+        d.pweight[i] = fluid ? d.meff[i] : 0.0f;
+        d.pterm[i] = 0.0f;
+    }
+    const PairArrays a = d.pairArrays();
+    const Kernels& K = m.kernels;
+    const vf H = simd::splat(K.h), H2 = simd::splat(K.h2), E2 = simd::splat(1e-12f * K.h2);
+    const vf coef = simd::splat(K.spikyGradCoef * m.gradientCorrection);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (d.particles.kind[i]) continue;
+        const ParticleI p = particle(a, i);
+        FactorSums8 acc;
+        c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
+                                [&](const auto& s) { factorSpan(a, p, H, H2, E2, coef, s, acc); });
+        const glm::vec3 S{simd::sum(acc.sx), simd::sum(acc.sy), simd::sum(acc.sz)};
+        const glm::vec3 bObstacles{simd::sum(acc.bx), simd::sum(acc.by), simd::sum(acc.bz)};
+        // The solids' density share rho0 (1 - inside) has the gradient -rho0 G(d) n per contact
+        // (G: the Spiky gradient's integral beyond the contact's half-space).
+        glm::vec3 bWalls(0.0f);
+        float flux = 0.0f;
+        for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k) {
+            const glm::vec3 g = -rho0 * m.walls.gradient(k->distance) * k->normal;
+            bWalls += g;
+            flux += glm::dot(k->velocity, g);
+        }
+        const glm::vec3 b = bObstacles + bWalls;
+        const float denominator = glm::dot(S + 2.0f * b, S + b) + simd::sum(acc.sq);
+        invDenominator_[i] = denominator > 1e-9f * rho0 * rho0 / (K.h2) ? 1.0f / denominator : 0.0f;
+        extra_[i] = bObstacles + 2.0f * bWalls;
+        wallGradient_[i] = bWalls;
+        wallFlux_[i] = flux;
+    }
+}
+
+void Dfsph::computeDensityRate(const StepContext& c) {
+    const Model& m = c.model;
+    SimData& d = c.data;
+    const std::size_t n = d.particles.size();
+    const PairArrays a = d.pairArrays();
+    const Kernels& K = m.kernels;
+    const vf H = simd::splat(K.h), H2 = simd::splat(K.h2), E2 = simd::splat(1e-12f * K.h2);
+    const vf coef = simd::splat(K.spikyGradCoef * m.gradientCorrection);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (d.particles.kind[i]) continue;
+        const ParticleI p = particle(a, i);
+        vf acc = simd::splat(0.0f);
+        c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
+                                [&](const auto& s) { densityRateSpan(a, p, H, H2, E2, coef, s, acc); });
+        const glm::vec3 v{a.vx[i], a.vy[i], a.vz[i]};
+        rate_[i] = simd::sum(acc) + glm::dot(v, wallGradient_[i]) - wallFlux_[i];
+    }
+}
+
+void Dfsph::applyPressure(const StepContext& c, double dt) {
+    const Model& m = c.model;
+    SimData& d = c.data;
+    const std::size_t n = d.particles.size();
+    const PairArrays a = d.pairArrays();
+    const Kernels& K = m.kernels;
+    const vf H = simd::splat(K.h), H2 = simd::splat(K.h2), E2 = simd::splat(1e-12f * K.h2);
+    const vf coef = simd::splat(K.spikyGradCoef * m.gradientCorrection);
+    const float fdt = static_cast<float>(dt);
+    // Jacobi: every k is fixed during the pass, and each particle writes only its own velocity
+    // (no pass reads velocities), so the update is race-free and thread-count independent.
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (d.particles.kind[i]) continue;
+        const ParticleI p = particle(a, i);
+        vf ax = simd::splat(0.0f), ay = ax, az = ax;
+        c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
+                                [&](const auto& s) { pressureSpan(a, p, H, H2, E2, coef, s, ax, ay, az); });
+        const glm::vec3 push = glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + a.pterm[i] * extra_[i];
+        d.vx[i] -= fdt * push.x;
+        d.vy[i] -= fdt * push.y;
+        d.vz[i] -= fdt * push.z;
+    }
+}
+
+int Dfsph::divergenceSolve(const StepContext& c, double dt) {
+    // BK17 algorithm 2: k^v_i = (D rho_i / Dt) / (dt denominator), compressions only, and only
+    // for particles with enough neighbours (a free-surface particle's deficient neighbourhood
+    // would pull it back into the fluid).
+    const Model& m = c.model;
+    SimData& d = c.data;
+    const std::size_t n = d.particles.size();
+    auto clampRates = [&] {
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i)
+            rate_[i] = (d.particles.kind[i] || d.neighborCount[i] < minNeighbors_) ? 0.0f : std::max(rate_[i], 0.0f);
+    };
+    computeDensityRate(c);
+    clampRates();
+    // Warm start: half of the last step's k^v, where the fluid is compressing (as SPlisHSPlasH).
+    auto& kv = d.particles.kappaV;
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+        const float k = (!d.particles.kind[i] && rate_[i] > 0.0f) ? 0.5f * kv[i] : 0.0f;
+        d.pterm[i] = k;
+        total_[i] = k;
+        any = any || k != 0.0f;
+    }
+    if (any) {
+        applyPressure(c, dt);
+        computeDensityRate(c);
+        clampRates();
+    }
+    const double tolerance = m.params.dfsphDivergenceTolerance * 0.01 * m.rho0() / dt;
+    int it = 0;
+    const float invDt = static_cast<float>(1.0 / dt);
+    while (it < m.params.dfsphMaxIterations) {
+        if (it >= 1 && meanOverFluid(d, rate_) <= tolerance) break;
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+            const float k = rate_[i] * invDt * invDenominator_[i];
+            d.pterm[i] = k;
+            total_[i] += k;
+        }
+        applyPressure(c, dt);
+        computeDensityRate(c);
+        clampRates();
+        ++it;
+    }
+    for (std::size_t i = 0; i < n; ++i) kv[i] = total_[i];
+    return it;
+}
+
+int Dfsph::densitySolve(const StepContext& c, double dt, double& residual) {
+    // BK17 algorithm 3: rho*_i = rho_i + dt D rho_i / Dt, k_i = (rho*_i - rho0) / (dt^2 denominator).
+    const Model& m = c.model;
+    SimData& d = c.data;
+    const std::size_t n = d.particles.size();
+    const float rho0 = m.rho0(), fdt = static_cast<float>(dt);
+    // rate_ becomes the density excess rho* - rho0, clamped at 0 (no tension at the surface).
+    auto excess = [&] {
+        computeDensityRate(c);
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i)
+            rate_[i] = d.particles.kind[i] ? 0.0f : std::max(d.particles.density[i] + fdt * rate_[i] - rho0, 0.0f);
+    };
+    excess();
+    auto& kappa = d.particles.kappa;
+    bool any = false;
+    for (std::size_t i = 0; i < n; ++i) {
+        const float k = (!d.particles.kind[i] && rate_[i] > 0.0f) ? kappa[i] : 0.0f;
+        d.pterm[i] = k;
+        total_[i] = k;
+        any = any || k != 0.0f;
+    }
+    if (any) {
+        applyPressure(c, dt);
+        excess();
+    }
+    const double tolerance = m.params.dfsphDensityTolerance * 0.01 * rho0;
+    const float invDt2 = static_cast<float>(1.0 / (dt * dt));
+    int it = 0;
+    double err = meanOverFluid(d, rate_);
+    while (it < m.params.dfsphMaxIterations && (it < m.params.dfsphMinIterations || err > tolerance)) {
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+            const float k = rate_[i] * invDt2 * invDenominator_[i];
+            d.pterm[i] = k;
+            total_[i] += k;
+        }
+        applyPressure(c, dt);
+        excess();
+        err = meanOverFluid(d, rate_);
+        ++it;
+    }
+    for (std::size_t i = 0; i < n; ++i) kappa[i] = total_[i];
+    residual = err / rho0;
+    return it;
+}
+
+void Dfsph::nonPressureForces(const StepContext& c) {
+    const Model& m = c.model;
+    SimData& d = c.data;
+    const std::size_t n = d.particles.size();
+    const PairArrays a = d.pairArrays();
+    const Kernels& K = m.kernels;
+    const vf H = simd::splat(K.h), H2 = simd::splat(K.h2);
+    const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
+    const bool self = c.neighbors.spansIncludeSelf();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (d.particles.kind[i]) { d.particles.acceleration[i] = glm::vec3(0.0f); continue; }
+        glm::vec3 acc = m.gravity();
+        const glm::vec3 vi{a.vx[i], a.vy[i], a.vz[i]};
+        if (nu > 0.0f) {
+            const ParticleI p = particle(a, i);
+            vf ax = simd::splat(0.0f), ay = ax, az = ax, count = ax;
+            c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
+                                    [&](const auto& s) { viscositySpan(a, p, H, H2, s, ax, ay, az, count); });
+            acc += nu * K.viscLapCoef * glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az));
+            for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k)
+                acc -= 2.0f * nu * glm::dot(vi - k->velocity, k->normal) * m.walls.laplacian(k->distance) * k->normal;
+        }
+        d.particles.acceleration[i] = acc;
+        (void)self;
+    }
+}
+
+double Dfsph::advance(const StepContext& c, double maxDt, StepStats& s) {
+    const Model& m = c.model;
+    SimData& d = c.data;
+    const std::size_t n = d.particles.size();
+    {
+        // Free-surface threshold of the divergence solve: 0.6 of a full neighbourhood (20 of 33
+        // at h = 2 spacings, SPlisHSPlasH's 3D value).
+        const double ratio = m.kernels.h / m.spacing;
+        minNeighbors_ = static_cast<float>(0.6 * (4.18879 * ratio * ratio * ratio - 1.0));
+    }
+    computeDensityAndFactor(c);                                   // 1, 2
+    if (m.params.dfsphDivergenceSolve && d.previousDt > 0.0)
+        s.divergenceIterations = divergenceSolve(c, d.previousDt);  // 3
+    nonPressureForces(c);                                         // 4
+
+    // 5. time step: the maxima over the particles, obstacles included in the speed.
+    double vmax = 0.0, amax = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : vmax, amax)
+    for (std::size_t i = 0; i < n; ++i) {
+        const double vi = std::sqrt(double(d.vx[i]) * d.vx[i] + double(d.vy[i]) * d.vy[i] + double(d.vz[i]) * d.vz[i]);
+        if (std::isfinite(vi)) vmax = std::max(vmax, vi);
+        if (d.particles.kind[i]) continue;
+        const double ai = glm::length(d.particles.acceleration[i]);
+        if (std::isfinite(ai)) amax = std::max(amax, ai);
+    }
+    s.maxAcceleration = amax;
+    s.maxSoundSpeed = 0.0;
+    const DtCriteria crit = timeStepCriteria(m.params, vmax, amax, 0.0);
+    const double dt = chooseTimeStep(m.params, crit, maxDt, s);
+
+    // 6. predict
+    const float fdt = static_cast<float>(dt);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (d.particles.kind[i]) continue;
+        const glm::vec3& acc = d.particles.acceleration[i];
+        d.vx[i] += fdt * acc.x;
+        d.vy[i] += fdt * acc.y;
+        d.vz[i] += fdt * acc.z;
+    }
+    double residual = 0.0;
+    s.pressureIterations = densitySolve(c, dt, residual);         // 7
+    s.solverResidual = residual;
+
+    // 8. integrate; the pressure (Pa) of both solves, for probes and colours: p = k rho^2.
+    auto& x = d.particles.position;
+    auto& v = d.particles.velocity;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (d.particles.kind[i]) continue;
+        v[i] = glm::vec3(d.vx[i], d.vy[i], d.vz[i]);
+        x[i] += fdt * v[i];
+        const float rho = d.particles.density[i];
+        d.particles.pressure[i] = (d.particles.kappa[i] + d.particles.kappaV[i]) * rho * rho;
+    }
+    d.previousDt = dt;
+    return dt;
+}
+
+void Dfsph::obstacleParticleForces(const StepContext& c) const {
+    // The pressure of fluid particle i on obstacle particle b (mirrored: 2 k_i) and the viscous
+    // drag, as the reaction of what b does to i: F_b = sum_i m_i m_b 2 k_i grad_i W_ib - m_i a_visc.
+    const Model& m = c.model;
+    SimData& d = c.data;
+    const Kernels& K = m.kernels;
+    const std::size_t n = d.particles.size();
+    const float coef = K.spikyGradCoef * m.gradientCorrection;
+    const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
+    const glm::vec3* x = d.particles.position.data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t b = 0; b < n; ++b) {
+        if (!d.particles.kind[b]) continue;
+        glm::dvec3 f(0.0);
+        const float mb = d.meff[b];
+        c.neighbors.forEachNear(x[b], x, [&](std::uint32_t i, const glm::vec3& rbi, float r2) {
+            if (d.particles.kind[i]) return;
+            const float r = std::sqrt(r2);
+            if (r <= 1e-6f * K.h) return;
+            const glm::vec3 rib = -rbi;
+            const float hr = K.h - r;
+            const float k = d.particles.kappa[i] + d.particles.kappaV[i];
+            const glm::vec3 gradW = coef * hr * hr / r * rib;
+            glm::vec3 fi = d.particles.mass[i] * mb * 2.0f * k * gradW;
+            fi -= d.particles.mass[i] * nu * K.viscLapCoef * (mb / m.rho0()) * hr *
+                  (d.particles.velocity[b] - d.particles.velocity[i]);
+            f += glm::dvec3(fi);
+        });
+        d.particleForce[b] = f;
+    }
+}
+
+}  // namespace
+
+std::unique_ptr<PressureSolver> makeDfsph() { return std::make_unique<Dfsph>(); }
+
+}  // namespace sph
