@@ -2,6 +2,7 @@
 add_library(sph_app STATIC
   Options.cpp
   Simulation.cpp
+  AutoRange.cpp
   FrameRecord.cpp
   Progress.cpp
   HeadlessRun.cpp

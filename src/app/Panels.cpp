@@ -15,7 +15,6 @@ namespace {
 
 const ImVec4 kErrorColor(1.0f, 0.45f, 0.4f, 1.0f);
 const ImVec4 kDimColor(0.65f, 0.65f, 0.68f, 1.0f);
-const char* const kColorByNames[] = {"speed", "density", "pressure", "kind"};
 const char* const kSeriesNames[] = {"total", "neighbour search", "simulation update", "graphics update", "draw"};
 
 float seriesValue(const FrameTimingRow& r, int s) {
@@ -301,36 +300,44 @@ void Panels::drawRenderOptions(const SimFrame& frame) {
     ImGui::PushItemWidth(-170.0f);
 
     int colorBy = static_cast<int>(shown("render:color_by", static_cast<int>(s.render.colorBy), applied));
-    if (ImGui::Combo("color by", &colorBy, kColorByNames, 4))
-        pending("render:color_by", colorBy, sim_.post([colorBy](Simulation& sim) {
-            sim.renderOptions().colorBy = static_cast<ColorBy>(colorBy);
-        }, "render:color_by"));
+    const ColorBy mode = static_cast<ColorBy>(std::clamp(colorBy, 0, kColorModeCount - 1));
+    if (ImGui::BeginCombo("color by", colorMode(mode).name)) {
+        for (const ColorMode& m : kColorModes)
+            if (ImGui::Selectable(m.name, m.mode == mode) && m.mode != mode) {
+                const ColorBy next = m.mode;
+                pending("render:color_by", static_cast<int>(next), sim_.post([next](Simulation& sim) {
+                    sim.renderOptions().colorBy = next;
+                }, "render:color_by"));
+            }
+        ImGui::EndCombo();
+    }
     tooltip("C cycles through them");
 
-    const double lo = shown("render:color_min", s.render.colorMin, applied);
-    const double hi = shown("render:color_max", s.render.colorMax, applied);
-    bool automatic = !(hi > lo);
-    if (ImGui::Checkbox("automatic colour range", &automatic)) {
-        // Starting a fixed range from what is shown now keeps the picture the same.
-        const float newLo = automatic ? 0.0f : frame.snapshot.scalarMin;
-        const float newHi = automatic ? 0.0f : std::max(newLo + 1e-6f, frame.snapshot.scalarMax);
-        const auto t = sim_.post([newLo, newHi](Simulation& sim) {
-            sim.renderOptions().colorMin = newLo;
-            sim.renderOptions().colorMax = newHi;
-        });
-        pending("render:color_min", newLo, t);
-        pending("render:color_max", newHi, t);
-    }
-    if (!automatic) {
-        float range[2] = {static_cast<float>(lo), static_cast<float>(hi)};
-        const float speed = std::max(std::abs(range[1] - range[0]), 1e-3f) * 0.005f;
-        if (ImGui::DragFloat2("colour range", range, speed, 0.0f, 0.0f, "%.4g") && range[1] > range[0]) {
-            const auto t = sim_.post([lo = range[0], hi = range[1]](Simulation& sim) {
-                sim.renderOptions().colorMin = lo;
-                sim.renderOptions().colorMax = hi;
-            }, "render:range");
-            pending("render:color_min", range[0], t);
-            pending("render:color_max", range[1], t);
+    // Each colour mode has its own range; this edits the one shown.
+    if (mode != ColorBy::Kind) {
+        const std::string key = std::string("render:range:") + colorMode(mode).name;
+        const ColorRange published = s.render.range(mode);
+        const double lo = shown(key + ":min", published.min, applied);
+        const double hi = shown(key + ":max", published.max, applied);
+        bool automatic = !(hi > lo);
+        auto setRange = [&](float newLo, float newHi) {
+            const auto t = sim_.post([mode, newLo, newHi](Simulation& sim) {
+                sim.renderOptions().range(mode) = {newLo, newHi};
+            }, key);
+            pending(key + ":min", newLo, t);
+            pending(key + ":max", newHi, t);
+        };
+        if (ImGui::Checkbox("automatic colour range", &automatic)) {
+            // Starting a fixed range from what is shown now keeps the picture the same.
+            if (automatic) setRange(0.0f, 0.0f);
+            else setRange(frame.snapshot.scalarMin, std::max(frame.snapshot.scalarMin + 1e-6f, frame.snapshot.scalarMax));
+        }
+        tooltip("automatic: the 2nd to 98th percentile of the fluid's values, smoothed over frames");
+        if (!automatic) {
+            float range[2] = {static_cast<float>(lo), static_cast<float>(hi)};
+            const float speed = std::max(std::abs(range[1] - range[0]), 1e-3f) * 0.005f;
+            if (ImGui::DragFloat2("colour range", range, speed, 0.0f, 0.0f, "%.4g") && range[1] > range[0])
+                setRange(range[0], range[1]);
         }
     }
 

@@ -4,13 +4,15 @@
 #include <cstdio>
 #include <limits>
 
+#include "Vorticity.h"
+
 namespace sph::app {
 
 Simulation::Simulation(std::string scenePath, script::Overrides overrides)
     : path_(std::move(scenePath)), overrides_(std::move(overrides)) {
     scene_ = script::loadScene(path_, overrides_);
     solver_ = std::make_unique<Solver>(scene_.desc);
-    render_ = scene_.desc.render;
+    render_ = scene_.render;
     fps_ = scene_.desc.output.fps;
 }
 
@@ -51,7 +53,7 @@ bool Simulation::applyReload() {
         solver_->setParams(next.desc.params);  // validates first, throws before changing anything
         solver_->setObstacleMotions(next.desc.obstacles);
         solver_->setPlanes(next.desc.planes);
-        render_ = next.desc.render;
+        render_ = next.render;
         if (watcher_) watcher_->setFiles(next.files);
         scene_ = std::move(next);
         ++reload_.reloads;
@@ -103,13 +105,14 @@ void Simulation::reset(const script::Overrides& sceneParams) {
         throw;
     }
     solver_ = std::move(solver);
-    render_ = next.desc.render;
+    render_ = next.render;
     fps_ = next.desc.output.fps;
     if (watcher_) watcher_->setFiles(next.files);
     scene_ = std::move(next);
     overrides_ = std::move(overrides);
     frame_ = 0;
     ++resets_;
+    autoRange_.restart();
     reload_.lastError.clear();
     reload_.errorFile.clear();
     reload_.errorLine = 0;
@@ -148,38 +151,37 @@ void Simulation::fillSnapshot(Snapshot& s) const {
     s.position.assign(p.position.begin(), p.position.end());
     s.kind.assign(p.kind.begin(), p.kind.end());
     s.scalar.resize(n);
-    const float rho0 = static_cast<float>(solver_->params().restDensity);
-    float lo = 0.0f, hi = 0.0f;
     switch (render_.colorBy) {
     case ColorBy::Speed:
         for (std::size_t i = 0; i < n; ++i) s.scalar[i] = glm::length(p.velocity[i]);
-        s.scalarName = "speed (m/s)";
         break;
     case ColorBy::Density:
         for (std::size_t i = 0; i < n; ++i) s.scalar[i] = p.density[i];
-        s.scalarName = "density (kg/m^3)";
-        lo = rho0;
         break;
     case ColorBy::Pressure:
         for (std::size_t i = 0; i < n; ++i) s.scalar[i] = p.pressure[i];
-        s.scalarName = "pressure (Pa)";
+        break;
+    case ColorBy::Vorticity:
+        vorticityMagnitude(p, static_cast<float>(solver_->params().smoothingRadius), s.scalar);
         break;
     case ColorBy::Kind:
         for (std::size_t i = 0; i < n; ++i) s.scalar[i] = p.kind[i];
-        s.scalarName = "kind (0 fluid, 1 obstacle)";
-        hi = 1.0f;
         break;
     }
-    if (render_.colorMax > render_.colorMin) {
-        lo = render_.colorMin;
-        hi = render_.colorMax;
-    } else if (render_.colorBy != ColorBy::Kind) {
+    s.scalarName = colorMode(render_.colorBy).title;
+    ColorRange range = render_.range();
+    s.scalarAutomatic = false;
+    if (render_.colorBy == ColorBy::Kind) {
+        range = {0.0f, 1.0f};
+    } else if (range.automatic()) {
+        fluidValues_.clear();
         for (std::size_t i = 0; i < n; ++i)
-            if (p.isFluid(i) && std::isfinite(s.scalar[i])) hi = std::max(hi, s.scalar[i]);
-        if (hi <= lo) hi = lo + 1.0f;
+            if (p.isFluid(i)) fluidValues_.push_back(s.scalar[i]);
+        range = autoRange_.update(render_.colorBy, fluidValues_);
+        s.scalarAutomatic = true;
     }
-    s.scalarMin = lo;
-    s.scalarMax = hi;
+    s.scalarMin = range.min;
+    s.scalarMax = range.max;
     s.pointRadius = render_.pointRadius > 0 ? render_.pointRadius : 0.5f * static_cast<float>(solver_->particleSpacing());
 
     glm::vec3 plo(std::numeric_limits<float>::max()), phi(-std::numeric_limits<float>::max());

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "AutoRange.h"
 #include "FileWatcher.h"
 #include "SceneLoader.h"
 #include "Snapshot.h"
@@ -104,6 +105,9 @@ private:
     double fps_ = 120.0;
     int resets_ = 0;
     mutable std::uint64_t serial_ = 0;  // a count of snapshots, not part of the scene's state
+    // Automatic colour ranges follow the frames the snapshots show.
+    mutable AutoRange autoRange_;
+    mutable std::vector<float> fluidValues_;
 };
 
 // The bounding box of the axis-aligned planes (for drawing); unbounded axes take fallback's.

@@ -60,7 +60,7 @@ const std::vector<KeyBinding>& keyBindings() {
         {"R", "reset: rebuild the scene from the script"},
         {"F", "real time / as fast as possible"},
         {"+ / -", "double / halve the speed"},
-        {"C", "colour by speed, density, pressure, kind"},
+        {"C", "colour by speed, density, pressure, vorticity, kind"},
         {"P", "screenshot (PNG in the --out folder)"},
         {"V", "start / stop recording"},
         {"G", "show / hide the panels"},
@@ -227,7 +227,7 @@ void WindowApp::key(int key, int mods) {
     case GLFW_KEY_MINUS:
     case GLFW_KEY_KP_SUBTRACT: speed_ = std::max(speed_ * 0.5, SimulationThread::kMinSpeed); sim_->setSpeed(speed_); break;
     case GLFW_KEY_C: {
-        const auto next = static_cast<ColorBy>((static_cast<int>(colorBy_) + 1) % 4);
+        const ColorBy next = nextColorMode(colorBy_);
         sim_->post([next](Simulation& s) { s.renderOptions().colorBy = next; }, "render:color_by");
         colorBy_ = next;
         break;
@@ -380,10 +380,9 @@ int WindowApp::run() {
 
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();
-        render::LegendInfo legend{f.snapshot.scalarName.empty() ? "value" : f.snapshot.scalarName, f.snapshot.scalarMin,
-                                  f.snapshot.scalarMax, f.status.render.colorBy};
         const ImGuiIO& io = ImGui::GetIO();
-        render::drawLegend(ImGui::GetForegroundDrawList(), io.DisplaySize.x, io.DisplaySize.y, legend);
+        render::drawLegend(ImGui::GetForegroundDrawList(), io.DisplaySize.x, io.DisplaySize.y,
+                           render::legendFor(f.snapshot, f.status.render));
         ui_.recording = recorder_.active();
         ui_.recordTarget = recorder_.target().string();
         ui_.recordedFrames = recorder_.frames();
@@ -465,8 +464,7 @@ int WindowApp::run() {
         ImGui::NewFrame();
         const ImGuiIO& io = ImGui::GetIO();
         render::drawLegend(ImGui::GetForegroundDrawList(), io.DisplaySize.x, io.DisplaySize.y,
-                           {f.snapshot.scalarName.empty() ? "value" : f.snapshot.scalarName, f.snapshot.scalarMin,
-                            f.snapshot.scalarMax, f.status.render.colorBy});
+                           render::legendFor(f.snapshot, f.status.render));
         ImGui::Render();
         try {
             drawScene(f, fb.x, fb.y);

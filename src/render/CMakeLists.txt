@@ -16,5 +16,5 @@ add_library(sph_render STATIC
 )
 target_include_directories(sph_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph_render PUBLIC
-  sph glad glfw PkgConfig::OSMESA PkgConfig::IMGUI PkgConfig::STB glm::glm)
+  sph sph_script glad glfw PkgConfig::OSMESA PkgConfig::IMGUI PkgConfig::STB glm::glm)
 target_compile_definitions(sph_render PRIVATE SPHSIM_SHADER_DIR="${SPHSIM_SOURCE_DIR}/shaders")

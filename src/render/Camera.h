@@ -5,7 +5,7 @@
 
 #include <glm/glm.hpp>
 
-#include "Scene.h"
+#include "RenderOptions.h"
 
 namespace sph::render {
 

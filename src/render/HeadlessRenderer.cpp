@@ -71,11 +71,7 @@ void HeadlessRenderer::drawLegend(const Snapshot& snapshot, const RenderOptions&
     io.DisplaySize = ImVec2(static_cast<float>(context_.width()), static_cast<float>(context_.height()));
     io.DeltaTime = 1.0f / 60.0f;
     ImGui::NewFrame();
-    LegendInfo info;
-    info.title = snapshot.scalarName.empty() ? "value" : snapshot.scalarName;
-    info.min = snapshot.scalarMin;
-    info.max = snapshot.scalarMax;
-    info.colorBy = options.colorBy;
+    const LegendInfo info = legendFor(snapshot, options);
     render::drawLegend(ImGui::GetForegroundDrawList(), io.DisplaySize.x, io.DisplaySize.y, info);
     ImGui::Render();
     imguiRenderer_->render(ImGui::GetDrawData());

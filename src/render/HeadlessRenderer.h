@@ -10,6 +10,7 @@
 #include "ImGuiRenderer.h"
 #include "OffscreenContext.h"
 #include "ParticleRenderer.h"
+#include "RenderOptions.h"
 #include "Scene.h"
 #include "Snapshot.h"
 

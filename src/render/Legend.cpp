@@ -21,6 +21,16 @@ std::string formatValue(float v) {
 
 }  // namespace
 
+LegendInfo legendFor(const Snapshot& snapshot, const RenderOptions& options) {
+    LegendInfo info;
+    info.colorBy = options.colorBy;
+    info.title = snapshot.scalarName.empty() ? colorMode(options.colorBy).title : snapshot.scalarName;
+    info.min = snapshot.scalarMin;
+    info.max = snapshot.scalarMax;
+    if (options.colorBy != ColorBy::Kind) info.note = snapshot.scalarAutomatic ? "auto: 2-98 % of fluid" : "fixed range";
+    return info;
+}
+
 void drawLegend(ImDrawList* list, float displayWidth, float displayHeight, const LegendInfo& info) {
     const float margin = 16.0f, pad = 6.0f, barWidth = 18.0f;
     const float lineHeight = ImGui::GetFontSize();
@@ -45,16 +55,18 @@ void drawLegend(ImDrawList* list, float displayWidth, float displayHeight, const
 
     const std::string maxText = formatValue(info.max), minText = formatValue(info.min);
     const float labelW = std::max(ImGui::CalcTextSize(maxText.c_str()).x, ImGui::CalcTextSize(minText.c_str()).x);
-    const float titleW = ImGui::CalcTextSize(info.title.c_str()).x;
+    const float titleW = std::max(ImGui::CalcTextSize(info.title.c_str()).x, ImGui::CalcTextSize(info.note.c_str()).x);
+    const float noteH = info.note.empty() ? 0.0f : lineHeight;
     const float barHeight = std::clamp(displayHeight * 0.4f, 40.0f, 400.0f);
     const float boxW = std::max(barWidth + pad + labelW, titleW) + 2 * pad;
-    const float boxH = lineHeight + 2 * pad + barHeight + 2 * pad;
+    const float boxH = lineHeight + noteH + 2 * pad + barHeight + 2 * pad;
     const ImVec2 p0(displayWidth - margin - boxW, margin);
     list->AddRectFilled(p0, {p0.x + boxW, p0.y + boxH}, panel, 4.0f);
     list->AddText({p0.x + pad, p0.y + pad}, text, info.title.c_str());
+    if (!info.note.empty()) list->AddText({p0.x + pad, p0.y + pad + lineHeight}, IM_COL32(190, 190, 195, 255), info.note.c_str());
 
     // The bar in short vertical gradients between colour-map samples, maximum at the top.
-    const ImVec2 bar(p0.x + pad, p0.y + lineHeight + 2 * pad + pad * 0.5f);
+    const ImVec2 bar(p0.x + pad, p0.y + lineHeight + noteH + 2 * pad + pad * 0.5f);
     const int segments = 32;
     for (int i = 0; i < segments; ++i) {
         const float t0 = 1.0f - static_cast<float>(i) / segments, t1 = 1.0f - static_cast<float>(i + 1) / segments;

@@ -5,7 +5,8 @@
 
 #include <string>
 
-#include "Scene.h"
+#include "RenderOptions.h"
+#include "Snapshot.h"
 
 struct ImDrawList;
 
@@ -15,7 +16,12 @@ struct LegendInfo {
     std::string title;  // e.g. Snapshot::scalarName
     float min = 0.0f, max = 1.0f;
     ColorBy colorBy = ColorBy::Speed;
+    std::string note;   // a line under the title, e.g. how the range was chosen
 };
+
+// The legend of a snapshot drawn with options: the range and name the colours were made with.
+// The one place a legend is described, for the window and for headless images.
+LegendInfo legendFor(const Snapshot& snapshot, const RenderOptions& options);
 
 // Adds the legend at the right edge of a display displayWidth x displayHeight pixels.
 void drawLegend(ImDrawList* drawList, float displayWidth, float displayHeight, const LegendInfo& info);

@@ -15,6 +15,7 @@
 #include <glm/glm.hpp>
 
 #include "Camera.h"
+#include "RenderOptions.h"
 #include "Scene.h"
 #include "ShaderProgram.h"
 #include "Snapshot.h"

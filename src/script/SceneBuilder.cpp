@@ -183,7 +183,7 @@ std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::sh
 
 sph::RenderOptions readRender(const TableReader& s) {
     sph::RenderOptions r;
-    const auto t = s.sub("render", {"camera", "color_by", "color_range", "point_radius", "width",
+    const auto t = s.sub("render", {"camera", "color_by", "color_range", "color_ranges", "point_radius", "width",
                                     "height", "background", "show_obstacles", "show_planes"},
                          "render");
     if (!t) return r;
@@ -202,21 +202,32 @@ sph::RenderOptions readRender(const TableReader& s) {
         }
     }
     if (const auto by = t->string("color_by")) {
-        // Index = sph::ColorBy value.
-        const std::vector<std::string_view> names{"speed", "density", "pressure", "kind"};
-        int index = -1;
-        for (std::size_t k = 0; k < names.size(); ++k)
-            if (names[k] == *by) index = static_cast<int>(k);
-        if (index < 0)
-            t->fail("color_by", "'color_by' must be speed, density, pressure or kind, not '" + *by + "'" +
-                                    didYouMean(*by, names));
-        r.colorBy = static_cast<sph::ColorBy>(index);
+        const auto mode = sph::colorModeByName(*by);
+        if (!mode) {
+            std::vector<std::string_view> names;
+            std::string list;
+            for (const sph::ColorMode& m : sph::kColorModes) {
+                names.push_back(m.name);
+                list += (list.empty() ? "" : ", ") + std::string(m.name);
+            }
+            t->fail("color_by", "'color_by' must be one of " + list + ", not '" + *by + "'" + didYouMean(*by, names));
+        }
+        r.colorBy = *mode;
     }
-    if (const auto range = t->numbers("color_range", 2)) {
-        if (!((*range)[0] < (*range)[1])) t->fail("color_range", "'color_range' = {lo, hi} needs lo < hi");
-        r.colorMin = static_cast<float>((*range)[0]);
-        r.colorMax = static_cast<float>((*range)[1]);
-    }
+    auto readRange = [](const TableReader& table, std::string_view key) {
+        const auto range = table.numbers(key, 2);
+        if (!range) return sph::ColorRange{};
+        if (!((*range)[0] < (*range)[1]))
+            table.fail(key, "'" + std::string(key) + "' = {lo, hi} needs lo < hi");
+        return sph::ColorRange{static_cast<float>((*range)[0]), static_cast<float>((*range)[1])};
+    };
+    // color_ranges = { speed = {lo, hi}, density = {lo, hi}, ... }: fixed ranges per mode;
+    // color_range = {lo, hi} is the range of the color_by mode. Modes without one are automatic.
+    std::vector<std::string_view> modeNames;
+    for (const sph::ColorMode& m : sph::kColorModes) modeNames.push_back(m.name);
+    if (const auto ranges = t->sub("color_ranges", modeNames, "render.color_ranges"))
+        for (const sph::ColorMode& m : sph::kColorModes) r.range(m.mode) = readRange(*ranges, m.name);
+    if (t->has("color_range")) r.range() = readRange(*t, "color_range");
     r.pointRadius = static_cast<float>(positive(*t, "point_radius", r.pointRadius));
     for (const char* key : {"width", "height"}) {
         if (const auto v = t->integer(key)) {
@@ -251,7 +262,7 @@ sph::OutputOptions readOutput(const TableReader& s) {
 }  // namespace
 
 sph::SceneDesc buildScene(const LuaValue& scene, const std::shared_ptr<LuaState>& state,
-                          const std::string& defaultName) {
+                          const std::string& defaultName, sph::RenderOptions& render) {
     const TableReader s(scene, "scene",
                         {"name", "preset", "spacing", "expected_speed", "params", "domain", "planes",
                          "fluid", "obstacles", "render", "output"});
@@ -263,7 +274,7 @@ sph::SceneDesc buildScene(const LuaValue& scene, const std::shared_ptr<LuaState>
     readParams(s, d.params);
     d.planes = readPlanes(s);
     d.obstacles = readObstacles(s, state);
-    d.render = readRender(s);
+    render = readRender(s);
     d.output = readOutput(s);
     return d;
 }

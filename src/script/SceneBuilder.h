@@ -6,6 +6,7 @@
 #include <string>
 
 #include "LuaValue.h"
+#include "RenderOptions.h"
 #include "Scene.h"
 
 namespace sph::script {
@@ -13,8 +14,9 @@ namespace sph::script {
 class LuaState;
 
 // Fills everything but file and sceneParams; params are the preset with the scene's params on
-// top, not yet validated (the command line's --set comes next). Throws ScriptError.
+// top, not yet validated (the command line's --set comes next). The render table goes to
+// render. Throws ScriptError.
 sph::SceneDesc buildScene(const LuaValue& scene, const std::shared_ptr<LuaState>& state,
-                          const std::string& defaultName);
+                          const std::string& defaultName, sph::RenderOptions& render);
 
 }  // namespace sph::script

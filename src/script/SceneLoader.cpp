@@ -278,7 +278,7 @@ void finish(LoadedScene& out, LoaderContext& ctx, const std::string& file) {
     if (!ctx.sceneCalled) throw ScriptError(file, 0, "the scene file never calls scene{...}");
     const LuaValue scene = readSceneTable(state, ctx);
     const std::string stem = std::filesystem::path(file).stem().string();
-    out.desc = buildScene(scene, out.state, stem.empty() ? "scene" : stem);
+    out.desc = buildScene(scene, out.state, stem.empty() ? "scene" : stem, out.render);
     out.desc.file = file;
 
     std::vector<std::string_view> declaredNames;

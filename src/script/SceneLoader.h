@@ -20,6 +20,7 @@
 //                         motion = function(t) return {0, math.max(0, t - 0.1) * 2.0, 0} end } },
 //     render = { camera = { eye = {..}, target = {..}, up = {0, 1, 0}, fov = 45 },
 //                color_by = "speed", color_range = {0, 5}, point_radius = 0.04,
+//                color_ranges = { density = {20, 30} },
 //                width = 1280, height = 720, background = {0.1, 0.1, 0.1},
 //                show_obstacles = true, show_planes = true },
 //     output = { fps = 120, frames = 600 },
@@ -43,7 +44,9 @@
 //              optionally a second table, the velocity {vx, vy, vz}. It is called once at load
 //              (t = 0) so a broken function fails early.
 //   render     camera{eye, target, up, fov (1..179 degrees)}; color_by = speed | density |
-//              pressure | kind; color_range = {lo, hi} (lo < hi; absent: automatic);
+//              pressure | vorticity | kind; color_range = {lo, hi} (lo < hi), the fixed range
+//              of the color_by mode; color_ranges = {speed = {lo, hi}, density = ...}, fixed
+//              ranges per mode (a mode without one is automatic);
 //              point_radius > 0; width, height 16..16384; background {r, g, b} in 0..1;
 //              show_obstacles, show_planes booleans.
 //   output     fps > 0, frames >= 0 (whole number).
@@ -65,6 +68,7 @@
 #include <vector>
 
 #include "LuaState.h"
+#include "RenderOptions.h"
 #include "Scene.h"
 #include "ScriptError.h"
 
@@ -86,6 +90,7 @@ struct OverrideUse {
 
 struct LoadedScene {
     sph::SceneDesc desc;
+    sph::RenderOptions render;        // the scene's render table
     std::shared_ptr<LuaState> state;  // kept alive by the motion functions too
     std::vector<std::string> files;   // the scene file and every include, to watch
     std::vector<OverrideUse> overrides;

@@ -1,4 +1,5 @@
-// A scene as plain data: what the Lua scene file declares, independent of Lua.
+// A scene as plain data: what the Lua scene file declares, independent of Lua. How it is drawn
+// (RenderOptions) is not the solver's business and lives in src/script/RenderOptions.h.
 // src/script builds a SceneDesc from a file; tests build one directly.
 #pragma once
 
@@ -55,26 +56,6 @@ struct ObstacleDesc {
     int line = 0;
 };
 
-enum class ColorBy : int { Speed = 0, Density = 1, Pressure = 2, Kind = 3 };
-
-struct CameraDesc {
-    glm::vec3 eye{3.0f, 2.0f, 6.0f};
-    glm::vec3 target{0.0f};
-    glm::vec3 up{0.0f, 1.0f, 0.0f};
-    float fovDegrees = 45.0f;
-};
-
-struct RenderOptions {
-    CameraDesc camera;
-    ColorBy colorBy = ColorBy::Speed;
-    float colorMin = 0.0f, colorMax = 0.0f;  // equal: automatic range
-    float pointRadius = 0.0f;                // world units; 0 = half the particle spacing
-    int width = 1280, height = 720;
-    glm::vec3 background{0.12f, 0.13f, 0.15f};
-    bool showObstacles = true;
-    bool showPlanes = true;
-};
-
 struct OutputOptions {
     double fps = 120.0;  // output frames per simulated second
     int frames = 240;    // frames to simulate when the command line does not say
@@ -95,7 +76,6 @@ struct SceneDesc {
     std::vector<Plane> planes;
     std::vector<FluidBlock> fluids;
     std::vector<ObstacleDesc> obstacles;
-    RenderOptions render;
     OutputOptions output;
     std::vector<SceneParam> sceneParams;
 };

@@ -21,10 +21,11 @@ struct ObstacleBox {
 struct Snapshot {
     std::uint64_t serial = 0;             // increases with every published snapshot
     std::vector<glm::vec3> position;      // all particles, fluid and obstacle
-    std::vector<float> scalar;            // the colour field (RenderOptions::colorBy)
+    std::vector<float> scalar;            // the colour field (the render options' colour mode)
     std::vector<std::uint8_t> kind;       // ParticleKind
     float scalarMin = 0.0f, scalarMax = 1.0f;  // range the colours span
     std::string scalarName;               // "speed (m/s)", ...
+    bool scalarAutomatic = false;         // the range follows the fluid's values (percentiles)
     float pointRadius = 0.05f;            // world units
     std::vector<Plane> planes;
     glm::vec3 domainMin{0.0f}, domainMax{1.0f};  // bounding box of the planes (for drawing)

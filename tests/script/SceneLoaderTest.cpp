@@ -35,6 +35,7 @@ scene {
   },
   render = { camera = { eye = {3, 2, 8}, target = {3, 1, 1.5}, up = {0, 1, 0}, fov = 50 },
              color_by = "density", color_range = {0, 5}, point_radius = 0.04,
+             color_ranges = { pressure = {-1, 100} },
              width = 640, height = 480, background = {0.1, 0.2, 0.3},
              show_obstacles = false, show_planes = true },
   output = { fps = 60, frames = 300 },
@@ -101,16 +102,23 @@ TEST_CASE("a full scene gives the expected SceneDesc") {
     CHECK_FALSE(d.obstacles[2].motion);
     CHECK(d.obstacles[2].spacing == 0.0);
 
-    CHECK(d.render.camera.eye == glm::vec3(3, 2, 8));
-    CHECK(d.render.camera.fovDegrees == 50.0f);
-    CHECK(d.render.colorBy == sph::ColorBy::Density);
-    CHECK(d.render.colorMax == 5.0f);
-    CHECK(d.render.pointRadius == doctest::Approx(0.04));
-    CHECK(d.render.width == 640);
-    CHECK(d.render.height == 480);
-    CHECK(d.render.background.z == doctest::Approx(0.3));
-    CHECK_FALSE(d.render.showObstacles);
-    CHECK(d.render.showPlanes);
+    const sph::RenderOptions& r = s.render;
+    CHECK(r.camera.eye == glm::vec3(3, 2, 8));
+    CHECK(r.camera.fovDegrees == 50.0f);
+    CHECK(r.colorBy == sph::ColorBy::Density);
+    // color_range is the color_by mode's; color_ranges sets others; the rest stay automatic.
+    CHECK(r.range(sph::ColorBy::Density).min == 0.0f);
+    CHECK(r.range(sph::ColorBy::Density).max == 5.0f);
+    CHECK(r.range(sph::ColorBy::Pressure).min == -1.0f);
+    CHECK(r.range(sph::ColorBy::Pressure).max == 100.0f);
+    CHECK(r.range(sph::ColorBy::Speed).automatic());
+    CHECK(r.range(sph::ColorBy::Vorticity).automatic());
+    CHECK(r.pointRadius == doctest::Approx(0.04));
+    CHECK(r.width == 640);
+    CHECK(r.height == 480);
+    CHECK(r.background.z == doctest::Approx(0.3));
+    CHECK_FALSE(r.showObstacles);
+    CHECK(r.showPlanes);
     CHECK(d.output.fps == 60.0);
     CHECK(d.output.frames == 300);
 
@@ -130,7 +138,7 @@ TEST_CASE("defaults: a minimal scene") {
     CHECK(s.desc.fluids.size() == 1);
     CHECK(s.desc.planes.empty());
     CHECK(s.desc.output.frames == sph::OutputOptions{}.frames);
-    CHECK(s.desc.render.width == 1280);
+    CHECK(s.render.width == 1280);
     CHECK(s.desc.params.smoothingRadius == doctest::Approx(0.2));
     CHECK(s.files.empty());
 }
