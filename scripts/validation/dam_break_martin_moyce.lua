@@ -14,8 +14,14 @@ local c0_factor = param("sound_speed_factor", 10, { min = 1, max = 200,
   description = "speed of sound as a multiple of Ritter's front speed 2 sqrt(g 2a)" })
 local duration = param("duration", 7.5, { min = 0.1, max = 50, description = "simulated time in units of sqrt(a/g)" })
 
-local alpha = param("viscosity_alpha", 0.1, { min = 0, max = 1,
-  description = "artificial viscosity nu = alpha h c0 / 8, the water preset's rule with this scene's c0" })
+local solver = param("pressure_solver", 0, { min = 0, max = 1, description = "0: wcsph (stabilised), 1: dfsph" })
+local nu = param("kinematic_viscosity", 1e-6, { min = 0, max = 1, description = "kinematic viscosity, m^2/s (water: 1e-6)" })
+local monaghan = param("monaghan_alpha", 0.02, { min = 0, max = 1,
+  description = "alpha of Monaghan's artificial viscosity on approaching pairs (wcsph)" })
+local alpha = param("viscosity_alpha", 0, { min = 0, max = 1,
+  description = "extra laminar artificial viscosity nu = alpha h c0 / 8 (the earlier water preset used 0.1)" })
+local summation = param("summation_density", 0, { min = 0, max = 1,
+  description = "1: the paper's summation density instead of the continuity equation (wcsph)" })
 
 local g = 9.81
 local spacing = a / resolution
@@ -37,7 +43,7 @@ scene {
   preset = "water",
   spacing = spacing,
   expected_speed = vmax,
-  params = water_params(spacing, c0, alpha, g),
+  params = water_params(spacing, c0, g, { solver = solver, nu = nu, alpha = alpha, monaghan = monaghan, summation = summation == 1 }),
   domain = { min = { 0, 0, 0 }, max = { length, 4 * a, depth } },
   fluid = { block { min = { 0, 0, 0 }, max = { a + pad, 2 * a + pad, depth + pad }, spacing = spacing } },
   render = {

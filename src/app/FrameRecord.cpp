@@ -2,6 +2,8 @@
 
 #include <fmt/core.h>
 
+#include "Params.h"
+
 #include <stdexcept>
 
 namespace sph::app {
@@ -20,17 +22,19 @@ StatsCsv::~StatsCsv() {
 const char* StatsCsv::header() {
     return "frame,time,steps,dt_min,dt_max,fluid_particles,obstacle_particles,total_ms,neighbor_ms,simulate_ms,"
            "graphics_update_ms,draw_ms,density_error_max,density_error_mean,max_speed,kinetic_energy,nan_count,"
-           "escaped,max_acceleration,neighbors_per_particle,reloads";
+           "escaped,max_acceleration,neighbors_per_particle,reloads,solver,pressure_iterations,divergence_iterations,"
+           "solver_residual";
 }
 
 void StatsCsv::write(const FrameRecord& r) {
     const FrameStats& f = r.stats;
     const StepStats& s = f.last;
-    fmt::print(file_, "{},{:.9g},{},{:.6g},{:.6g},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.4g},{}\n",
+    fmt::print(file_, "{},{:.9g},{},{:.6g},{:.6g},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.4g},{},{},{},{},{:.4g}\n",
                f.frame, f.time, f.steps, f.dtMin, f.dtMax, r.fluidParticles, r.obstacleParticles, r.totalMs,
                f.neighborMs, f.simulateMs, r.graphicsUpdateMs, r.drawMs, f.densityErrorMaxOverFrame,
                s.densityErrorMean, s.maxSpeed, s.kineticEnergy, s.nanCount, s.escaped, s.maxAcceleration,
-               s.neighborsPerParticle, r.reloads);
+               s.neighborsPerParticle, r.reloads, s.solver == static_cast<int>(SolverKind::Dfsph) ? "dfsph" : "wcsph",
+               f.pressureIterations, f.divergenceIterations, s.solverResidual);
     std::fflush(file_);
     if (std::ferror(file_)) throw std::runtime_error("error writing the stats file " + path_);
 }

@@ -53,6 +53,8 @@ struct Driver {
             const FrameStats st = solver->advanceTo(f / fps);
             wall += std::chrono::duration<double>(Clock::now() - t0).count();
             cost.steps += st.steps;
+            cost.pressureIterations += st.pressureIterations;
+            cost.divergenceIterations += st.divergenceIterations;
             if (auto why = solver->divergence(st.last)) {
                 cost.failure = "frame " + std::to_string(f) + ": " + *why;
                 break;
@@ -91,8 +93,14 @@ DamBreakResult runDamBreak(const std::string& scene, const script::Overrides& se
     measure(s);
     double errSum = 0.0;
     int frames = 0;
+    const double lastMeasuredT = martinMoyceFront().back().x;
     r.cost = d.run([&](const Solver& solver, const FrameStats& st) {
         measure(solver);
+        if (r.front.back().x <= lastMeasuredT) {
+            r.maxIsolatedFraction = std::max(r.maxIsolatedFraction, static_cast<double>(st.last.isolated) /
+                                                                        static_cast<double>(solver.fluidCount()));
+            r.maxSpeed = std::max(r.maxSpeed, st.last.maxSpeed);
+        }
         errSum += st.last.densityErrorMean;
         ++frames;
         r.densityErrorMax = std::max(r.densityErrorMax, st.densityErrorMaxOverFrame);

@@ -19,8 +19,12 @@ struct RunCost {
     double wallSeconds = 0.0;       // solver time only (advanceTo), not loading or measuring
     double simulatedSeconds = 0.0;
     long long steps = 0;
+    long long pressureIterations = 0, divergenceIterations = 0;  // DFSPH's solves, summed
     std::string failure;            // the divergence message, "" if the run completed
     double wallPerSimulatedSecond() const { return simulatedSeconds > 0 ? wallSeconds / simulatedSeconds : 0.0; }
+    double iterationsPerStep() const {
+        return steps > 0 ? static_cast<double>(pressureIterations + divergenceIterations) / static_cast<double>(steps) : 0.0;
+    }
 };
 
 // Dam break of Martin & Moyce (scripts/validation/dam_break_martin_moyce.lua).
@@ -33,6 +37,9 @@ struct DamBreakResult {
     double heightRms = 0.0;          // RMS of H at the same physical shift
     double densityErrorMean = 0.0;   // time average of the mean |rho/rho0 - 1|
     double densityErrorMax = 0.0;    // largest over the run
+    // Coherence until the last measured front point: the largest share of the fluid with fewer
+    // than 3 neighbours (spray) and the highest speed at any frame.
+    double maxIsolatedFraction = 0.0, maxSpeed = 0.0;
 };
 
 // Neighbours within h a particle needs to count as part of the body, not spray.

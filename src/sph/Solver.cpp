@@ -95,6 +95,7 @@ StepStats Solver::step(double maxDt) {
     if (model_.params.threads > 0) omp_set_num_threads(model_.params.threads);
     const auto t0 = Clock::now();
     StepStats s;
+    s.solver = model_.params.solver;
     // 1. obstacles are already at time t: placed at the end of the previous step (or at setup)
     const auto tGrid = Clock::now();
     findNeighbors(model_, data_, neighbors_, pressure_->wantsNeighborLists(), permuteScratch_);  // 2.

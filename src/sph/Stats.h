@@ -19,6 +19,7 @@ struct StepStats {
     std::size_t isolated = 0;  // fluid particles with fewer than 3 neighbours (spray)
     // The pressure solver's work (DFSPH; 0 for WCSPH): iterations of the constant-density and
     // divergence-free solves, and the mean density error the first one ended with (|rho*/rho0 - 1|).
+    int solver = 0;  // SolverKind
     int pressureIterations = 0, divergenceIterations = 0;
     double solverResidual = 0.0;
     bool dtCollapsed = false;  // the criteria asked for less than min_time_step

@@ -124,9 +124,15 @@ inline void viscositySpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, 
     }
 }
 
+// The pressure gradient of every pair: the Spiky gradient (as the WCSPH solver's), corrected to
+// a consistent gradient on the scene's lattice. Measured and rejected: the gradient of the
+// Poly6 kernel (consistent with the density sum) left a resting tank no quieter.
+float gradientCoef(const Model& m) { return m.kernels.spikyGradCoef * m.gradientCorrection; }
+
 class Dfsph final : public PressureSolver {
 public:
     SolverKind kind() const override { return SolverKind::Dfsph; }
+    // Measured on the water dam break (27k particles, 1 thread): lists 3.7 s, ranges 5.0 s.
     bool wantsNeighborLists() const override { return true; }
     double advance(const StepContext& c, double maxDt, StepStats& s) override;
     void obstacleParticleForces(const StepContext& c) const override;
@@ -191,7 +197,7 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     const PairArrays a = d.pairArrays();
     const Kernels& K = m.kernels;
     const vf H = simd::splat(K.h), H2 = simd::splat(K.h2), E2 = simd::splat(1e-12f * K.h2);
-    const vf coef = simd::splat(K.spikyGradCoef * m.gradientCorrection);
+    const vf coef = simd::splat(gradientCoef(m));
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (d.particles.kind[i]) continue;
@@ -226,7 +232,7 @@ void Dfsph::computeDensityRate(const StepContext& c) {
     const PairArrays a = d.pairArrays();
     const Kernels& K = m.kernels;
     const vf H = simd::splat(K.h), H2 = simd::splat(K.h2), E2 = simd::splat(1e-12f * K.h2);
-    const vf coef = simd::splat(K.spikyGradCoef * m.gradientCorrection);
+    const vf coef = simd::splat(gradientCoef(m));
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (d.particles.kind[i]) continue;
@@ -246,7 +252,7 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
     const PairArrays a = d.pairArrays();
     const Kernels& K = m.kernels;
     const vf H = simd::splat(K.h), H2 = simd::splat(K.h2), E2 = simd::splat(1e-12f * K.h2);
-    const vf coef = simd::splat(K.spikyGradCoef * m.gradientCorrection);
+    const vf coef = simd::splat(gradientCoef(m));
     const float fdt = static_cast<float>(dt);
     // Jacobi: every k is fixed during the pass, and each particle writes only its own velocity
     // (no pass reads velocities), so the update is race-free and thread-count independent.
@@ -453,7 +459,7 @@ void Dfsph::obstacleParticleForces(const StepContext& c) const {
     SimData& d = c.data;
     const Kernels& K = m.kernels;
     const std::size_t n = d.particles.size();
-    const float coef = K.spikyGradCoef * m.gradientCorrection;
+    const float coef = gradientCoef(m);
     const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
     const glm::vec3* x = d.particles.position.data();
 #pragma omp parallel for schedule(static)

@@ -1,0 +1,32 @@
+-- The water dam break of SPlisHSPlasH's example scene, for the benchmark's water section: a tank
+-- of 4 x 3 x 1.5 m, a cube of water standing in the low-x, low-z corner on a lattice of spacing
+-- 2/94 m (46 particles a side: 97,336 particles), kinematic viscosity 0.01 m^2/s.
+local n = param("particles_per_side", 46, { min = 4, max = 200, description = "particles along each side of the cube" })
+local solver = param("pressure_solver", 1, { min = 0, max = 1, description = "0: wcsph, 1: dfsph" })
+local spacing = 2 / 94
+local side = n * spacing
+local pad = 1e-3 * spacing
+local vmax = math.sqrt(2 * 9.81 * side)  -- the surge front's speed scale
+
+scene {
+  name = "dam_break_water",
+  preset = "water",
+  spacing = spacing,
+  expected_speed = vmax,
+  params = {
+    solver = solver == 1 and "dfsph" or "wcsph",
+    viscosity = 0.01,
+    density = "continuity",
+    artificial_viscosity = 0.02,
+    courant_factor = solver == 1 and 0.3 or 0.4,
+    max_time_step = 0.005,
+  },
+  domain = { min = { 0, 0, 0 }, max = { 4, 3, 1.5 } },
+  fluid = { block { min = { 0, 0, 0 }, max = { side + pad, side + pad, side + pad }, spacing = spacing } },
+  render = {
+    camera = { eye = { 2, 2.5, 6 }, target = { 2, 0.5, 0.75 }, fov = 45 },
+    color_by = "speed",
+    point_radius = spacing / 2,
+  },
+  output = { fps = 60, frames = 60 },
+}
