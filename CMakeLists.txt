@@ -33,6 +33,7 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(glfw3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(tinyobjloader REQUIRED)
 
 # Where the program finds shaders/ and scripts/ when run from the build tree.
 set(SPHSIM_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -10,8 +10,14 @@ add_library(sph STATIC
   SolverPairs.cpp
   Export.cpp
   WallIntegrals.cpp
+  shapes/Pose.cpp
+  shapes/Shape.cpp
+  shapes/AnalyticShapes.cpp
+  shapes/TriangleMesh.cpp
+  shapes/MeshShape.cpp
+  shapes/Motion.cpp
 )
 target_include_directories(sph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(sph PUBLIC glm::glm OpenMP::OpenMP_CXX)
+target_link_libraries(sph PUBLIC glm::glm OpenMP::OpenMP_CXX PRIVATE tinyobjloader::tinyobjloader)
 # Simd.h passes 8-lane vectors between inline functions; the ABI note is irrelevant there.
 target_compile_options(sph PRIVATE -Wno-psabi)

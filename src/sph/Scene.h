@@ -8,10 +8,13 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 #include "Params.h"
 
 namespace sph {
+
+namespace shapes { class Shape; }
 
 // A boundary plane: points x with dot(normal, x) >= offset are inside. normal is unit length
 // and points into the fluid domain.
@@ -34,10 +37,17 @@ struct FluidBlock {
 
 // Where an obstacle is at time t: its displacement from ObstacleDesc::position and its
 // velocity. If hasVelocity is false the solver differentiates the displacement.
+// A shaped obstacle may also turn: rotation is applied (in world axes, about the obstacle's
+// position) on top of ObstacleDesc::rotation; without hasAngularVelocity the solver
+// differentiates it (sph::evaluateMotion). Once evaluated, the pose holds the centre and the
+// full orientation.
 struct ObstaclePose {
     glm::vec3 position{0.0f};
     glm::vec3 velocity{0.0f};
     bool hasVelocity = false;
+    glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
+    glm::vec3 angularVelocity{0.0f};  // rad/s, world axes
+    bool hasAngularVelocity = false;
 };
 
 // The motion of an obstacle, supplied by the scene (a Lua function, or C++ in tests).
@@ -53,6 +63,13 @@ struct ObstacleDesc {
     double spacing = 0.0;         // particle spacing; 0 = the fluid's spacing
     ObstacleMotion motion;        // empty: the obstacle stands still at position
     int line = 0;
+    // A shaped solid (sphere, capsule, cylinder, oriented box, mesh: src/sph/shapes) instead of
+    // a box of particles: it has no particles and acts on the fluid as a boundary. halfExtents
+    // is then unused; rotation is its orientation at rest (local -> world).
+    std::shared_ptr<const shapes::Shape> shape;
+    glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
+    std::string kind = "box";  // the scene constructor, for messages
+    float meshCell = 0.0f;     // mesh: the distance grid's cell the scene gave; 0: h / 4
 };
 
 enum class ColorBy : int { Speed = 0, Density = 1, Pressure = 2, Kind = 3 };
