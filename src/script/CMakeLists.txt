@@ -4,6 +4,7 @@ add_library(sph_script STATIC
   LuaValue.cpp
   TableReader.cpp
   LuaMotion.cpp
+  ShapeObjects.cpp
   SceneBuilder.cpp
   SceneLoader.cpp
   FileWatcher.cpp

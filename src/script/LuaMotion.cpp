@@ -5,6 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <string_view>
+
+#include <glm/gtc/quaternion.hpp>
 
 #include "LuaState.h"
 #include "ScriptError.h"
@@ -12,6 +15,8 @@
 namespace sph::script {
 
 namespace {
+
+std::string describe(lua_State* L, int index);
 
 // Reads {x, y, z} at index with raw access; returns nullopt if it is anything else.
 std::optional<glm::vec3> readTriple(lua_State* L, int index) {
@@ -26,6 +31,86 @@ std::optional<glm::vec3> readTriple(lua_State* L, int index) {
     return glm::vec3(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
 }
 
+// Reads the table at index as a keyed pose {position, velocity, rotation, angular_velocity}
+// into pose; returns an error message, or "" when it is valid. Raw access only.
+std::string readKeyedPose(lua_State* L, int index, bool allowRotation, sph::ObstaclePose& pose) {
+    index = lua_absindex(L, index);
+    static const char* const keys[] = {"position", "velocity", "rotation", "angular_velocity"};
+    lua_pushnil(L);
+    while (lua_next(L, index) != 0) {
+        lua_pop(L, 1);
+        bool known = false;
+        if (lua_type(L, -1) == LUA_TSTRING)
+            for (const char* k : keys) known = known || std::string_view(lua_tostring(L, -1)) == k;
+        if (!known) {
+            std::string key;
+            if (lua_type(L, -1) == LUA_TSTRING) key.append("'").append(lua_tostring(L, -1)).append("'");
+            else key.append("a ").append(luaL_typename(L, -1)).append(" key");
+            lua_pop(L, 1);
+            return "unknown key " + key + " in the pose it returned (position, velocity, rotation, angular_velocity)";
+        }
+    }
+    auto field = [&](const char* key) { lua_pushstring(L, key); return lua_rawget(L, index); };
+    auto triple = [&](const char* key, glm::vec3& out, bool& present) -> std::string {
+        present = field(key) != LUA_TNIL;
+        std::string err;
+        if (present) {
+            const auto v = readTriple(L, -1);
+            if (v) out = *v;
+            else err.append("'").append(key).append("' must be {x, y, z} (3 finite numbers), got ").append(describe(L, -1));
+        }
+        lua_pop(L, 1);
+        return err;
+    };
+    bool present = false;
+    if (auto e = triple("position", pose.position, present); !e.empty()) return e;
+    if (auto e = triple("velocity", pose.velocity, pose.hasVelocity); !e.empty()) return e;
+    if (auto e = triple("angular_velocity", pose.angularVelocity, pose.hasAngularVelocity); !e.empty()) return e;
+    if (field("rotation") != LUA_TNIL) {
+        const int r = lua_gettop(L);
+        std::string err;
+        if (lua_type(L, r) != LUA_TTABLE) {
+            err = "'rotation' must be {axis = {x, y, z}, angle = a} or {quaternion = {w, x, y, z}}, got " + describe(L, r);
+        } else {
+            lua_pushstring(L, "quaternion");
+            const bool quaternion = lua_rawget(L, r) != LUA_TNIL;
+            if (quaternion) {
+                double q[4] = {0, 0, 0, 0};
+                bool ok = lua_type(L, -1) == LUA_TTABLE && lua_rawlen(L, -1) == 4;
+                for (int k = 0; ok && k < 4; ++k) {
+                    ok = lua_rawgeti(L, -1, k + 1) == LUA_TNUMBER;
+                    q[k] = ok ? lua_tonumber(L, -1) : 0.0;
+                    lua_pop(L, 1);
+                    ok = ok && std::isfinite(q[k]);
+                }
+                const double len = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+                if (!ok || !(len > 1e-9)) err = "'rotation.quaternion' must be {w, x, y, z}, 4 finite numbers, not all 0";
+                else pose.rotation = glm::quat(float(q[0] / len), float(q[1] / len), float(q[2] / len), float(q[3] / len));
+                lua_pop(L, 1);
+            } else {
+                lua_pop(L, 1);
+                lua_pushstring(L, "axis");
+                lua_rawget(L, r);
+                const auto axis = readTriple(L, -1);
+                lua_pop(L, 1);
+                lua_pushstring(L, "angle");
+                const bool hasAngle = lua_rawget(L, r) == LUA_TNUMBER;
+                const double angle = hasAngle ? lua_tonumber(L, -1) : 0.0;
+                lua_pop(L, 1);
+                if (!axis || !(glm::length(*axis) > 1e-9f) || !hasAngle || !std::isfinite(angle))
+                    err = "'rotation' must be {axis = {x, y, z} (not zero), angle = radians} or {quaternion = {w, x, y, z}}";
+                else pose.rotation = glm::angleAxis(static_cast<float>(angle), glm::normalize(*axis));
+            }
+        }
+        lua_settop(L, r - 1);
+        if (!err.empty()) return err;
+        if (!allowRotation) return "a box{} of particles can only translate: make it an oriented_box{} to turn it";
+    }
+    if (pose.hasAngularVelocity && !allowRotation)
+        return "a box{} of particles can only translate: make it an oriented_box{} to turn it";
+    return "";
+}
+
 std::string describe(lua_State* L, int index) {
     const int t = lua_type(L, index);
     if (t == LUA_TTABLE) return "a table of " + std::to_string(lua_rawlen(L, index)) + " entries";
@@ -35,11 +120,11 @@ std::string describe(lua_State* L, int index) {
 }  // namespace
 
 sph::ObstacleMotion makeLuaMotion(std::shared_ptr<LuaState> state, const LuaValue& function,
-                                  std::string obstacleName) {
+                                  std::string obstacleName, bool allowRotation) {
     const int ref = function.functionRef;
     const std::string chunk = function.chunk;
     const int line = function.line;
-    return [state = std::move(state), ref, chunk, line,
+    return [state = std::move(state), ref, chunk, line, allowRotation,
             name = std::move(obstacleName)](double t) -> sph::ObstaclePose {
         char when[64];
         std::snprintf(when, sizeof when, "%g", t);
@@ -56,12 +141,20 @@ sph::ObstacleMotion makeLuaMotion(std::shared_ptr<LuaState> state, const LuaValu
             throw ScriptError(e.file(), e.line(), prefix + e.message());
         }
         sph::ObstaclePose pose;
+        if (lua_type(L, top + 1) == LUA_TTABLE && lua_rawlen(L, top + 1) == 0 && lua_type(L, top + 2) == LUA_TNIL) {
+            // The keyed form: {position = ..., rotation = ..., ...}.
+            const std::string error = readKeyedPose(L, top + 1, allowRotation, pose);
+            lua_settop(L, top);
+            if (!error.empty()) throw ScriptError(chunk, line, prefix + error);
+            return pose;
+        }
         const auto displacement = readTriple(L, top + 1);
         const bool hasVelocity = lua_type(L, top + 2) != LUA_TNIL;
         const auto velocity = hasVelocity ? readTriple(L, top + 2) : std::optional<glm::vec3>();
         std::string error;
         if (!displacement)
-            error = "expected the displacement {dx, dy, dz} (3 finite numbers) as the first result, got " +
+            error = "expected the displacement {dx, dy, dz} (3 finite numbers) as the first result, or a pose "
+                    "table {position = ..., velocity = ..., rotation = ..., angular_velocity = ...}, got " +
                     describe(L, top + 1);
         else if (hasVelocity && !velocity)
             error = "expected the velocity {vx, vy, vz} (3 finite numbers) as the second result, got " +

@@ -5,6 +5,7 @@
 
 #include "LuaMotion.h"
 #include "LuaState.h"
+#include "ShapeObjects.h"
 #include "TableReader.h"
 
 namespace sph::script {
@@ -155,10 +156,18 @@ std::vector<sph::Plane> readPlanes(const TableReader& s) {
     return planes;
 }
 
-std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::shared_ptr<LuaState>& state) {
+std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::shared_ptr<LuaState>& state,
+                                             float h) {
     std::vector<sph::ObstacleDesc> out;
     std::vector<int> lines;
-    for (const LuaValue* item : s.list("obstacles", "box")) {
+    std::vector<std::string_view> kinds{"box"};
+    kinds.insert(kinds.end(), shapeKinds().begin(), shapeKinds().end());
+    const std::vector<const LuaValue*> items = s.list("obstacles", kinds);
+    // Boxes of particles first, then the shaped solids (their indices are the order of the
+    // obstacles in the stats): a reload may add or remove shapes without renumbering boxes.
+    std::vector<const LuaValue*> shapes;
+    for (const LuaValue* item : items) {
+        if (item->kind != "box") { shapes.push_back(item); continue; }
         TableReader b(*item, "box", {"name", "min", "max", "spacing", "motion"});
         sph::ObstacleDesc o;
         o.name = b.string("name").value_or("box" + std::to_string(out.size() + 1));
@@ -175,6 +184,15 @@ std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::sh
             o.motion = makeLuaMotion(state, *fn, o.name);
             o.motion(0.0);  // fail at load rather than in the middle of a run
         }
+        lines.push_back(item->line);
+        out.push_back(std::move(o));
+    }
+    for (const LuaValue* item : shapes) {
+        sph::ObstacleDesc o = readShapeObstacle(*item, state, h, item->kind + std::to_string(out.size() + 1));
+        for (std::size_t k = 0; k < out.size(); ++k)
+            if (out[k].name == o.name)
+                failAt(*item, "obstacle name '" + o.name + "' is used twice (first at line " +
+                                  std::to_string(lines[k]) + ")");
         lines.push_back(item->line);
         out.push_back(std::move(o));
     }
@@ -262,7 +280,7 @@ sph::SceneDesc buildScene(const LuaValue& scene, const std::shared_ptr<LuaState>
     d.params = readPreset(s, d.fluids);
     readParams(s, d.params);
     d.planes = readPlanes(s);
-    d.obstacles = readObstacles(s, state);
+    d.obstacles = readObstacles(s, state, static_cast<float>(d.params.smoothingRadius));
     d.render = readRender(s);
     d.output = readOutput(s);
     return d;

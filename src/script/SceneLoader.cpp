@@ -11,6 +11,7 @@
 
 #include "LuaValue.h"
 #include "SceneBuilder.h"
+#include "ShapeObjects.h"
 #include "TableReader.h"
 
 namespace sph::script {
@@ -188,6 +189,11 @@ int constructor(lua_State* L) {
 constexpr char kBlock[] = "block";
 constexpr char kBox[] = "box";
 constexpr char kPlane[] = "plane";
+constexpr char kSphere[] = "sphere";
+constexpr char kCapsule[] = "capsule";
+constexpr char kCylinder[] = "cylinder";
+constexpr char kOrientedBox[] = "oriented_box";
+constexpr char kMesh[] = "mesh";
 
 void registerFunctions(lua_State* L, LoaderContext* ctx) {
     const std::pair<const char*, lua_CFunction> withContext[] = {
@@ -203,6 +209,14 @@ void registerFunctions(lua_State* L, LoaderContext* ctx) {
     lua_setglobal(L, "box");
     lua_pushcfunction(L, &constructor<kPlane>);
     lua_setglobal(L, "plane");
+    // Shaped obstacles (ShapeObjects.h).
+    const std::pair<const char*, lua_CFunction> shapes[] = {
+        {kSphere, &constructor<kSphere>}, {kCapsule, &constructor<kCapsule>}, {kCylinder, &constructor<kCylinder>},
+        {kOrientedBox, &constructor<kOrientedBox>}, {kMesh, &constructor<kMesh>}};
+    for (const auto& [name, fn] : shapes) {
+        lua_pushcfunction(L, fn);
+        lua_setglobal(L, name);
+    }
 }
 
 Overrides lastValuePerName(const Overrides& given) {
@@ -280,6 +294,7 @@ void finish(LoadedScene& out, LoaderContext& ctx, const std::string& file) {
     const std::string stem = std::filesystem::path(file).stem().string();
     out.desc = buildScene(scene, out.state, stem.empty() ? "scene" : stem);
     out.desc.file = file;
+    const float sceneH = static_cast<float>(out.desc.params.smoothingRadius);
 
     std::vector<std::string_view> declaredNames;
     for (const auto& d : ctx.declared) {
@@ -307,6 +322,7 @@ void finish(LoadedScene& out, LoaderContext& ctx, const std::string& file) {
         out.overrides.push_back({name, value, OverrideUse::Target::SolverParam});
     }
     if (auto error = sph::validate(out.desc.params)) throw ScriptError(scene.chunk, scene.lineOf("params"), *error);
+    rebuildMeshGrids(out.desc, sceneH);  // distance grids for the smoothing radius after --set
 }
 
 }  // namespace

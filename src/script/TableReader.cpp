@@ -191,6 +191,34 @@ std::vector<const LuaValue*> TableReader::list(std::string_view key, const std::
     return out;
 }
 
+std::vector<const LuaValue*> TableReader::list(std::string_view key, const std::vector<std::string_view>& kinds) const {
+    const LuaValue* v = table(key);
+    if (!v) return {};
+    auto allowed = [&](const std::string& kind) {
+        return std::find(kinds.begin(), kinds.end(), kind) != kinds.end();
+    };
+    if (allowed(v->kind)) return {v};
+    std::string names;
+    for (std::size_t k = 0; k < kinds.size(); ++k)
+        names += (k == 0 ? "" : (k + 1 == kinds.size() ? " or " : ", ")) + std::string(kinds[k]) + "{...}";
+    const std::string what = quoted(key) + " (a list of " + names + ")";
+    if (!v->kind.empty()) fail(key, "expected " + what + ", got " + v->typeName());
+    if (!v->fields.empty())
+        fail(key, "expected " + what + ", got a table with the key " + quoted(v->fields.front().key) +
+                      " (write " + std::string(key) + " = { " + std::string(kinds.front()) + "{...}, ... })");
+    if (!v->oddKey.empty()) fail(key, "unexpected key " + v->oddKey + " in " + quoted(key));
+    std::vector<const LuaValue*> out;
+    for (std::size_t i = 0; i < v->items.size(); ++i) {
+        const LuaValue& item = v->items[i];
+        const std::string where = quoted(key) + " entry " + std::to_string(i + 1);
+        if (item.type != LuaValue::Type::Table || !allowed(item.kind))
+            failAt(item, "expected " + names + " for " + where + ", got " +
+                             (item.kind.empty() ? item.typeName() : "a " + item.kind + "{}"));
+        out.push_back(&item);
+    }
+    return out;
+}
+
 std::optional<TableReader> TableReader::sub(std::string_view key, std::vector<std::string_view> allowed,
                                             std::string context) const {
     const LuaValue* v = table(key);
