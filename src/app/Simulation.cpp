@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "shapes/Shape.h"
+
 namespace sph::app {
 
 Simulation::Simulation(std::string scenePath, script::Overrides overrides)
@@ -188,8 +190,13 @@ void Simulation::fillSnapshot(Snapshot& s) const {
     s.planes = solver_->planes();
     planeBounds(s.planes, s.domainMin, s.domainMax, plo, phi);
     s.obstacles.clear();
-    for (std::size_t o = 0; o < solver_->obstacles().size(); ++o)
-        s.obstacles.push_back({solver_->obstaclePose(o).position, solver_->obstacles()[o].halfExtents});
+    s.solids.clear();
+    for (std::size_t o = 0; o < solver_->obstacles().size(); ++o) {
+        const ObstacleDesc& d = solver_->obstacles()[o];
+        const ObstaclePose& pose = solver_->obstaclePose(o);
+        if (d.shape) s.solids.push_back({d.shape->drawSurface(), pose.position, pose.rotation});
+        else s.obstacles.push_back({pose.position, d.halfExtents});
+    }
     s.fluidCount = solver_->fluidCount();
     s.obstacleCount = solver_->obstacleCount();
     s.serial = ++serial_;

@@ -9,6 +9,7 @@ add_library(sph_render STATIC
   Camera.cpp
   ColorMap.cpp
   ParticleRenderer.cpp
+  SolidRenderer.cpp
   ImGuiRenderer.cpp
   Legend.cpp
   ImageWriter.cpp

@@ -56,6 +56,7 @@ void streamBuffer(GLuint vbo, const void* data, std::size_t bytes, std::size_t c
 ParticleRenderer::ParticleRenderer(std::filesystem::path shaderDir) {
     particleShader_ = std::make_unique<ShaderProgram>(shaderDir, "particle.vert", "particle.frag");
     boxShader_ = std::make_unique<ShaderProgram>(shaderDir, "box.vert", "box.frag");
+    solids_ = std::make_unique<SolidRenderer>(shaderDir);
 
     glGenVertexArrays(1, &particleVao_);
     glGenBuffers(1, &positionVbo_);
@@ -131,6 +132,7 @@ void ParticleRenderer::upload(const Snapshot& snapshot) {
     domainMin_ = snapshot.domainMin;
     domainMax_ = snapshot.domainMax;
     obstacles_ = snapshot.obstacles;
+    solids_->upload(snapshot.solids);
 }
 
 float ParticleRenderer::radius(const RenderOptions& options) const {
@@ -196,6 +198,8 @@ void ParticleRenderer::draw(const Camera& camera, const RenderOptions& options, 
         glBindTexture(GL_TEXTURE_1D, 0);
     }
 
+    if (options.showObstacles) solids_->draw(view, projection);
+
     const bool domain = options.showPlanes;
     const bool obstacles = options.showObstacles && !obstacles_.empty();
     if (domain || obstacles) {
@@ -232,12 +236,14 @@ void ParticleRenderer::draw(const Camera& camera, const RenderOptions& options, 
 bool ParticleRenderer::reloadShaders() {
     const bool particles = particleShader_->reloadIfChanged();
     const bool boxes = boxShader_->reloadIfChanged();
-    return particles || boxes;
+    const bool solids = solids_->reloadShaders();
+    return particles || boxes || solids;
 }
 
 std::string ParticleRenderer::shaderErrors() const {
     std::string errors = particleShader_->lastError();
     if (!boxShader_->lastError().empty()) errors += (errors.empty() ? "" : "\n") + boxShader_->lastError();
+    if (!solids_->shaderError().empty()) errors += (errors.empty() ? "" : "\n") + solids_->shaderError();
     return errors;
 }
 

@@ -18,6 +18,7 @@
 #include "Scene.h"
 #include "ShaderProgram.h"
 #include "Snapshot.h"
+#include "SolidRenderer.h"
 
 namespace sph::render {
 
@@ -51,6 +52,7 @@ private:
     void uploadBoxes(bool domain, bool obstacles);
 
     std::unique_ptr<ShaderProgram> particleShader_, boxShader_;
+    std::unique_ptr<SolidRenderer> solids_;  // shaped obstacles (snapshot.solids)
     unsigned int particleVao_ = 0, positionVbo_ = 0, scalarVbo_ = 0, kindVbo_ = 0;
     unsigned int boxVao_ = 0, boxVbo_ = 0;
     unsigned int colorMap_ = 0;

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 #include "Scene.h"
 #include "Stats.h"
@@ -16,6 +18,15 @@ namespace sph {
 struct ObstacleBox {
     glm::vec3 center{0.0f};
     glm::vec3 halfExtents{0.0f};
+};
+
+namespace shapes { struct SurfaceMesh; }
+
+// A shaped obstacle: its surface (in its own frame, shared between snapshots) and its pose.
+struct SolidView {
+    std::shared_ptr<const shapes::SurfaceMesh> surface;
+    glm::vec3 position{0.0f};
+    glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
 };
 
 struct Snapshot {
@@ -28,7 +39,8 @@ struct Snapshot {
     float pointRadius = 0.05f;            // world units
     std::vector<Plane> planes;
     glm::vec3 domainMin{0.0f}, domainMax{1.0f};  // bounding box of the planes (for drawing)
-    std::vector<ObstacleBox> obstacles;
+    std::vector<ObstacleBox> obstacles;  // boxes of particles
+    std::vector<SolidView> solids;       // shaped obstacles
     FrameStats stats;
     std::size_t fluidCount = 0, obstacleCount = 0;
 };
