@@ -4,27 +4,15 @@
 #include <limits>
 
 #include "Stages.h"
+#include "shapes/Motion.h"
 
 namespace sph {
 
 void placeObstacles(const Model& m, SimData& data, double t) {
     if (m.obstacles.empty()) return;
     data.obstaclePoses.resize(m.obstacles.size());
-    for (std::size_t o = 0; o < m.obstacles.size(); ++o) {
-        const ObstacleDesc& d = m.obstacles[o];
-        ObstaclePose pose;
-        if (d.motion) {
-            pose = d.motion(t);
-            if (!pose.hasVelocity) {  // central difference of the scene's displacement
-                const double eps = 1e-4;
-                const ObstaclePose a = d.motion(std::max(0.0, t - eps)), b = d.motion(t + eps);
-                pose.velocity = (b.position - a.position) / static_cast<float>(t + eps - std::max(0.0, t - eps));
-                pose.hasVelocity = true;
-            }
-        }
-        pose.position += d.position;  // from displacement to centre
-        data.obstaclePoses[o] = pose;
-    }
+    // Centre, rotation and velocities (differentiated where the motion gives none).
+    for (std::size_t o = 0; o < m.obstacles.size(); ++o) data.obstaclePoses[o] = evaluateMotion(m.obstacles[o], t);
     const std::size_t n = data.particles.size();
     auto& x = data.particles.position;
     auto& v = data.particles.velocity;
@@ -82,6 +70,7 @@ void applyBoundaries(const Model& m, SimData& data, const BoundarySet& solids) {
                 bounce(v[i], pl.normal, glm::vec3(0.0f));
             }
         for (std::size_t b = 0; b < nBoxes; ++b) {
+            if (boxes[b].shape) continue;  // a shaped obstacle: among the other solids below
             const glm::vec3 q = x[i] - poses[b].position;
             const glm::vec3 he = boxes[b].halfExtents;
             const glm::vec3 depth = he - glm::abs(q);

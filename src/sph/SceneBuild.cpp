@@ -4,6 +4,8 @@
 #include <string>
 
 #include "Solver.h"
+#include "shapes/Motion.h"
+#include "shapes/Shape.h"
 
 namespace sph {
 
@@ -83,6 +85,16 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
         particles.kappa.push_back(0.0f);
         particles.kappaV.push_back(0.0f);
     };
+    // Fluid blocks leave out the space of the shaped obstacles (where they stand at t = 0), up to
+    // the half spacing a lattice keeps from a wall.
+    std::vector<std::pair<const shapes::Shape*, shapes::RigidPose>> solids;
+    for (const ObstacleDesc& d : obstacles)
+        if (d.shape) solids.emplace_back(d.shape.get(), rigidPose(evaluateMotion(d, 0.0)));
+    auto inSolid = [&](const glm::vec3& x) {
+        for (const auto& [shape, pose] : solids)
+            if (shapes::contactAt(*shape, pose, x).distance < 0.45 * spacing) return true;
+        return false;
+    };
     for (std::size_t b = 0; b < blocks.size(); ++b) {
         const Lattice& L = blocks[b];
         const float m = static_cast<float>(rho0 / latticeKernelSum(kernels, L.step));
@@ -92,14 +104,17 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
                 for (int i = 0; i < L.n.x && placed < L.count; ++i, ++placed) {
                     const glm::vec3 x = L.origin + glm::vec3((i + 0.5) * L.step.x, (j + 0.5) * L.step.y,
                                                              (k + 0.5) * L.step.z);
+                    if (!solids.empty() && inSolid(x)) continue;
                     add(x, scene.fluids[b].velocity, m, ParticleKind::Fluid, -1, glm::vec3(0.0f));
                 }
     }
     data.fluidCount = particles.size();
+    if (data.fluidCount == 0) throw SceneError("the scene's shaped obstacles cover all of its fluid blocks");
 
     // Obstacles: solid boxes of particles on their own lattice (section 4.4).
     for (std::size_t o = 0; o < obstacles.size(); ++o) {
         const ObstacleDesc& d = obstacles[o];
+        if (d.shape) continue;  // a shaped solid: a boundary, no particles (shapes/ShapeBodies.h)
         const double s = d.spacing > 0 ? d.spacing : spacing;
         glm::ivec3 n;
         glm::dvec3 step;
@@ -123,6 +138,7 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
     }
     data.obstaclePoses.assign(obstacles.size(), ObstaclePose{});
     data.obstacleForces.assign(obstacles.size(), glm::dvec3(0.0));
+    data.obstacleTorques.assign(obstacles.size(), glm::dvec3(0.0));
     data.resizeScratch();
 }
 

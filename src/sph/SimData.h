@@ -29,6 +29,7 @@ struct SimData {
     double previousDt = 0.0;  // the leapfrog kick spans half of the previous and this step
     std::vector<ObstaclePose> obstaclePoses;
     std::vector<glm::dvec3> obstacleForces;  // N, the fluid's force on each obstacle, last step
+    std::vector<glm::dvec3> obstacleTorques;  // N m, its torque about the obstacle's position
 
     // --- scratch, refilled every step ---------------------------------------------------
     std::vector<float> px, py, pz, vx, vy, vz;  // positions and velocities (padded)

@@ -29,6 +29,9 @@ Solver::Solver(const SceneDesc& scene) {
     buildParticles(scene, model_, data_);
     selectPressureSolver();
     placeObstacles(model_, data_, 0.0);
+    shapes_.build(model_.obstacles);
+    shapes_.update(data_);
+    if (!shapes_.empty()) shapes_.addTo(solids_);
 }
 
 Solver::~Solver() = default;
@@ -66,14 +69,35 @@ void Solver::setParams(const SolverParams& p) {
 }
 
 void Solver::setObstacleMotions(const std::vector<ObstacleDesc>& obstacles) {
-    if (obstacles.size() != model_.obstacles.size())
-        throw SceneError("the scene now has " + std::to_string(obstacles.size()) + " obstacles instead of " +
-                         std::to_string(model_.obstacles.size()) + ": reset to rebuild it");
-    for (std::size_t o = 0; o < obstacles.size(); ++o) {
-        model_.obstacles[o].motion = obstacles[o].motion;
-        model_.obstacles[o].position = obstacles[o].position;
+    auto boxes = [](const std::vector<ObstacleDesc>& list) {
+        return std::count_if(list.begin(), list.end(), [](const ObstacleDesc& d) { return !d.shape; });
+    };
+    const auto before = boxes(model_.obstacles), after = boxes(obstacles);
+    if (after != before)
+        throw SceneError("the scene now has " + std::to_string(after) + " box obstacles instead of " +
+                         std::to_string(before) + ": reset to rebuild it");
+    for (std::size_t o = 0; o < obstacles.size(); ++o)
+        if (obstacles[o].shape && o < static_cast<std::size_t>(after))
+            throw SceneError("obstacle '" + obstacles[o].name + "': box obstacles must come before shaped ones");
+    std::vector<ObstacleDesc> next = obstacles;
+    for (std::size_t o = 0; o < static_cast<std::size_t>(after); ++o) {  // boxes keep their particles' lattice
+        ObstacleDesc box = model_.obstacles[o];
+        box.motion = obstacles[o].motion;
+        box.position = obstacles[o].position;
+        next[o] = std::move(box);
     }
+    const bool shapesChanged = !shapes_.empty() || next.size() > static_cast<std::size_t>(after);
+    model_.obstacles = std::move(next);
+    data_.obstaclePoses.resize(model_.obstacles.size());
+    data_.obstacleForces.assign(model_.obstacles.size(), glm::dvec3(0.0));
+    data_.obstacleTorques.assign(model_.obstacles.size(), glm::dvec3(0.0));
     placeObstacles(model_, data_, data_.time);
+    if (shapesChanged) {
+        shapes_.build(model_.obstacles);
+        shapes_.update(data_);
+        shapes_.addTo(solids_);
+        applyBoundaries(model_, data_, solids_);  // fluid inside a new or grown shape leaves it now
+    }
 }
 
 void Solver::setPlanes(const std::vector<Plane>& planes) {
@@ -89,6 +113,7 @@ void Solver::restoreState(const State& s) {
     data_.time = s.time;
     data_.previousDt = s.previousDt;
     placeObstacles(model_, data_, data_.time);
+    shapes_.update(data_);
 }
 
 StepStats Solver::step(double maxDt) {
@@ -110,10 +135,13 @@ StepStats Solver::step(double maxDt) {
     const double dt = pressure_->advance(c, maxDt, s);                // 4.
     data_.time += dt;
     placeObstacles(model_, data_, data_.time);                        // 5.
+    shapes_.update(data_);
+    shapes_.stopTunnelling(model_, data_, dt);
     applyBoundaries(model_, data_, solids_);                          // 6.
     if (!model_.obstacles.empty()) {                                  // 7.
         pressure_->obstacleParticleForces(c);
         sumObstacleForces(data_);
+        shapes_.addForces(model_, data_, contacts_);
     }
     collectStats(model_, data_, s);                                   // 8.
     s.time = data_.time;

@@ -32,6 +32,7 @@
 #include "SimData.h"
 #include "Stages.h"
 #include "Stats.h"
+#include "shapes/ShapeBodies.h"
 
 namespace sph {
 
@@ -54,7 +55,9 @@ public:
     // --- between steps -----------------------------------------------------------------
     // Validates first; on error throws SceneError naming the parameter and changes nothing.
     void setParams(const SolverParams& p);
-    // Hot reload: new motions for the obstacles, matched by index (same count required).
+    // Hot reload: new motions for the obstacles, matched by index. The boxes of particles
+    // (which come first) must be as many as before; shaped obstacles may be added, removed or
+    // reshaped, and fluid the new ones cover is pushed out to their surfaces at once.
     void setObstacleMotions(const std::vector<ObstacleDesc>& obstacles);
     void setPlanes(const std::vector<Plane>& planes);
     // Solids other than planes (shapes); they take effect at the next step.
@@ -82,6 +85,9 @@ public:
     // The force (N) of the fluid on each obstacle at the last step: the reaction of the
     // pressure and viscosity its particles exert on the fluid.
     const std::vector<glm::dvec3>& obstacleForces() const { return data_.obstacleForces; }
+    // Their torques (N m) about each obstacle's position; shaped obstacles feel the reaction
+    // of their boundary terms (shapes/ShapeBodies.h).
+    const std::vector<glm::dvec3>& obstacleTorques() const { return data_.obstacleTorques; }
     std::size_t fluidCount() const { return data_.fluidCount; }
     std::size_t obstacleCount() const { return data_.particles.size() - data_.fluidCount; }
     double particleSpacing() const { return model_.spacing; }
@@ -118,6 +124,7 @@ private:
     NeighborSearch neighbors_;
     BoundarySet solids_;
     BoundaryContacts contacts_;
+    ShapeBodies shapes_;  // the shaped obstacles, also in solids_
     std::unique_ptr<PressureSolver> pressure_;
     std::vector<std::byte> permuteScratch_;  // reused by the sorted grid's re-ordering
     StepStats last_;

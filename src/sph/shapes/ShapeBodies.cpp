@@ -1,0 +1,119 @@
+#include "ShapeBodies.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "shapes/Motion.h"
+
+namespace sph {
+
+ShapeBoundary::ShapeBoundary(std::shared_ptr<const shapes::Shape> shape, std::int32_t body)
+    : shape_(std::move(shape)), body_(body) {
+    setPose({});
+}
+
+void ShapeBoundary::setPose(const shapes::RigidPose& pose) {
+    pose_ = pose;
+    const shapes::Bounds b = shapes::worldBounds(shape_->localBounds(), pose);
+    bounds_.min = b.lo;
+    bounds_.max = b.hi;
+}
+
+BoundaryContact ShapeBoundary::contact(const glm::vec3& x) const {
+    const shapes::Contact c = shapes::contactAt(*shape_, pose_, x);
+    return {c.distance, c.normal, c.velocity, body_};
+}
+
+void ShapeBodies::build(const std::vector<ObstacleDesc>& obstacles) {
+    bodies_.clear();
+    for (std::size_t o = 0; o < obstacles.size(); ++o)
+        if (obstacles[o].shape) bodies_.push_back(std::make_shared<ShapeBoundary>(obstacles[o].shape, static_cast<std::int32_t>(o)));
+}
+
+void ShapeBodies::addTo(BoundarySet& solids) const {
+    solids.clearOthers();
+    for (const auto& b : bodies_) solids.add(b);
+}
+
+void ShapeBodies::update(const SimData& data) {
+    for (const auto& b : bodies_) {
+        const auto o = static_cast<std::size_t>(b->body());
+        if (o < data.obstaclePoses.size()) b->setPose(rigidPose(data.obstaclePoses[o]));
+    }
+}
+
+void ShapeBodies::stopTunnelling(const Model& m, SimData& data, double dt) const {
+    if (bodies_.empty() || !(dt > 0.0)) return;
+    const std::size_t n = data.particles.size();
+    auto& x = data.particles.position;
+    const auto& v = data.particles.velocity;
+    const auto& kind = data.particles.kind;
+    const float h = m.kernels.h;
+    const float minStep = 0.02f * h;     // finer than any part the fluid can resolve
+    const float inside = 1e-3f * h;      // how far inside the entry point the particle is put
+    const float fdt = static_cast<float>(dt);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (kind[i]) continue;
+        for (const auto& b : bodies_) {
+            const Aabb box = b->bounds();
+            const glm::vec3 end = x[i];
+            const glm::vec3 travel = (v[i] - b->pose().velocityAt(end)) * fdt;
+            const float length = glm::length(travel);
+            if (!(length > 0.0f) || !box.near(end, length)) continue;
+            const BoundaryContact atEnd = b->contact(end);
+            const glm::vec3 start = end - travel;
+            const float d0 = b->contact(start).distance;
+            // Started inside (the boundary stage moves it out), or both ends outside with the balls
+            // their distances span covering the path: nothing to do. An end inside is followed
+            // too: nearer the far side of a thin part, moving it out there would let it through.
+            if (d0 < 0.0f || (atEnd.distance >= 0.0f && d0 + atEnd.distance >= length)) continue;
+            const glm::vec3 dir = travel / length;
+            float t = d0;
+            while (t < length) {
+                const glm::vec3 p = start + t * dir;
+                const BoundaryContact c = b->contact(p);
+                if (c.distance < 0.0f) {
+                    x[i] = p - inside * c.normal;
+                    break;
+                }
+                t += std::max(c.distance, minStep);
+            }
+        }
+    }
+}
+
+void ShapeBodies::addForces(const Model& m, SimData& data, const BoundaryContacts& contacts) const {
+    const std::size_t nObstacles = data.obstaclePoses.size();
+    data.obstacleTorques.assign(nObstacles, glm::dvec3(0.0));
+    const std::size_t n = data.particles.size();
+    const auto& x = data.particles.position;
+    // Boxes of particles: the torque of their particles' forces.
+    for (std::size_t i = 0; i < n; ++i) {
+        const int o = data.particles.obstacle[i];
+        if (o < 0 || static_cast<std::size_t>(o) >= nObstacles || i >= data.particleForce.size()) continue;
+        const glm::dvec3 r = glm::dvec3(x[i]) - glm::dvec3(data.obstaclePoses[o].position);
+        data.obstacleTorques[o] += glm::cross(r, data.particleForce[i]);
+    }
+    if (bodies_.empty()) return;
+    // Shapes: minus what each contact with the shape does to the fluid particle (the pressure
+    // push of the mirrored fluid and its viscosity, as the pressure solvers apply them).
+    const bool symmetric = m.params.pressureForm() == PressureForce::Symmetric;
+    const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
+    const auto& v = data.particles.velocity;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (data.particles.kind[i] || !contacts.any(i)) continue;
+        const float Pi = data.particles.pressure[i], rhoi = data.particles.density[i], mi = data.particles.mass[i];
+        for (const BoundaryContact* k = contacts.begin(i); k != contacts.end(i); ++k) {
+            if (k->body < 0 || static_cast<std::size_t>(k->body) >= nObstacles) continue;
+            float push = Pi > 0.0f && rhoi > 0.0f ? (symmetric ? 2.0f : 1.0f) * Pi / rhoi * m.walls.gradient(k->distance) : 0.0f;
+            push -= 2.0f * nu * glm::dot(v[i] - k->velocity, k->normal) * m.walls.laplacian(k->distance);
+            const glm::dvec3 f = -static_cast<double>(mi * push) * glm::dvec3(k->normal);
+            data.obstacleForces[k->body] += f;
+            const glm::dvec3 r = glm::dvec3(x[i]) - glm::dvec3(data.obstaclePoses[k->body].position);
+            data.obstacleTorques[k->body] += glm::cross(r, f);
+        }
+    }
+}
+
+}  // namespace sph
