@@ -6,10 +6,14 @@
 
 namespace sph::app {
 
-StatsCsv::StatsCsv(const std::string& path) : path_(path) {
+StatsCsv::StatsCsv(const std::string& path, std::vector<std::string> obstacles)
+    : path_(path), obstacles_(std::move(obstacles)) {
     file_ = std::fopen(path.c_str(), "w");
     if (!file_) throw std::runtime_error("cannot write the stats file " + path);
-    std::fprintf(file_, "%s\n", header());
+    std::fprintf(file_, "%s", header());
+    for (const std::string& name : obstacles_)
+        for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) fmt::print(file_, ",obstacle_{}_{}", name, c);
+    std::fprintf(file_, "\n");
     std::fflush(file_);
 }
 
@@ -26,11 +30,20 @@ const char* StatsCsv::header() {
 void StatsCsv::write(const FrameRecord& r) {
     const FrameStats& f = r.stats;
     const StepStats& s = f.last;
-    fmt::print(file_, "{},{:.9g},{},{:.6g},{:.6g},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.4g},{}\n",
+    fmt::print(file_, "{},{:.9g},{},{:.6g},{:.6g},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.4g},{}",
                f.frame, f.time, f.steps, f.dtMin, f.dtMax, r.fluidParticles, r.obstacleParticles, r.totalMs,
                f.neighborMs, f.simulateMs, r.graphicsUpdateMs, r.drawMs, f.densityErrorMaxOverFrame,
                s.densityErrorMean, s.maxSpeed, s.kineticEnergy, s.nanCount, s.escaped, s.maxAcceleration,
                s.neighborsPerParticle, r.reloads);
+    for (const std::string& name : obstacles_) {
+        const ObstacleLoad* load = nullptr;
+        for (const ObstacleLoad& o : r.obstacles)
+            if (o.name == name) load = &o;
+        if (!load) { std::fprintf(file_, ",,,,,,"); continue; }
+        for (double v : load->force) fmt::print(file_, ",{:.6g}", v);
+        for (double v : load->torque) fmt::print(file_, ",{:.6g}", v);
+    }
+    std::fprintf(file_, "\n");
     std::fflush(file_);
     if (std::ferror(file_)) throw std::runtime_error("error writing the stats file " + path_);
 }

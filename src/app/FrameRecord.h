@@ -11,8 +11,15 @@
 
 namespace sph::app {
 
+// The fluid's force (N) and torque (N m, about the obstacle's position) on one obstacle.
+struct ObstacleLoad {
+    std::string name;
+    double force[3] = {0, 0, 0}, torque[3] = {0, 0, 0};
+};
+
 struct FrameRecord {
     FrameStats stats;
+    std::vector<ObstacleLoad> obstacles;  // at the frame's last step
     std::size_t fluidParticles = 0, obstacleParticles = 0;
     double totalMs = 0.0;           // wall time of the whole frame
     double graphicsUpdateMs = 0.0;  // snapshot copy + upload to the GPU
@@ -24,7 +31,10 @@ struct FrameRecord {
 // what it had.
 class StatsCsv {
 public:
-    explicit StatsCsv(const std::string& path);  // throws std::runtime_error naming the path
+    // obstacles: the names of the obstacles whose force and torque get columns of their own,
+    // obstacle_<name>_fx, _fy, _fz, _tx, _ty, _tz (a row fills them by name; an obstacle a
+    // reload removed leaves them empty). Throws std::runtime_error naming the path.
+    explicit StatsCsv(const std::string& path, std::vector<std::string> obstacles = {});
     ~StatsCsv();
     StatsCsv(const StatsCsv&) = delete;
     StatsCsv& operator=(const StatsCsv&) = delete;
@@ -34,6 +44,7 @@ public:
 private:
     std::FILE* file_ = nullptr;
     std::string path_;
+    std::vector<std::string> obstacles_;
 };
 
 // Totals over a run, for the paper's Table 1 (minutes per simulated second) and Table 2

@@ -45,7 +45,9 @@ int runHeadless(const RunOptions& opt) {
         if (!opt.statsFile.empty()) {
             const auto parent = std::filesystem::path(opt.statsFile).parent_path();
             if (!parent.empty()) std::filesystem::create_directories(parent);
-            csv = std::make_unique<StatsCsv>(opt.statsFile);
+            std::vector<std::string> names;
+            for (const ObstacleDesc& o : sim->solver().obstacles()) names.push_back(o.name);
+            csv = std::make_unique<StatsCsv>(opt.statsFile, names);
         }
         if (render) {
             const RenderOptions& ro = sim->renderOptions();
@@ -79,6 +81,15 @@ int runHeadless(const RunOptions& opt) {
         rec.fluidParticles = solver.fluidCount();
         rec.obstacleParticles = solver.obstacleCount();
         rec.reloads = sim->reloadStatus().reloads;
+        for (std::size_t o = 0; o < solver.obstacles().size(); ++o) {
+            ObstacleLoad load;
+            load.name = solver.obstacles()[o].name;
+            for (int a = 0; a < 3; ++a) {
+                load.force[a] = o < solver.obstacleForces().size() ? solver.obstacleForces()[o][a] : 0.0;
+                load.torque[a] = o < solver.obstacleTorques().size() ? solver.obstacleTorques()[o][a] : 0.0;
+            }
+            rec.obstacles.push_back(std::move(load));
+        }
         if (auto why = sim->divergence(rec.stats)) {
             progress.finish();
             std::fprintf(stderr, "sphsim: the simulation failed at frame %d (t = %.4f s): %s\n", f, rec.stats.time,
