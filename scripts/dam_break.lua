@@ -6,6 +6,7 @@
 local N = param("particles", 20000, { min = 100, max = 5000000, description = "fluid particle count" })
 local lift_speed = param("lift_speed", 2.5, { min = 0.1, max = 50, description = "speed of the middle panel, m/s" })
 local lift_start = param("lift_start", 0.05, { min = 0, max = 10, description = "time the middle panel starts to lift, s" })
+local surface = param("surface", 0, { min = 0, max = 1, description = "1: draw the fluid as a liquid surface, 0: as points" })
 
 -- The paper's constants: h = 0.2, so particles sit about h/2 apart. The paper's fluid is soft
 -- (K = 20): it behaves like an isothermal gas with a scale height K/g of about 2 m, so a column
@@ -47,6 +48,7 @@ scene {
     panel("right", 2 * depth / 3, depth),
   },
   render = {
+    mode = surface >= 0.5 and "surface" or "points",
     camera = {
       eye = { 0.42 * tank_length, 0.75 * tank_length, depth / 2 + 1.0 * tank_length },
       target = { 0.42 * tank_length, 0.1 * tank_length, depth / 2 },

@@ -14,6 +14,7 @@ uniform float uScalarMin;
 uniform float uScalarInvRange;
 uniform int uColorByKind;      // 1: fixed colours per kind instead of the colour map
 uniform int uShowObstacles;
+uniform int uShowFluid;
 uniform sampler1D uColorMap;
 uniform int uColorMapSize;
 uniform vec3 uObstacleGrey;
@@ -27,7 +28,7 @@ void main() {
     bool obstacle = aKind > 0.5;
     vec4 view = uView * vec4(aPosition, 1.0);
     vCenterView = view.xyz;
-    if (obstacle && uShowObstacles == 0) {
+    if (obstacle ? uShowObstacles == 0 : uShowFluid == 0) {
         // Outside the clip volume: the point is dropped before rasterisation.
         gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
         gl_PointSize = 1.0;

@@ -44,6 +44,8 @@ void RunTotals::add(const FrameRecord& r, double frameSeconds) {
     drawMs += r.drawMs;
     steps += r.stats.steps;
     ++frames;
+    if (r.drawn) ++framesDrawn;
+    surfacePasses += r.surfacePasses;
     fluidParticles = r.fluidParticles;
 }
 
@@ -87,6 +89,19 @@ void printPaperTables(std::FILE* out, const RunTotals& run) {
     const double other = run.totalMs - parts;
     fmt::print(out, "  (the four parts cover {:.1f} of {:.1f} ms; the rest, {:.1f} ms, is statistics, export and image files)\n",
                parts, run.totalMs, other > 0 ? other : 0.0);
+    if (run.framesDrawn < run.frames)
+        fmt::print(out, "  (graphics update and draw are those of the {} of {} frames drawn: a run without a window draws only "
+                        "the frames it writes)\n", run.framesDrawn, run.frames);
+    if (run.framesDrawn > 0) {
+        const double n = run.framesDrawn;
+        fmt::print(out, "  draw per drawn frame: {:.2f} ms", run.drawMs / n);
+        const render::SurfacePassTimes& p = run.surfacePasses;
+        if (p.total() > 0)
+            fmt::print(out, "; surface passes: background {:.2f}, thickness {:.2f}, depth {:.2f}, smoothing {:.2f}, "
+                            "shading {:.2f} ms", p.background / n, p.thickness / n, p.depth / n, p.smoothing / n,
+                       p.shading / n);
+        fmt::print(out, "\n");
+    }
 }
 
 }  // namespace sph::app

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "Stats.h"
+#include "SurfaceRenderer.h"
 
 namespace sph::app {
 
@@ -17,6 +18,8 @@ struct FrameRecord {
     double totalMs = 0.0;           // wall time of the whole frame
     double graphicsUpdateMs = 0.0;  // snapshot copy + upload to the GPU
     double drawMs = 0.0;            // drawing until the GPU finished
+    bool drawn = false;             // whether the frame was drawn (headless runs draw only what they write)
+    render::SurfacePassTimes surfacePasses;  // the draw's surface passes (zero in points mode)
     int reloads = 0;
 };
 
@@ -42,7 +45,8 @@ struct RunTotals {
     double simulatedSeconds = 0.0;
     double totalMs = 0.0, neighborMs = 0.0, simulateMs = 0.0, graphicsUpdateMs = 0.0, drawMs = 0.0;
     long long steps = 0;
-    int frames = 0;
+    int frames = 0, framesDrawn = 0;
+    render::SurfacePassTimes surfacePasses;  // summed over the frames drawn
     std::size_t fluidParticles = 0;
     void add(const FrameRecord& r, double frameSeconds);
     double minutesPerSimulatedSecond() const;

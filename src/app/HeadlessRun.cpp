@@ -27,6 +27,8 @@ render::Image renderFrame(const Simulation& sim, render::HeadlessRenderer& rende
     render::Image image = renderer.render(snapshot, sim.renderOptions(), &timings);
     rec.graphicsUpdateMs = fillMs + 1000.0 * timings.uploadSeconds;
     rec.drawMs = 1000.0 * timings.drawSeconds;
+    rec.drawn = true;
+    rec.surfacePasses = timings.surfacePasses;
     return image;
 }
 
@@ -86,13 +88,16 @@ int runHeadless(const RunOptions& opt) {
             if (csv) csv->write(rec);
             return kExitDiverged;
         }
-        if (render) {
+        // Only frames that are written are drawn.
+        const bool png = opt.pngEvery > 0 && f % opt.pngEvery == 0;
+        const bool screenshot = f == frames && !opt.screenshot.empty();
+        if (render && (png || screenshot)) {
             image = renderFrame(*sim, *renderer, snapshot, rec);
             try {
-                if (opt.pngEvery > 0 && f % opt.pngEvery == 0)
+                if (png)
                     render::writePng(std::filesystem::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image.width,
                                      image.height, image.rgba);
-                if (f == frames && !opt.screenshot.empty())
+                if (screenshot)
                     render::writePng(opt.screenshot, image.width, image.height, image.rgba);
             } catch (const std::exception& e) {
                 std::fprintf(stderr, "sphsim: %s\n", e.what());

@@ -300,6 +300,14 @@ void Panels::drawRenderOptions(const SimFrame& frame) {
     const std::uint64_t applied = s.appliedCommand;
     ImGui::PushItemWidth(-170.0f);
 
+    static const char* const kModeNames[] = {"points", "surface"};
+    int mode = static_cast<int>(shown("render:mode", static_cast<int>(s.render.mode), applied));
+    if (ImGui::Combo("mode", &mode, kModeNames, 2))
+        pending("render:mode", mode, sim_.post([mode](Simulation& sim) {
+            sim.renderOptions().mode = static_cast<RenderMode>(mode);
+        }, "render:mode"));
+    tooltip("points: shaded spheres coloured by a field; surface: a liquid surface (screen-space). M switches");
+
     int colorBy = static_cast<int>(shown("render:color_by", static_cast<int>(s.render.colorBy), applied));
     if (ImGui::Combo("color by", &colorBy, kColorByNames, 4))
         pending("render:color_by", colorBy, sim_.post([colorBy](Simulation& sim) {
@@ -397,6 +405,11 @@ void Panels::drawTimings(const SimFrame& frame, const TimingHistory& timings, co
             ImGui::Text("%.3f", timings.mean(k));
         }
         ImGui::EndTable();
+    }
+    if (const render::SurfacePassTimes& p = ui.surfacePasses; p.total() > 0) {
+        ImGui::Text("surface draw %.2f ms:", p.total());
+        ImGui::Text("  background %.2f  thickness %.2f  depth %.2f", p.background, p.thickness, p.depth);
+        ImGui::Text("  smoothing %.2f  shading %.2f", p.smoothing, p.shading);
     }
     for (int k = 0; k < TimingHistory::kSeries; ++k) {
         char overlay[64];

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "SimulationThread.h"
+#include "SurfaceRenderer.h"
 
 namespace sph::app {
 
@@ -54,6 +55,7 @@ struct UiInfo {
     int recordedFrames = 0;
     std::string message;       // e.g. where the last screenshot went
     bool watching = true;      // hot reload on
+    render::SurfacePassTimes surfacePasses;  // the last draw's surface passes, ms (zero in points mode)
 };
 
 struct PanelActions {

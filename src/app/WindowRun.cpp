@@ -49,6 +49,7 @@
 #include "Recorder.h"
 #include "Stopwatch.h"
 #include "SimulationThread.h"
+#include "SurfaceRenderer.h"
 #include "WindowContext.h"
 
 namespace sph::app {
@@ -61,6 +62,7 @@ const std::vector<KeyBinding>& keyBindings() {
         {"F", "real time / as fast as possible"},
         {"+ / -", "double / halve the speed"},
         {"C", "colour by speed, density, pressure, kind"},
+        {"M", "draw the fluid as points / as a liquid surface"},
         {"P", "screenshot (PNG in the --out folder)"},
         {"V", "start / stop recording"},
         {"G", "show / hide the panels"},
@@ -115,6 +117,7 @@ private:
     ImGuiContext* imgui_ = nullptr;
     bool imguiBackend_ = false;
     std::unique_ptr<render::ParticleRenderer> particles_;
+    std::unique_ptr<render::SurfaceRenderer> surface_;
     std::unique_ptr<render::ImGuiRenderer> gui_;
     render::Camera camera_;
     CameraDesc sceneCamera_;
@@ -129,6 +132,7 @@ private:
     int dragButton_ = -1;
     double lastX_ = 0.0, lastY_ = 0.0;
     ColorBy colorBy_ = ColorBy::Speed;  // as last published, for C
+    RenderMode mode_ = RenderMode::Points;  // as last published, for M
     double speed_ = 1.0;
     bool realTime_ = true;
     bool screenshotRequested_ = false, recordRequested_ = false, quit_ = false;
@@ -159,6 +163,7 @@ WindowApp::WindowApp(const RunOptions& options, std::unique_ptr<Simulation> sim,
     try {
         window_->makeCurrent();
         particles_ = std::make_unique<render::ParticleRenderer>(shaders);  // throws ShaderError
+        surface_ = std::make_unique<render::SurfaceRenderer>(shaders);
         gui_ = std::make_unique<render::ImGuiRenderer>(shaders);
     } catch (...) {
         release();  // no destructor runs for a constructor that throws
@@ -186,6 +191,7 @@ void WindowApp::release() {
     recorder_.stop();
     if (window_) window_->makeCurrent();
     gui_.reset();
+    surface_.reset();
     particles_.reset();
     if (imguiBackend_) ImGui_ImplGlfw_Shutdown();
     imguiBackend_ = false;
@@ -232,6 +238,12 @@ void WindowApp::key(int key, int mods) {
         colorBy_ = next;
         break;
     }
+    case GLFW_KEY_M: {
+        const auto next = mode_ == RenderMode::Points ? RenderMode::Surface : RenderMode::Points;
+        sim_->post([next](Simulation& s) { s.renderOptions().mode = next; }, "render:mode");
+        mode_ = next;
+        break;
+    }
     case GLFW_KEY_P: screenshotRequested_ = true; break;
     case GLFW_KEY_V: recordRequested_ = true; break;
     case GLFW_KEY_G: panels_->visible = !panels_->visible; break;
@@ -272,6 +284,7 @@ void WindowApp::takeFrame(const SimFrame& f) {
     uploadMs_ = msSince(t0);
     timingPending_ = f.status.newFrame;
     colorBy_ = f.status.render.colorBy;
+    mode_ = f.status.render.mode;
     speed_ = f.status.speed;
     realTime_ = f.status.realTime;
     // The scene's camera applies at the start, after a reset, and when a saved edit changed
@@ -285,8 +298,8 @@ void WindowApp::takeFrame(const SimFrame& f) {
 
 void WindowApp::drawScene(const SimFrame& f, int width, int height) {
     glViewport(0, 0, width, height);
-    particles_->draw(camera_, f.status.render, width, height);
-    renderLists(true);  // the legend
+    render::drawView(*particles_, *surface_, camera_, f.status.render, width, height, &ui_.surfacePasses);
+    if (f.status.render.mode == RenderMode::Points) renderLists(true);  // the legend; the surface has no colours
 }
 
 // Draws either the foreground list (the legend) or everything else (the panels), so pictures
@@ -347,8 +360,13 @@ void WindowApp::toggleRecording(int width, int height) {
 }
 
 void WindowApp::checkShaders() {
-    if (particles_->reloadShaders() || gui_->reloadShaders()) std::fprintf(stderr, "sphsim: shaders reloaded\n");
+    const bool surface = surface_->reloadShaders();
+    if (particles_->reloadShaders() || gui_->reloadShaders() || surface) std::fprintf(stderr, "sphsim: shaders reloaded\n");
     std::string errors = particles_->shaderErrors();
+    if (const std::string more = surface_->shaderErrors(); !more.empty()) {
+        if (!errors.empty()) errors += '\n';
+        errors += more;
+    }
     if (!gui_->shader().lastError().empty()) errors += (errors.empty() ? "" : "\n") + gui_->shader().lastError();
     if (errors != lastShaderErrors_ && !errors.empty()) std::fprintf(stderr, "sphsim: %s\n", errors.c_str());
     lastShaderErrors_ = errors;

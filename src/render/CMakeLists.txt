@@ -13,6 +13,8 @@ add_library(sph_render STATIC
   Legend.cpp
   ImageWriter.cpp
   HeadlessRenderer.cpp
+  Framebuffer.cpp
+  SurfaceRenderer.cpp
 )
 target_include_directories(sph_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph_render PUBLIC

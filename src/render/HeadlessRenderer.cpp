@@ -39,6 +39,7 @@ private:
 HeadlessRenderer::HeadlessRenderer(OffscreenContext& context, std::filesystem::path shaderDir) : context_(context) {
     context_.makeCurrent();
     particles_ = std::make_unique<ParticleRenderer>(shaderDir);
+    surface_ = std::make_unique<SurfaceRenderer>(shaderDir);
     imgui_ = ImGui::CreateContext();
     try {
         const ImGuiScope scope(imgui_);
@@ -62,6 +63,8 @@ HeadlessRenderer::~HeadlessRenderer() {
         const ImGuiScope scope(imgui_);
         imguiRenderer_.reset();
     }
+    surface_.reset();
+    particles_.reset();
     ImGui::DestroyContext(imgui_);
 }
 
@@ -90,8 +93,9 @@ Image HeadlessRenderer::render(const Snapshot& snapshot, const RenderOptions& op
     t.uploadSeconds = secondsSince(start);
 
     start = Clock::now();
-    particles_->draw(Camera(options.camera), options, context_.width(), context_.height());
-    if (legend_) drawLegend(snapshot, options);
+    drawView(*particles_, *surface_, Camera(options.camera), options, context_.width(), context_.height(),
+             &t.surfacePasses);
+    if (legend_ && options.mode == RenderMode::Points) drawLegend(snapshot, options);  // the surface has no colour scale
     glFinish();  // GL runs asynchronously: without this the time would be the time to queue
     t.drawSeconds = secondsSince(start);
 

@@ -12,6 +12,7 @@
 #include "ParticleRenderer.h"
 #include "Scene.h"
 #include "Snapshot.h"
+#include "SurfaceRenderer.h"
 
 struct ImGuiContext;
 
@@ -21,6 +22,7 @@ struct FrameTimings {
     double uploadSeconds = 0.0;    // Snapshot -> vertex buffers
     double drawSeconds = 0.0;      // particles, boxes and legend, until the GPU has finished
     double readbackSeconds = 0.0;  // framebuffer -> memory
+    SurfacePassTimes surfacePasses;  // ms of each surface pass (zero in points mode)
 };
 
 struct Image {
@@ -44,12 +46,14 @@ public:
 
     void setLegendVisible(bool on) { legend_ = on; }
     ParticleRenderer& particles() { return *particles_; }
+    SurfaceRenderer& surface() { return *surface_; }
 
 private:
     void drawLegend(const Snapshot& snapshot, const RenderOptions& options);
 
     OffscreenContext& context_;
     std::unique_ptr<ParticleRenderer> particles_;
+    std::unique_ptr<SurfaceRenderer> surface_;
     ImGuiContext* imgui_ = nullptr;  // private to this renderer, separate from any GUI's
     std::unique_ptr<ImGuiRenderer> imguiRenderer_;
     bool legend_ = true;

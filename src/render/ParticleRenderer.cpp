@@ -149,7 +149,7 @@ void ParticleRenderer::uploadBoxes(bool domain, bool obstacles) {
 }
 
 void ParticleRenderer::draw(const Camera& camera, const RenderOptions& options, int viewportWidth,
-                            int viewportHeight) {
+                            int viewportHeight, bool drawFluid) {
     viewportWidth = std::max(viewportWidth, 1);
     viewportHeight = std::max(viewportHeight, 1);
     glViewport(0, 0, viewportWidth, viewportHeight);
@@ -180,6 +180,7 @@ void ParticleRenderer::draw(const Camera& camera, const RenderOptions& options, 
         s.set("uScalarInvRange", range > 0.0f ? 1.0f / range : 0.0f);
         s.set("uColorByKind", options.colorBy == ColorBy::Kind ? 1 : 0);
         s.set("uShowObstacles", options.showObstacles ? 1 : 0);
+        s.set("uShowFluid", drawFluid ? 1 : 0);
         s.set("uColorMap", 0);
         s.set("uColorMapSize", kColorMapSize);
         s.set("uObstacleGrey", colormap::kObstacleGrey);

@@ -36,8 +36,10 @@ public:
 
     // Clears the viewport (0, 0, width, height) to options.background and draws the last
     // upload. options.pointRadius > 0 overrides the snapshot's radius; showPlanes draws the
-    // domain box; showObstacles draws obstacle boxes and obstacle particles.
-    void draw(const Camera& camera, const RenderOptions& options, int viewportWidth, int viewportHeight);
+    // domain box; showObstacles draws obstacle boxes and obstacle particles. drawFluid = false
+    // leaves the fluid particles out (the surface renderer's background).
+    void draw(const Camera& camera, const RenderOptions& options, int viewportWidth, int viewportHeight,
+              bool drawFluid = true);
 
     // Rebuilds any shader whose files changed; true when one was replaced. A shader that fails
     // keeps its previous version, and shaderErrors() reports it.
@@ -45,6 +47,8 @@ public:
     std::string shaderErrors() const;
 
     std::size_t particleCount() const { return count_; }
+    // The particles' vertex array: position at location 0, scalar at 1, kind at 2.
+    unsigned int vertexArray() const { return particleVao_; }
     float radius(const RenderOptions& options) const;
 
 private:

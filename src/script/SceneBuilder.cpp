@@ -183,7 +183,7 @@ std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::sh
 
 sph::RenderOptions readRender(const TableReader& s) {
     sph::RenderOptions r;
-    const auto t = s.sub("render", {"camera", "color_by", "color_range", "point_radius", "width",
+    const auto t = s.sub("render", {"mode", "camera", "color_by", "color_range", "point_radius", "width",
                                     "height", "background", "show_obstacles", "show_planes"},
                          "render");
     if (!t) return r;
@@ -200,6 +200,13 @@ sph::RenderOptions readRender(const TableReader& s) {
             if (*fov < 1.0 || *fov > 179.0) c->fail("fov", "'fov' must be within 1..179 degrees, got " + fmtNumber(*fov));
             r.camera.fovDegrees = static_cast<float>(*fov);
         }
+    }
+    if (const auto mode = t->string("mode")) {
+        if (*mode == "points") r.mode = sph::RenderMode::Points;
+        else if (*mode == "surface") r.mode = sph::RenderMode::Surface;
+        else
+            t->fail("mode", "'mode' must be points or surface, not '" + *mode + "'" +
+                                didYouMean(*mode, std::vector<std::string_view>{"points", "surface"}));
     }
     if (const auto by = t->string("color_by")) {
         // Index = sph::ColorBy value.

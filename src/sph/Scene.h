@@ -57,6 +57,9 @@ struct ObstacleDesc {
 
 enum class ColorBy : int { Speed = 0, Density = 1, Pressure = 2, Kind = 3 };
 
+// points: the paper's sphere-shaded sprites; surface: a screen-space liquid surface.
+enum class RenderMode : int { Points = 0, Surface = 1 };
+
 struct CameraDesc {
     glm::vec3 eye{3.0f, 2.0f, 6.0f};
     glm::vec3 target{0.0f};
@@ -65,6 +68,7 @@ struct CameraDesc {
 };
 
 struct RenderOptions {
+    RenderMode mode = RenderMode::Points;
     CameraDesc camera;
     ColorBy colorBy = ColorBy::Speed;
     float colorMin = 0.0f, colorMax = 0.0f;  // equal: automatic range

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -78,6 +79,50 @@ TEST_CASE("a headless run writes the stats CSV, images and particle files, and p
     const std::string particles = readFile(out / "particles_000008.csv");
     CHECK(particles.rfind("x,y,z,vx,vy,vz,density,pressure,kind\n", 0) == 0);
     CHECK(countLines(particles) > 1500);  // 1500 fluid + the gate's particles + header
+}
+
+TEST_CASE("a headless run draws only the frames it writes, and its tables say so") {
+    const fs::path out = freshDir("drawn");
+    const Result r = run("--headless " + scene("small_tank.lua") + " --frames 6 --out " + out.string() +
+                         " --png-every 3 --stats " + (out / "stats.csv").string() + " --no-progress");
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    CHECK(r.output.find("graphics update and draw are those of the 2 of 6 frames drawn") != std::string::npos);
+    std::istringstream csv(readFile(out / "stats.csv"));
+    std::string line;
+    std::vector<std::vector<std::string>> rows;
+    while (std::getline(csv, line)) {
+        std::vector<std::string> cells;
+        std::istringstream cellStream(line);
+        for (std::string cell; std::getline(cellStream, cell, ',');) cells.push_back(cell);
+        rows.push_back(cells);
+    }
+    REQUIRE(rows.size() == 7);
+    REQUIRE(rows[0][0] == "frame");
+    REQUIRE(rows[0][11] == "draw_ms");
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+        CAPTURE(i);
+        const bool written = std::stoi(rows[i][0]) % 3 == 0;
+        CHECK((std::stod(rows[i][11]) > 0.0) == written);
+    }
+}
+
+TEST_CASE("a headless run in surface mode writes images and times the surface passes") {
+    const fs::path out = freshDir("surface");
+    std::string text = readFile(scene("small_tank.lua"));
+    const std::string key = "color_by = \"speed\"";
+    REQUIRE(text.find(key) != std::string::npos);
+    text.replace(text.find(key), key.size(), "mode = \"surface\", " + key);
+    const fs::path file = out / "surface_tank.lua";
+    {
+        std::ofstream f(file);
+        f << text;
+    }
+    const Result r = run("--headless " + file.string() + " --frames 2 --out " + out.string() + " --png-every 2 --no-progress");
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    CHECK(fs::file_size(out / "frame_000002.png") > 1000);
+    CHECK(r.output.find("surface passes: background") != std::string::npos);
 }
 
 TEST_CASE("VTK and PLY exports are written with the frame number in the name") {

@@ -70,7 +70,7 @@ TEST_CASE("a saved edit changes constants, motions and render options at a step 
 
     std::string edited = replaced(scene, "gravity_y = -9.8", "gravity_y = -3.5");
     edited = replaced(edited, "return {0, math.max(0, t - 0.02) * 4.0, 0}", "return {0, 0, 0}");
-    edited = replaced(edited, "color_by = \"speed\"", "color_by = \"pressure\"");
+    edited = replaced(edited, "color_by = \"speed\"", "color_by = \"pressure\", mode = \"surface\"");
     apptest::renameSave(path, edited);
     REQUIRE(stepUntilReloadHandled(sim));
 
@@ -78,6 +78,7 @@ TEST_CASE("a saved edit changes constants, motions and render options at a step 
     CHECK(sim.reloadStatus().lastError.empty());
     CHECK(sim.solver().params().gravityY == doctest::Approx(-3.5));
     CHECK(sim.renderOptions().colorBy == sph::ColorBy::Pressure);
+    CHECK(sim.renderOptions().mode == sph::RenderMode::Surface);
     // The new motion: the gate stands, back down where it was declared.
     CHECK(sim.solver().obstaclePose(0).velocity.y == doctest::Approx(0.0));
     CHECK(sim.solver().obstaclePose(0).position.y < gateBefore.y - 0.1);

@@ -90,6 +90,8 @@ TEST_CASE("out-of-range values") {
     CHECK(contains(loadError("scene { output = { fps = 0 } }").message(), "'fps' must be greater than 0"));
     CHECK(contains(loadError("scene { output = { frames = -1 } }").message(), "'frames' must be 0 or more"));
     CHECK(contains(loadError("scene { render = { width = 8 } }").message(), "'width' must be within 16..16384"));
+    CHECK(contains(loadError("scene { render = { mode = 'surfaces' } }").message(),
+                   "'mode' must be points or surface, not 'surfaces' (did you mean 'surface'?)"));
     CHECK(contains(loadError("scene { render = { height = 20000 } }").message(), "'height' must be within 16..16384"));
     CHECK(contains(loadError("scene { params = { min_time_step = 0.5, max_time_step = 0.1 } }").message(),
                    "out of range"));

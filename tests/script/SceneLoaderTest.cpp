@@ -104,6 +104,7 @@ TEST_CASE("a full scene gives the expected SceneDesc") {
     CHECK(d.render.camera.eye == glm::vec3(3, 2, 8));
     CHECK(d.render.camera.fovDegrees == 50.0f);
     CHECK(d.render.colorBy == sph::ColorBy::Density);
+    CHECK(d.render.mode == sph::RenderMode::Points);  // the default
     CHECK(d.render.colorMax == 5.0f);
     CHECK(d.render.pointRadius == doctest::Approx(0.04));
     CHECK(d.render.width == 640);

@@ -1,0 +1,267 @@
+#include "SurfaceRenderer.h"
+
+#include <glad/gl.h>
+
+#include <algorithm>
+#include <chrono>
+
+namespace sph::render {
+
+namespace {
+
+// The spheres of the depth and thickness passes are this much larger than the points-mode
+// sprites (whose radius is half the particle spacing by default): at 1.5 spheres on a cubic
+// lattice cover the gaps between their neighbours (the gap centre is 0.71 spacings from four
+// particles), so a flat layer has no holes to the layer behind.
+constexpr float kSurfaceRadius = 1.5f;
+// The filter's radius is this many surface-sphere radii on screen (its Gaussian sigma is half
+// of it), capped in pixels; past kMaxTaps taps a side it samples every second, third, ...
+// texel, so the cost per pixel is bounded at any zoom.
+constexpr float kFilterRadii = 6.0f;
+constexpr float kMaxFilterPixels = 48.0f;
+constexpr int kMaxTaps = 16;
+// Filtering along x then y twice removes the lattice's bumps that one pass leaves (a separable
+// bilateral filter is only an approximation of the 2D one).
+constexpr int kIterations = 2;
+// Depths more than this many surface-sphere radii nearer or farther than a pixel's belong to
+// another surface and are ignored (the narrow range of Truong & Yuksel), so a surface does not
+// blur into one it overlaps.
+constexpr float kRangeRadii = 6.0f;
+
+using Clock = std::chrono::steady_clock;
+
+class PassClock {
+public:
+    explicit PassClock(SurfacePassTimes* times) : times_(times) {
+        if (times_) {
+            glFinish();
+            last_ = Clock::now();
+        }
+    }
+    void lap(double SurfacePassTimes::*slot) {
+        if (!times_) return;
+        glFinish();  // GL runs asynchronously: without this the time would be the time to queue
+        const auto now = Clock::now();
+        times_->*slot = std::chrono::duration<double, std::milli>(now - last_).count();
+        last_ = now;
+    }
+
+private:
+    SurfacePassTimes* times_;
+    Clock::time_point last_;
+};
+
+float pixelsPerUnit(const glm::mat4& projection, int height) {
+    // projection[1][1] = 1 / tan(fov / 2): NDC units per world unit at distance 1, and NDC
+    // spans two units over the viewport's height.
+    return projection[1][1] * 0.5f * static_cast<float>(height);
+}
+
+}  // namespace
+
+SurfacePassTimes& SurfacePassTimes::operator+=(const SurfacePassTimes& o) {
+    background += o.background;
+    thickness += o.thickness;
+    depth += o.depth;
+    smoothing += o.smoothing;
+    shading += o.shading;
+    return *this;
+}
+
+SurfaceRenderer::SurfaceRenderer(std::filesystem::path shaderDir)
+    : backgroundColor_(GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, true),
+      sceneDepth_(GL_DEPTH_COMPONENT24, GL_DEPTH_COMPONENT, GL_UNSIGNED_INT, false),
+      thickness_(GL_R32F, GL_RED, GL_FLOAT, false),
+      depthRaw_(GL_R32F, GL_RED, GL_FLOAT, false),
+      depthHalf_(GL_R32F, GL_RED, GL_FLOAT, false),
+      depthSmooth_(GL_R32F, GL_RED, GL_FLOAT, false) {
+    depthShader_ = std::make_unique<ShaderProgram>(shaderDir, "surface_sphere.vert", "surface_depth.frag");
+    thicknessShader_ = std::make_unique<ShaderProgram>(shaderDir, "surface_sphere.vert", "surface_thickness.frag");
+    smoothShader_ = std::make_unique<ShaderProgram>(shaderDir, "fullscreen.vert", "surface_smooth.frag");
+    shadeShader_ = std::make_unique<ShaderProgram>(shaderDir, "fullscreen.vert", "surface_shade.frag");
+    glGenVertexArrays(1, &emptyVao_);  // the full-screen triangle has no attributes; core GL needs a VAO
+}
+
+SurfaceRenderer::~SurfaceRenderer() { glDeleteVertexArrays(1, &emptyVao_); }
+
+void SurfaceRenderer::resize(int width, int height) {
+    if (width == width_ && height == height_) return;
+    width_ = width;
+    height_ = height;
+    for (Texture2D* t : {&backgroundColor_, &sceneDepth_, &thickness_, &depthRaw_, &depthHalf_, &depthSmooth_})
+        t->resize(width, height);
+    backgroundFbo_.attach(backgroundColor_, &sceneDepth_);
+    thicknessFbo_.attach(thickness_, &sceneDepth_);
+    depthFbo_.attach(depthRaw_, &sceneDepth_);
+    halfFbo_.attach(depthHalf_, nullptr);
+    smoothFbo_.attach(depthSmooth_, nullptr);
+}
+
+void SurfaceRenderer::draw(ParticleRenderer& particles, const Camera& camera, const RenderOptions& options, int width,
+                           int height, SurfacePassTimes* times) {
+    width = std::max(width, 1);
+    height = std::max(height, 1);
+    GLint target = 0;
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+    resize(width, height);
+    if (times) *times = {};
+    PassClock clock(times);
+
+    const glm::mat4 view = camera.view();
+    const glm::mat4 projection = camera.projection(static_cast<float>(width) / height);
+    const float pointRadius = particles.radius(options);
+    const float sphereRadius = kSurfaceRadius * pointRadius;
+    const float ppu = pixelsPerUnit(projection, height);
+    const auto count = static_cast<GLsizei>(particles.particleCount());
+
+    // 1. Everything but the fluid: what the water refracts, and the depth that hides fluid.
+    backgroundFbo_.bind();
+    particles.draw(camera, options, width, height, /*drawFluid=*/false);
+    clock.lap(&SurfacePassTimes::background);
+
+    auto sphereUniforms = [&](const ShaderProgram& s) {
+        s.use();
+        s.set("uView", view);
+        s.set("uProjection", projection);
+        s.set("uRadius", sphereRadius);
+        s.set("uPixelsPerUnit", ppu);
+    };
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    glBindVertexArray(particles.vertexArray());
+
+    // 2. Thickness: every fluid sphere in front of the background adds its chord length.
+    thicknessFbo_.bind();
+    glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_FALSE);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ONE, GL_ONE);
+    if (count > 0) {
+        sphereUniforms(*thicknessShader_);
+        glDrawArrays(GL_POINTS, 0, count);
+    }
+    glDisable(GL_BLEND);
+    glDepthMask(GL_TRUE);
+    clock.lap(&SurfacePassTimes::thickness);
+
+    // 3. Depth: the nearest fluid sphere surface, as view distance (0 = no fluid). It also
+    //    writes the shared depth buffer, which then holds the nearer of scene and fluid.
+    depthFbo_.bind();
+    glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    if (count > 0) {
+        sphereUniforms(*depthShader_);
+        glDrawArrays(GL_POINTS, 0, count);
+    }
+    glDisable(GL_PROGRAM_POINT_SIZE);
+    clock.lap(&SurfacePassTimes::depth);
+
+    // 4. Smoothing, along x then along y.
+    glDisable(GL_DEPTH_TEST);
+    glBindVertexArray(emptyVao_);
+    {
+        const auto& s = *smoothShader_;
+        s.use();
+        s.set("uDepth", 0);
+        s.set("uRadius", sphereRadius);
+        s.set("uPixelsPerUnit", ppu);
+        s.set("uFilterRadii", kFilterRadii);
+        s.set("uMaxPixels", kMaxFilterPixels);
+        s.set("uMaxTaps", kMaxTaps);
+        s.set("uRange", kRangeRadii * sphereRadius);
+        for (int iteration = 0; iteration < kIterations; ++iteration) {
+            halfFbo_.bind();
+            (iteration == 0 ? depthRaw_ : depthSmooth_).bind(0);
+            s.set("uDirection", glm::vec2(1.0f, 0.0f));
+            glDrawArrays(GL_TRIANGLES, 0, 3);
+            smoothFbo_.bind();
+            depthHalf_.bind(0);
+            s.set("uDirection", glm::vec2(0.0f, 1.0f));
+            glDrawArrays(GL_TRIANGLES, 0, 3);
+        }
+    }
+    clock.lap(&SurfacePassTimes::smoothing);
+
+    // 5. Shading into the caller's framebuffer, with the depth of whatever is nearest.
+    glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(target));
+    glViewport(0, 0, width, height);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_ALWAYS);
+    glDepthMask(GL_TRUE);
+    {
+        const auto& s = *shadeShader_;
+        s.use();
+        backgroundColor_.bind(0);
+        sceneDepth_.bind(1);
+        thickness_.bind(2);
+        depthSmooth_.bind(3);
+        s.set("uBackground", 0);
+        s.set("uSceneDepth", 1);
+        s.set("uThickness", 2);
+        s.set("uDepth", 3);
+        s.set("uProjection", projection);
+        s.set("uInverseView", glm::inverse(view));
+        s.set("uUp", glm::normalize(camera.up()));
+        s.set("uLightDir", glm::normalize(glm::vec3(-0.4f, 0.6f, 0.7f)));  // view space, as the points'
+        s.set("uDiameter", 2.0f * pointRadius);
+        s.set("uBackgroundColor", options.background);
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+    }
+    glDepthFunc(GL_LESS);
+    for (int unit = 3; unit >= 0; --unit) {
+        glActiveTexture(GL_TEXTURE0 + unit);
+        glBindTexture(GL_TEXTURE_2D, 0);
+    }
+    glBindVertexArray(0);
+    glUseProgram(0);
+    clock.lap(&SurfacePassTimes::shading);
+}
+
+std::vector<float> SurfaceRenderer::readDepth(const Texture2D& texture) const {
+    std::vector<float> bottomUp(static_cast<std::size_t>(width_) * height_);
+    if (bottomUp.empty()) return bottomUp;
+    GLint previous = 0;
+    glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &previous);
+    Framebuffer read;
+    read.attach(texture, nullptr);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, read.id());
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(0, 0, width_, height_, GL_RED, GL_FLOAT, bottomUp.data());
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(previous));
+    std::vector<float> topDown(bottomUp.size());
+    for (int y = 0; y < height_; ++y)
+        std::copy_n(bottomUp.begin() + static_cast<std::ptrdiff_t>(y) * width_, width_,
+                    topDown.begin() + static_cast<std::ptrdiff_t>(height_ - 1 - y) * width_);
+    return topDown;
+}
+
+std::vector<float> SurfaceRenderer::smoothedDepth() const { return readDepth(depthSmooth_); }
+std::vector<float> SurfaceRenderer::rawDepth() const { return readDepth(depthRaw_); }
+
+bool SurfaceRenderer::reloadShaders() {
+    bool any = false;
+    for (auto* s : {depthShader_.get(), thicknessShader_.get(), smoothShader_.get(), shadeShader_.get()})
+        any |= s->reloadIfChanged();
+    return any;
+}
+
+std::string SurfaceRenderer::shaderErrors() const {
+    std::string errors;
+    for (auto* s : {depthShader_.get(), thicknessShader_.get(), smoothShader_.get(), shadeShader_.get()})
+        if (!s->lastError().empty()) errors += (errors.empty() ? "" : "\n") + s->lastError();
+    return errors;
+}
+
+void drawView(ParticleRenderer& particles, SurfaceRenderer& surface, const Camera& camera,
+              const RenderOptions& options, int width, int height, SurfacePassTimes* times) {
+    if (options.mode == RenderMode::Surface) {
+        surface.draw(particles, camera, options, width, height, times);
+    } else {
+        if (times) *times = {};
+        particles.draw(camera, options, width, height);
+    }
+}
+
+}  // namespace sph::render
