@@ -5,11 +5,18 @@ add_library(sph STATIC
   ParticleSet.cpp
   HashGrid.cpp
   SortedGrid.cpp
+  Model.cpp
+  Neighbors.cpp
+  Boundary.cpp
+  Boundaries.cpp
+  Stages.cpp
+  SceneBuild.cpp
   Solver.cpp
-  SolverBoundaries.cpp
-  SolverPairs.cpp
+  wcsph/Wcsph.cpp
+  dfsph/Dfsph.cpp
   Export.cpp
   WallIntegrals.cpp
+  Vorticity.cpp
 )
 target_include_directories(sph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph PUBLIC glm::glm OpenMP::OpenMP_CXX)
