@@ -7,6 +7,7 @@ local N = param("particles", 20000, { min = 100, max = 5000000, description = "f
 local lift_speed = param("lift_speed", 2.5, { min = 0.1, max = 50, description = "speed of the middle panel, m/s" })
 local lift_start = param("lift_start", 0.05, { min = 0, max = 10, description = "time the middle panel starts to lift, s" })
 local surface = param("surface", 0, { min = 0, max = 1, description = "1: draw the fluid as a liquid surface, 0: as points" })
+local image_width = param("image_width", 1280, { min = 160, max = 7680, description = "image width in pixels (height = 9/16 of it)" })
 
 -- The paper's constants: h = 0.2, so particles sit about h/2 apart. The paper's fluid is soft
 -- (K = 20): it behaves like an isothermal gas with a scale height K/g of about 2 m, so a column
@@ -58,6 +59,7 @@ scene {
     color_by = "speed",
     color_range = { 0, 2 * math.sqrt(9.8 * height) },   -- Ritter's front speed, 2 sqrt(g H)
     point_radius = spacing / 2,
+    width = math.floor(image_width), height = math.floor(image_width * 9 / 16),
   },
   output = { fps = 120, frames = 360 },
 }

@@ -22,11 +22,12 @@ out vec4 fragColor;
 
 // Absorption per particle diameter of thickness (red goes first, as in water) and the colour
 // that thick water tends to.
-const vec3 kAbsorption = vec3(0.30, 0.09, 0.05);
+const vec3 kAbsorption = vec3(0.55, 0.16, 0.08);
 const vec3 kDeepWater = vec3(0.05, 0.32, 0.52);
 const vec3 kZenith = vec3(0.30, 0.50, 0.80);
 const vec3 kHorizon = vec3(0.80, 0.86, 0.92);
 const float kRefraction = 0.012;  // uv offset per unit of normal and thickness (saturating)
+const float kF0 = 0.06;  // reflectance facing the view: water is 0.02; more, so the sky reads at the angles a tank is seen from
 
 ivec2 gSize;
 
@@ -61,7 +62,7 @@ void main() {
     if (dot(n, v) < 0.0) n = -n;
 
     float cosine = clamp(dot(n, v), 0.0, 1.0);
-    float fresnel = 0.02 + 0.98 * pow(1.0 - cosine, 5.0);
+    float fresnel = kF0 + (1.0 - kF0) * pow(1.0 - cosine, 5.0);
     vec3 reflected = mat3(uInverseView) * reflect(-v, n);
     float up = dot(reflected, uUp);
     vec3 sky = up >= 0.0 ? mix(kHorizon, kZenith, sqrt(up)) : mix(kHorizon, uBackgroundColor, min(-4.0 * up, 1.0));

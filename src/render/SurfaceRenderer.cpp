@@ -13,7 +13,7 @@ namespace {
 // sprites (whose radius is half the particle spacing by default): at 1.5 spheres on a cubic
 // lattice cover the gaps between their neighbours (the gap centre is 0.71 spacings from four
 // particles), so a flat layer has no holes to the layer behind.
-constexpr float kSurfaceRadius = 1.5f;
+constexpr float kSurfaceRadius = 2.0f;
 // The filter's radius is this many surface-sphere radii on screen (its Gaussian sigma is half
 // of it), capped in pixels; past kMaxTaps taps a side it samples every second, third, ...
 // texel, so the cost per pixel is bounded at any zoom.
@@ -26,7 +26,7 @@ constexpr int kIterations = 2;
 // Depths more than this many surface-sphere radii nearer or farther than a pixel's belong to
 // another surface and are ignored (the narrow range of Truong & Yuksel), so a surface does not
 // blur into one it overlaps.
-constexpr float kRangeRadii = 6.0f;
+constexpr float kRangeRadii = 3.0f;
 
 using Clock = std::chrono::steady_clock;
 
