@@ -98,8 +98,8 @@ void printPaperTables(std::FILE* out, const RunTotals& run) {
         const render::SurfacePassTimes& p = run.surfacePasses;
         if (p.total() > 0)
             fmt::print(out, "; surface passes: background {:.2f}, thickness {:.2f}, depth {:.2f}, smoothing {:.2f}, "
-                            "shading {:.2f} ms", p.background / n, p.thickness / n, p.depth / n, p.smoothing / n,
-                       p.shading / n);
+                            "shading {:.2f}, spray {:.2f} ms", p.background / n, p.thickness / n, p.depth / n,
+                       p.smoothing / n, p.shading / n, p.spray / n);
         fmt::print(out, "\n");
     }
 }

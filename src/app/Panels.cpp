@@ -416,7 +416,7 @@ void Panels::drawTimings(const SimFrame& frame, const TimingHistory& timings, co
     if (const render::SurfacePassTimes& p = ui.surfacePasses; p.total() > 0) {
         ImGui::Text("surface draw %.2f ms:", p.total());
         ImGui::Text("  background %.2f  thickness %.2f  depth %.2f", p.background, p.thickness, p.depth);
-        ImGui::Text("  smoothing %.2f  shading %.2f", p.smoothing, p.shading);
+        ImGui::Text("  smoothing %.2f  shading %.2f  spray %.2f", p.smoothing, p.shading, p.spray);
     }
     for (int k = 0; k < TimingHistory::kSeries; ++k) {
         char overlay[64];

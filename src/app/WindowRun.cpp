@@ -281,6 +281,7 @@ void WindowApp::applyDrag() {
 void WindowApp::takeFrame(const SimFrame& f) {
     const auto t0 = Clock::now();
     particles_->upload(f.snapshot);
+    if (f.status.render.mode == RenderMode::Surface) surface_->upload(f.snapshot);
     uploadMs_ = msSince(t0);
     timingPending_ = f.status.newFrame;
     colorBy_ = f.status.render.colorBy;

@@ -15,6 +15,7 @@ add_library(sph_render STATIC
   HeadlessRenderer.cpp
   Framebuffer.cpp
   SurfaceRenderer.cpp
+  NeighborCount.cpp
 )
 target_include_directories(sph_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph_render PUBLIC

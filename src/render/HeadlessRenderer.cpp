@@ -86,6 +86,7 @@ Image HeadlessRenderer::render(const Snapshot& snapshot, const RenderOptions& op
 
     auto start = Clock::now();
     particles_->upload(snapshot);
+    if (options.mode == RenderMode::Surface) surface_->upload(snapshot);
     t.uploadSeconds = secondsSince(start);
 
     start = Clock::now();

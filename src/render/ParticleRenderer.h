@@ -48,8 +48,6 @@ public:
     std::string shaderErrors() const;
 
     std::size_t particleCount() const { return count_; }
-    // The particles' vertex array: position at location 0, scalar at 1, kind at 2.
-    unsigned int vertexArray() const { return particleVao_; }
     float radius(const RenderOptions& options) const;
 
 private:

@@ -5,15 +5,18 @@
 #include <algorithm>
 #include <chrono>
 
+#include "NeighborCount.h"
+
 namespace sph::render {
 
 namespace {
 
 // The spheres of the depth and thickness passes are this much larger than the points-mode
-// sprites (whose radius is half the particle spacing by default): at 1.5 spheres on a cubic
-// lattice cover the gaps between their neighbours (the gap centre is 0.71 spacings from four
-// particles), so a flat layer has no holes to the layer behind.
-constexpr float kSurfaceRadius = 2.0f;
+// sprites (whose radius is half the particle spacing by default): from 1.42 on, spheres on a
+// cubic lattice cover the gaps between their neighbours (a gap's centre is 0.71 spacings from
+// four particles), so a flat layer has no holes to the layer behind; more covers sparse sheets
+// of fluid, less keeps the silhouette within a pixel or two of the points'.
+constexpr float kSurfaceRadius = 1.75f;
 // The filter's radius is this many surface-sphere radii on screen (its Gaussian sigma is half
 // of it), capped in pixels; past kMaxTaps taps a side it samples every second, third, ...
 // texel, so the cost per pixel is bounded at any zoom.
@@ -65,6 +68,7 @@ SurfacePassTimes& SurfacePassTimes::operator+=(const SurfacePassTimes& o) {
     depth += o.depth;
     smoothing += o.smoothing;
     shading += o.shading;
+    spray += o.spray;
     return *this;
 }
 
@@ -79,10 +83,49 @@ SurfaceRenderer::SurfaceRenderer(std::filesystem::path shaderDir)
     thicknessShader_ = std::make_unique<ShaderProgram>(shaderDir, "surface_sphere.vert", "surface_thickness.frag");
     smoothShader_ = std::make_unique<ShaderProgram>(shaderDir, "fullscreen.vert", "surface_smooth.frag");
     shadeShader_ = std::make_unique<ShaderProgram>(shaderDir, "fullscreen.vert", "surface_shade.frag");
+    sprayShader_ = std::make_unique<ShaderProgram>(shaderDir, "surface_spray.vert", "surface_spray.frag");
     glGenVertexArrays(1, &emptyVao_);  // the full-screen triangle has no attributes; core GL needs a VAO
+
+    glGenVertexArrays(1, &vao_);
+    glGenBuffers(1, &positionVbo_);
+    glGenBuffers(1, &kindVbo_);
+    glBindVertexArray(vao_);
+    glBindBuffer(GL_ARRAY_BUFFER, positionVbo_);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(glm::vec3), nullptr);
+    glBindBuffer(GL_ARRAY_BUFFER, kindVbo_);
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(2, 1, GL_UNSIGNED_BYTE, GL_FALSE, 1, nullptr);  // 0, 1 or 2 as float
+    glBindVertexArray(0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
 }
 
-SurfaceRenderer::~SurfaceRenderer() { glDeleteVertexArrays(1, &emptyVao_); }
+SurfaceRenderer::~SurfaceRenderer() {
+    const GLuint buffers[] = {positionVbo_, kindVbo_};
+    glDeleteBuffers(2, buffers);
+    const GLuint arrays[] = {emptyVao_, vao_};
+    glDeleteVertexArrays(2, arrays);
+}
+
+void SurfaceRenderer::upload(const Snapshot& snapshot) {
+    const std::size_t n = snapshot.position.size();
+    countNeighbors(snapshot.position, 4.0f * snapshot.pointRadius, neighbors_);
+    kinds_.assign(n, 0);
+    sprayCount_ = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const bool obstacle = i < snapshot.kind.size() && snapshot.kind[i] != 0;
+        const bool spray = !obstacle && neighbors_[i] < kSprayNeighbors;
+        kinds_[i] = obstacle ? 1 : spray ? 2 : 0;
+        sprayCount_ += spray;
+    }
+    count_ = n;
+    // Fresh storage each time ("orphaning"), so the GPU may still read the previous frame's.
+    glBindBuffer(GL_ARRAY_BUFFER, positionVbo_);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(n * sizeof(glm::vec3)), snapshot.position.data(), GL_STREAM_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, kindVbo_);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(n), kinds_.data(), GL_STREAM_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+}
 
 void SurfaceRenderer::resize(int width, int height) {
     if (width == width_ && height == height_) return;
@@ -112,7 +155,7 @@ void SurfaceRenderer::draw(ParticleRenderer& particles, const Camera& camera, co
     const float pointRadius = particles.radius(options);
     const float sphereRadius = kSurfaceRadius * pointRadius;
     const float ppu = pixelsPerUnit(projection, height);
-    const auto count = static_cast<GLsizei>(particles.particleCount());
+    const auto count = static_cast<GLsizei>(count_);
 
     // 1. Everything but the fluid: what the water refracts, and the depth that hides fluid.
     backgroundFbo_.bind();
@@ -127,7 +170,7 @@ void SurfaceRenderer::draw(ParticleRenderer& particles, const Camera& camera, co
         s.set("uPixelsPerUnit", ppu);
     };
     glEnable(GL_PROGRAM_POINT_SIZE);
-    glBindVertexArray(particles.vertexArray());
+    glBindVertexArray(vao_);
 
     // 2. Thickness: every fluid sphere in front of the background adds its chord length.
     thicknessFbo_.bind();
@@ -214,9 +257,30 @@ void SurfaceRenderer::draw(ParticleRenderer& particles, const Camera& camera, co
         glActiveTexture(GL_TEXTURE0 + unit);
         glBindTexture(GL_TEXTURE_2D, 0);
     }
+    clock.lap(&SurfacePassTimes::shading);
+
+    // 6. Spray on top, hidden by whatever is in front of it, blended.
+    if (sprayCount_ > 0) {
+        const auto& s = *sprayShader_;
+        s.use();
+        s.set("uView", view);
+        s.set("uProjection", projection);
+        s.set("uRadius", pointRadius);
+        s.set("uPixelsPerUnit", ppu);
+        s.set("uLightDir", glm::normalize(glm::vec3(-0.4f, 0.6f, 0.7f)));
+        glDepthMask(GL_FALSE);
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        glEnable(GL_PROGRAM_POINT_SIZE);
+        glBindVertexArray(vao_);
+        glDrawArrays(GL_POINTS, 0, count);
+        glDisable(GL_PROGRAM_POINT_SIZE);
+        glDisable(GL_BLEND);
+        glDepthMask(GL_TRUE);
+    }
     glBindVertexArray(0);
     glUseProgram(0);
-    clock.lap(&SurfacePassTimes::shading);
+    clock.lap(&SurfacePassTimes::spray);
 }
 
 std::vector<float> SurfaceRenderer::readDepth(const Texture2D& texture) const {
@@ -242,14 +306,14 @@ std::vector<float> SurfaceRenderer::rawDepth() const { return readDepth(depthRaw
 
 bool SurfaceRenderer::reloadShaders() {
     bool any = false;
-    for (auto* s : {depthShader_.get(), thicknessShader_.get(), smoothShader_.get(), shadeShader_.get()})
+    for (auto* s : {depthShader_.get(), thicknessShader_.get(), smoothShader_.get(), shadeShader_.get(), sprayShader_.get()})
         any |= s->reloadIfChanged();
     return any;
 }
 
 std::string SurfaceRenderer::shaderErrors() const {
     std::string errors;
-    for (auto* s : {depthShader_.get(), thicknessShader_.get(), smoothShader_.get(), shadeShader_.get()})
+    for (auto* s : {depthShader_.get(), thicknessShader_.get(), smoothShader_.get(), shadeShader_.get(), sprayShader_.get()})
         if (!s->lastError().empty()) errors += (errors.empty() ? "" : "\n") + s->lastError();
     return errors;
 }

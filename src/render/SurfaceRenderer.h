@@ -10,13 +10,17 @@
 //      surface in front of another is not blurred into it;
 //   5. shading: normals from the smoothed depth; Fresnel reflection of a sky, refraction of the
 //      background displaced by the normal and thickness, absorption by the water's colour,
-//      a specular highlight.
+//      a specular highlight;
+//   6. spray: fluid particles with few neighbours (they have left the liquid) are left out of
+//      passes 2-4 and drawn on top as soft white points.
 //
-// draw() uses the particle renderer's last upload and draws into the framebuffer bound when it
-// is called (a window's back buffer or the offscreen context's). The GL context must be current
-// for every call, including the destructor.
+// upload() takes the particles of a snapshot; draw() draws the last upload, with the particle
+// renderer drawing the background, into the framebuffer bound when it is called (a window's
+// back buffer or the offscreen context's). The GL context must be current for every call,
+// including the destructor.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -25,15 +29,16 @@
 #include "Camera.h"
 #include "Framebuffer.h"
 #include "ParticleRenderer.h"
-#include "Scene.h"
+#include "RenderOptions.h"
 #include "ShaderProgram.h"
+#include "Snapshot.h"
 
 namespace sph::render {
 
 // Milliseconds of each pass of one surface frame, each measured to glFinish.
 struct SurfacePassTimes {
-    double background = 0.0, thickness = 0.0, depth = 0.0, smoothing = 0.0, shading = 0.0;
-    double total() const { return background + thickness + depth + smoothing + shading; }
+    double background = 0.0, thickness = 0.0, depth = 0.0, smoothing = 0.0, shading = 0.0, spray = 0.0;
+    double total() const { return background + thickness + depth + smoothing + shading + spray; }
     SurfacePassTimes& operator+=(const SurfacePassTimes& o);
 };
 
@@ -45,7 +50,16 @@ public:
     SurfaceRenderer(const SurfaceRenderer&) = delete;
     SurfaceRenderer& operator=(const SurfaceRenderer&) = delete;
 
-    // Draws particles' last upload as a surface into the bound framebuffer's viewport
+    // A fluid particle with fewer neighbours than this within two particle spacings (four point
+    // radii) is spray. Inside the liquid a particle has about 32; at a face about 17, at an
+    // edge of a block 10 and at a corner 7.
+    static constexpr int kSprayNeighbors = 6;
+
+    // Copies the snapshot's positions and kinds into the renderer's buffers and marks spray.
+    void upload(const Snapshot& snapshot);
+    std::size_t sprayCount() const { return sprayCount_; }
+
+    // Draws the last upload as a surface into the bound framebuffer's viewport
     // (0, 0, width, height). times, when given, receives each pass's time; measuring it waits for
     // the GPU after every pass.
     void draw(ParticleRenderer& particles, const Camera& camera, const RenderOptions& options, int width,
@@ -66,7 +80,10 @@ private:
     void resize(int width, int height);
     std::vector<float> readDepth(const Texture2D& texture) const;
 
-    std::unique_ptr<ShaderProgram> depthShader_, thicknessShader_, smoothShader_, shadeShader_;
+    std::unique_ptr<ShaderProgram> depthShader_, thicknessShader_, smoothShader_, shadeShader_, sprayShader_;
+    unsigned int vao_ = 0, positionVbo_ = 0, kindVbo_ = 0;  // kind: 0 fluid, 1 obstacle, 2 spray
+    std::size_t count_ = 0, sprayCount_ = 0;
+    std::vector<std::uint8_t> neighbors_, kinds_;  // scratch for upload()
     // The depth is filtered along x into depthHalf_, then along y into depthSmooth_.
     Texture2D backgroundColor_, sceneDepth_, thickness_, depthRaw_, depthHalf_, depthSmooth_;
     Framebuffer backgroundFbo_, thicknessFbo_, depthFbo_, halfFbo_, smoothFbo_;

@@ -99,6 +99,7 @@ TEST_CASE("a resting block's surface is one region without holes, with the point
     FrameTimings timings;
     const Image surfaceImage = renderer.render(s, o, &timings);
     const Mask surface = notBackground(surfaceImage, o.background);
+    CHECK(renderer.surface().sprayCount() == 0);  // a block's corners are liquid, not spray
 
     REQUIRE(count(points) > 5000);
     CHECK(regions(surface, 1) == 1);  // one connected surface
@@ -177,4 +178,35 @@ TEST_CASE("the depth filter smooths a surface but keeps a block in front of anot
     const glm::vec2 backOnly = rtest::project(Camera(o.camera), {-1.0f, 0.5f, -1.1f}, W, H);
     CHECK_FALSE(rtest::matches(rtest::pixel(img.rgba, W, int(frontCentre.x), int(frontCentre.y)), o.background));
     CHECK_FALSE(rtest::matches(rtest::pixel(img.rgba, W, int(backOnly.x), int(backOnly.y)), o.background));
+}
+
+TEST_CASE("particles with few neighbours are spray: white points, not part of the surface") {
+    OffscreenContext ctx(W, H);
+    HeadlessRenderer renderer(ctx, rtest::shaderDir());
+    renderer.setLegendVisible(false);
+    const float spacing = 0.1f;
+    std::vector<glm::vec3> x;
+    addBlock(x, {-1.2f, -0.4f, -0.3f}, {8, 8, 6}, spacing);
+    const glm::vec3 drop{1.0f, 0.5f, 0.0f}, pair{1.0f, -0.5f, 0.0f};
+    x.push_back(drop);  // alone
+    x.push_back(pair);  // two close together are still spray
+    x.push_back(pair + glm::vec3(spacing, 0.0f, 0.0f));
+    const auto s = rtest::snapshot(x, std::vector<float>(x.size(), 0.5f), 0.5f * spacing);
+    auto o = rtest::plainOptions(W, H);
+    o.mode = sph::RenderMode::Surface;
+    FrameTimings timings;
+    const Image img = renderer.render(s, o, &timings);
+    CHECK(renderer.surface().sprayCount() == 3);
+    const std::vector<float> depth = renderer.surface().rawDepth();
+    const Camera camera(o.camera);
+    for (const glm::vec3& p : {drop, pair}) {
+        const glm::vec2 q = rtest::project(camera, p, W, H);
+        const auto px = rtest::pixel(img.rgba, W, int(q.x), int(q.y));
+        CAPTURE(p.y);
+        CHECK(depth[int(q.y) * W + int(q.x)] == 0.0f);    // not in the surface's depth
+        CHECK((px.r > 150 && px.g > 150 && px.b > 150));  // but drawn, near white
+    }
+    const glm::vec2 inside = rtest::project(camera, {-0.8f, 0.0f, 0.3f}, W, H);
+    CHECK(depth[int(inside.y) * W + int(inside.x)] > 0.0f);
+    CHECK(timings.surfacePasses.spray > 0.0);
 }
