@@ -18,5 +18,5 @@ void main() {
     vec4 clip = uProjection * vec4(vCenterView + normal * uRadius, 1.0);
     gl_FragDepth = 0.5 * (gl_DepthRange.diff * clip.z / clip.w + gl_DepthRange.near + gl_DepthRange.far);
     float light = 0.75 + 0.25 * max(dot(normal, uLightDir), 0.0);
-    fragColor = vec4(vec3(0.92, 0.96, 1.0) * light, 0.85 * (1.0 - r2 * r2));
+    fragColor = vec4(vec3(0.92, 0.96, 1.0) * light, 0.7 * (1.0 - r2 * r2));
 }

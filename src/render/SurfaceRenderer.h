@@ -53,7 +53,7 @@ public:
     // A fluid particle with fewer neighbours than this within two particle spacings (four point
     // radii) is spray. Inside the liquid a particle has about 32; at a face about 17, at an
     // edge of a block 10 and at a corner 7.
-    static constexpr int kSprayNeighbors = 6;
+    static constexpr int kSprayNeighbors = 4;
 
     // Copies the snapshot's positions and kinds into the renderer's buffers and marks spray.
     void upload(const Snapshot& snapshot);
