@@ -4,7 +4,9 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -66,6 +68,14 @@ struct BenchRow {
 }  // namespace
 
 int runBench(const BenchOptions& opt) {
+    if (!opt.csv.empty()) {  // checked before the long run, without truncating an existing file
+        std::FILE* probe = std::fopen(opt.csv.c_str(), "a");
+        if (!probe) {
+            std::fprintf(stderr, "sphsim bench: cannot write %s: %s\n", opt.csv.c_str(), std::strerror(errno));
+            return 2;
+        }
+        std::fclose(probe);
+    }
     const std::string scene = opt.scene.empty() ? dataDir() + "/scripts/dam_break.lua" : opt.scene;
     std::vector<long long> counts = opt.counts;
     if (counts.empty()) counts = {48958, 98958, 210504};

@@ -2,15 +2,34 @@
 
 #include <fmt/core.h>
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 
 namespace sph::app {
 
 StatsCsv::StatsCsv(const std::string& path) : path_(path) {
     file_ = std::fopen(path.c_str(), "w");
-    if (!file_) throw std::runtime_error("cannot write the stats file " + path);
-    std::fprintf(file_, "%s\n", header());
-    std::fflush(file_);
+    if (!file_) throw std::runtime_error("cannot write the stats file " + path + ": " + std::strerror(errno));
+    // Unbuffered: each row goes out in one write, and nothing of a failed row stays behind.
+    std::setvbuf(file_, nullptr, _IONBF, 0);
+    append(std::string(header()) + "\n");
+}
+
+void StatsCsv::append(const std::string& text) {
+    errno = 0;
+    const bool ok = std::fwrite(text.data(), 1, text.size(), file_) == text.size() && std::fflush(file_) == 0;
+    if (ok) {
+        good_ += static_cast<long long>(text.size());
+        return;
+    }
+    const std::string why = errno ? std::strerror(errno) : "write failed";
+    // Cut off what part of the row got out, so the file ends with the last whole row.
+    std::clearerr(file_);
+    if (::ftruncate(::fileno(file_), good_) == 0) std::fseek(file_, good_, SEEK_SET);
+    throw WriteError("cannot write the stats file " + path_ + ": " + why);
 }
 
 StatsCsv::~StatsCsv() {
@@ -26,13 +45,11 @@ const char* StatsCsv::header() {
 void StatsCsv::write(const FrameRecord& r) {
     const FrameStats& f = r.stats;
     const StepStats& s = f.last;
-    fmt::print(file_, "{},{:.9g},{},{:.6g},{:.6g},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.4g},{}\n",
+    append(fmt::format("{},{:.9g},{},{:.6g},{:.6g},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.4g},{}\n",
                f.frame, f.time, f.steps, f.dtMin, f.dtMax, r.fluidParticles, r.obstacleParticles, r.totalMs,
                f.neighborMs, f.simulateMs, r.graphicsUpdateMs, r.drawMs, f.densityErrorMaxOverFrame,
                s.densityErrorMean, s.maxSpeed, s.kineticEnergy, s.nanCount, s.escaped, s.maxAcceleration,
-               s.neighborsPerParticle, r.reloads);
-    std::fflush(file_);
-    if (std::ferror(file_)) throw std::runtime_error("error writing the stats file " + path_);
+               s.neighborsPerParticle, r.reloads));
 }
 
 void RunTotals::add(const FrameRecord& r, double frameSeconds) {

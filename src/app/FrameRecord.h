@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,11 +21,19 @@ struct FrameRecord {
     int reloads = 0;
 };
 
+// A write to an output file failed (a full disk, an I/O error); the message names the file.
+struct WriteError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
 // The stats CSV: one row per frame, flushed after every row so a crashed or killed run keeps
-// what it had.
+// what it had. A row that cannot be written whole is cut off again, so the file never ends in
+// a partial row.
 class StatsCsv {
 public:
-    explicit StatsCsv(const std::string& path);  // throws std::runtime_error naming the path
+    // Throws std::runtime_error naming the path if it cannot be opened, WriteError if the
+    // header cannot be written; write() throws WriteError.
+    explicit StatsCsv(const std::string& path);
     ~StatsCsv();
     StatsCsv(const StatsCsv&) = delete;
     StatsCsv& operator=(const StatsCsv&) = delete;
@@ -32,8 +41,10 @@ public:
     static const char* header();
 
 private:
+    void append(const std::string& text);
     std::FILE* file_ = nullptr;
     std::string path_;
+    long long good_ = 0;  // bytes of whole rows written
 };
 
 // Totals over a run, for the paper's Table 1 (minutes per simulated second) and Table 2

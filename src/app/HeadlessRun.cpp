@@ -1,9 +1,16 @@
 #include "HeadlessRun.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <regex>
 
 #include <fmt/core.h>
 
@@ -30,23 +37,111 @@ render::Image renderFrame(const Simulation& sim, render::HeadlessRenderer& rende
     return image;
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// Whether a file can be created in folder (creating the folder first if needed); why not.
+std::optional<std::string> writableFolder(const fs::path& folder) {
+    std::error_code ec;
+    const fs::path dir = folder.empty() ? fs::path(".") : folder;
+    fs::create_directories(dir, ec);
+    if (ec) return "cannot create the folder: " + ec.message();
+    if (!fs::is_directory(dir, ec)) return "it is not a folder";
+    const fs::path probe = dir / (".sphsim-write-test-" + std::to_string(::getpid()));
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    if (fd < 0) return std::string("cannot create files in it: ") + std::strerror(errno);
+    ::close(fd);
+    ::unlink(probe.c_str());
+    return std::nullopt;
+}
+
+// Whether path is one of the scene's files (the scene or an include).
+bool isSceneFile(const fs::path& path, const std::vector<std::string>& sceneFiles) {
+    std::error_code ec;
+    for (const std::string& f : sceneFiles)
+        if (fs::equivalent(path, f, ec)) return true;
+    return false;
+}
+
+// An output file: not a folder, not a scene file, and its folder can take it; why not.
+std::optional<std::string> outputFileProblem(const fs::path& path, const std::vector<std::string>& sceneFiles) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) return std::string("it is a folder");
+    if (isSceneFile(path, sceneFiles)) return std::string("it is the scene file or a file the scene includes; refusing to overwrite it");
+    if (auto why = writableFolder(path.parent_path())) return "its folder " + path.parent_path().string() + ": " + *why;
+    return std::nullopt;
+}
+
+// A PNG written whole or not at all: to a temporary name beside it, then renamed.
+void writePngAtomic(const fs::path& path, const render::Image& image) {
+    const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".part-" + std::to_string(::getpid()));
+    try {
+        render::writePng(tmp, image.width, image.height, image.rgba);
+    } catch (const std::exception& e) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw WriteError("cannot write " + path.string() + " (" + e.what() + ")");
+    }
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw WriteError("cannot write " + path.string() + ": " + ec.message());
+    }
+}
+
+int badOutput(const std::string& option, const std::string& value, const std::string& why) {
+    std::fprintf(stderr, "sphsim: %s %s: %s\n", option.c_str(), value.c_str(), why.c_str());
+    return kExitBadInput;
+}
+
+}  // namespace
+
 int runHeadless(const RunOptions& opt) {
+    const bool render = !opt.noRender;
+    if (!render && !opt.screenshot.empty())
+        std::fprintf(stderr, "sphsim: --screenshot is ignored with --no-render (nothing is drawn)\n");
+    if (!render && opt.pngEvery > 0)
+        std::fprintf(stderr, "sphsim: --png-every is ignored with --no-render (nothing is drawn)\n");
     std::unique_ptr<Simulation> sim = Simulation::open(opt.scene, opt.sets, opt.watch);
     if (!sim) return kExitBadInput;
     const int frames = opt.frames >= 0 ? opt.frames : sim->scene().output.frames;
     const auto format = parseExportFormat(opt.exportFormat);
-    const bool render = !opt.noRender;
-    if (opt.pngEvery > 0 || opt.exportEvery > 0) std::filesystem::create_directories(opt.outDir);
+
+    // Every output path is checked before the run: exit 2 naming it.
+    const std::vector<std::string>& sceneFiles = sim->sceneFiles();
+    const bool images = render && opt.pngEvery > 0, exports = opt.exportEvery > 0;
+    if (images || exports) {
+        if (auto why = writableFolder(opt.outDir)) return badOutput("--out", opt.outDir, *why);
+        static const std::regex ours(R"((frame_\d{6}\.png)|(particles_\d{6}\.(csv|vtk|ply)))");
+        for (const std::string& f : sceneFiles) {
+            std::error_code ec;
+            const fs::path p(f);
+            if (fs::equivalent(p.parent_path().empty() ? "." : p.parent_path(), opt.outDir, ec) &&
+                std::regex_match(p.filename().string(), ours))
+                return badOutput("--out", opt.outDir, "the run would overwrite the scene's file " + f);
+        }
+    }
+    if (!opt.statsFile.empty())
+        if (auto why = outputFileProblem(opt.statsFile, sceneFiles)) return badOutput("--stats", opt.statsFile, *why);
+    if (render && !opt.screenshot.empty())
+        if (auto why = outputFileProblem(opt.screenshot, sceneFiles))
+            return badOutput("--screenshot", opt.screenshot, *why);
 
     std::unique_ptr<StatsCsv> csv;
     std::unique_ptr<render::OffscreenContext> context;
     std::unique_ptr<render::HeadlessRenderer> renderer;
     try {
-        if (!opt.statsFile.empty()) {
-            const auto parent = std::filesystem::path(opt.statsFile).parent_path();
-            if (!parent.empty()) std::filesystem::create_directories(parent);
-            csv = std::make_unique<StatsCsv>(opt.statsFile);
-        }
+        if (!opt.statsFile.empty()) csv = std::make_unique<StatsCsv>(opt.statsFile);
+    } catch (const WriteError& e) {
+        std::fprintf(stderr, "sphsim: %s\n", e.what());
+        return kExitDiverged;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sphsim: %s\n", e.what());
+        return kExitBadInput;
+    }
+    try {
         if (render) {
             const RenderOptions& ro = sim->renderOptions();
             context = std::make_unique<render::OffscreenContext>(ro.width, ro.height);
@@ -58,11 +153,19 @@ int runHeadless(const RunOptions& opt) {
     }
 
     const Solver& solver = sim->solver();
+    Progress progress(frames, sim->fps(), opt.progress);
     fmt::print(stderr, "sphsim: {} - {} fluid + {} obstacle particles, h = {:g}, spacing = {:.4g}, {} frames at {:g} fps, grid {}\n",
                sim->scene().name, solver.fluidCount(), solver.obstacleCount(), solver.params().smoothingRadius,
                solver.particleSpacing(), frames, sim->fps(), findParam("grid")->format(solver.params()));
+    fmt::print(stderr, "sphsim: plan: neighbours per particle about {:.0f}, solver steps per frame about {:.0f} at the start\n",
+               sim->plan().neighborsPerParticle, sim->plan().stepsPerFrame);
+    // A write that fails during the run: exit 3 naming the file (what was written is whole).
+    auto writeFailed = [&](int f, const std::exception& e) {
+        progress.finish();
+        std::fprintf(stderr, "sphsim: frame %d: %s\n", f, e.what());
+        return kExitDiverged;
+    };
 
-    Progress progress(frames, sim->fps(), opt.progress);
     RunTotals totals;
     Snapshot snapshot;
     render::Image image;
@@ -71,6 +174,10 @@ int runHeadless(const RunOptions& opt) {
         FrameRecord rec;
         try {
             rec.stats = sim->advanceFrame();
+        } catch (const StepLimitError& e) {  // the run got too fast for its resolution
+            progress.finish();
+            std::fprintf(stderr, "sphsim: the simulation failed: %s\n", e.what());
+            return kExitDiverged;
         } catch (const std::exception& e) {  // a motion function failed at run time
             progress.finish();
             std::fprintf(stderr, "sphsim: frame %d: %s\n", f, e.what());
@@ -83,28 +190,34 @@ int runHeadless(const RunOptions& opt) {
             progress.finish();
             std::fprintf(stderr, "sphsim: the simulation failed at frame %d (t = %.4f s): %s\n", f, rec.stats.time,
                          why->c_str());
-            if (csv) csv->write(rec);
+            rec.totalMs = msSince(t0);
+            try {
+                if (csv) csv->write(rec);
+            } catch (const std::exception& e) {
+                std::fprintf(stderr, "sphsim: %s\n", e.what());
+            }
             return kExitDiverged;
         }
         if (render) {
             image = renderFrame(*sim, *renderer, snapshot, rec);
             try {
                 if (opt.pngEvery > 0 && f % opt.pngEvery == 0)
-                    render::writePng(std::filesystem::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image.width,
-                                     image.height, image.rgba);
-                if (f == frames && !opt.screenshot.empty())
-                    render::writePng(opt.screenshot, image.width, image.height, image.rgba);
+                    writePngAtomic(fs::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image);
+                if (f == frames && !opt.screenshot.empty()) writePngAtomic(opt.screenshot, image);
             } catch (const std::exception& e) {
-                std::fprintf(stderr, "sphsim: %s\n", e.what());
-                return kExitBadInput;
+                return writeFailed(f, e);
             }
         }
-        if (opt.exportEvery > 0 && f % opt.exportEvery == 0) {
-            const auto path = std::filesystem::path(opt.outDir) / fmt::format("particles_{:06d}.{}", f, extension(*format));
-            exportParticles(path.string(), *format, solver.particles(), solver.time());
+        try {
+            if (opt.exportEvery > 0 && f % opt.exportEvery == 0) {
+                const auto path = fs::path(opt.outDir) / fmt::format("particles_{:06d}.{}", f, extension(*format));
+                exportParticles(path.string(), *format, solver.particles(), solver.time());
+            }
+            rec.totalMs = msSince(t0);
+            if (csv) csv->write(rec);
+        } catch (const std::exception& e) {
+            return writeFailed(f, e);
         }
-        rec.totalMs = msSince(t0);
-        if (csv) csv->write(rec);
         totals.add(rec, 1.0 / sim->fps());
         progress.update(f, rec.stats.time);
     }

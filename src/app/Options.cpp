@@ -12,6 +12,27 @@
 
 namespace sph::app {
 
+namespace {
+
+// A whole number >= 0, with a message that says so (CLI11's NonNegativeNumber calls a word
+// "not in range" and prints its upper bound as a 309-digit number).
+const CLI::Validator kCount(
+    [](std::string& text) -> std::string {
+        std::size_t used = 0;
+        long long v = -1;
+        try {
+            v = std::stoll(text, &used);
+        } catch (...) {
+            used = 0;
+        }
+        if (used != text.size() || text.empty() || v < 0 || v > 2147483647)
+            return "expects a whole number from 0 to 2147483647, not '" + text + "'";
+        return {};
+    },
+    "COUNT");
+
+}  // namespace
+
 std::string dataDir() {
     if (const char* d = std::getenv("SPHSIM_DATA_DIR")) return d;
     return SPHSIM_SOURCE_DIR;
@@ -30,12 +51,12 @@ CommandLine parseCommandLine(int argc, char** argv) {
     app.add_option("scene", r.scene, "Lua scene file, e.g. scripts/dam_break.lua");
     app.add_flag("--headless", r.headless, "Run without a window: render through OSMesa (offscreen)");
     app.add_option("--frames", r.frames, "Output frames to simulate (default: the scene's output.frames)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(kCount);
     app.add_option("--out", r.outDir, "Output folder for images and exported particles")->capture_default_str();
-    app.add_option("--png-every", r.pngEvery, "Write a PNG every K frames (0 = none)")->check(CLI::NonNegativeNumber);
+    app.add_option("--png-every", r.pngEvery, "Write a PNG every K frames (0 = none)")->check(kCount);
     app.add_option("--stats", r.statsFile, "Write per-frame statistics and timings to this CSV file");
     app.add_option("--export-every", r.exportEvery, "Write the particles every K frames (0 = never)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(kCount);
     app.add_option("--export-format", r.exportFormat, "Particle file format")
         ->check(CLI::IsMember({"csv", "vtk", "ply"}))
         ->capture_default_str();
@@ -43,10 +64,10 @@ CommandLine parseCommandLine(int argc, char** argv) {
         ->allow_extra_args(false);
     app.add_flag("--no-render", r.noRender, "Simulate only: no drawing and no images");
     app.add_option("--threads", threads, "Solver threads (0 = all cores); same as --set threads=N")
-        ->check(CLI::NonNegativeNumber);
+        ->check(kCount);
     app.add_flag("!--no-watch", r.watch, "Do not reload the scene file when it is saved");
     app.add_option("--quit-after-frames", r.quitAfterFrames, "Close the window after N frames (for automation)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(kCount);
     app.add_option("--screenshot", r.screenshot, "Write the last frame's image to this PNG file");
     app.add_flag("!--no-progress", r.progress, "No progress line on stderr");
 

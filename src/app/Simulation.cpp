@@ -1,20 +1,71 @@
 #include "Simulation.h"
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
 namespace sph::app {
 
+// The motion an obstacle runs now. One installed by a reload keeps the motion it replaced, and
+// gives way to it for good when it throws.
+struct Simulation::MotionGuard {
+    ObstacleMotion primary, fallback;
+    bool hasFallback = false;
+    std::atomic<bool> failed{false};
+    std::string name;
+    ObstacleMotion effective() const { return failed ? fallback : primary; }
+};
+
+namespace {
+
+constexpr double kPlanMinSeconds = 1.0;
+
+double planSeconds(const SceneDesc& d) {
+    return std::max(kPlanMinSeconds, d.output.frames / std::max(d.output.fps, 1e-9));
+}
+
+}  // namespace
+
 Simulation::Simulation(std::string scenePath, script::Overrides overrides)
     : path_(std::move(scenePath)), overrides_(std::move(overrides)) {
     scene_ = script::loadScene(path_, overrides_);
+    plan_ = requirePlausible(scene_.desc, scene_.desc.output.fps, planSeconds(scene_.desc));
     solver_ = std::make_unique<Solver>(scene_.desc);
     render_ = scene_.desc.render;
     fps_ = scene_.desc.output.fps;
+    guards_ = guardsOf(scene_.desc);
 }
 
-Simulation::~Simulation() = default;
+Simulation::~Simulation() {
+    if (pending_.valid()) pending_.wait();
+}
+
+std::vector<std::shared_ptr<Simulation::MotionGuard>> Simulation::guardsOf(const SceneDesc& d) {
+    std::vector<std::shared_ptr<Simulation::MotionGuard>> out;
+    for (const ObstacleDesc& o : d.obstacles) {
+        auto g = std::make_shared<Simulation::MotionGuard>();
+        g->primary = o.motion;
+        g->name = o.name;
+        out.push_back(std::move(g));
+    }
+    return out;
+}
+
+void Simulation::setParams(const SolverParams& p) {
+    SceneDesc d = scene_.desc;
+    d.params = p;
+    ScenePlan plan = planScene(d, fps_, planSeconds(d));
+    // The particles stay: neighbours follow from the running spacing.
+    plan.spacing = solver_->particleSpacing();
+    const double r = p.smoothingRadius / plan.spacing;
+    plan.neighborsPerParticle = 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+    d.file.clear();  // the message is about the parameters, not a line of the file
+    d.fluids.clear();
+    if (auto why = sph::checkPlan(d, plan)) throw SceneError(*why);
+    solver_->setParams(p);
+    plan_ = plan;
+}
 
 std::unique_ptr<Simulation> Simulation::open(const std::string& scenePath, const script::Overrides& overrides,
                                              bool watch) {
@@ -35,43 +86,141 @@ void Simulation::enableHotReload() {
 }
 
 bool Simulation::pollReload() {
-    if (!watcher_ || !watcher_->takeChange()) return false;
-    applyReload();
+    reportFallbacks();
+    bool handled = false;
+    if (pending_.valid()) {
+        if (pending_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+        applyReload(pending_.get());
+        handled = true;
+    }
+    if (watcher_ && watcher_->takeChange()) startReload();
+    return handled;
+}
+
+bool Simulation::finishReload() {
+    if (!pending_.valid()) return false;
+    applyReload(pending_.get());
     return true;
 }
 
-bool Simulation::applyReload() {
-    // A reload builds a complete new scene from the file; only if every part of it is valid is
-    // it swapped in. A broken edit leaves the running simulation exactly as it was.
-    try {
-        script::LoadedScene next = script::loadScene(path_, overrides_);
-        if (next.desc.obstacles.size() != solver_->obstacles().size())
-            throw SceneError("the edit changes the number of obstacles (" + std::to_string(solver_->obstacles().size()) +
-                             " -> " + std::to_string(next.desc.obstacles.size()) + "): reset to rebuild the scene");
-        solver_->setParams(next.desc.params);  // validates first, throws before changing anything
-        solver_->setObstacleMotions(next.desc.obstacles);
-        solver_->setPlanes(next.desc.planes);
-        render_ = next.desc.render;
-        if (watcher_) watcher_->setFiles(next.files);
-        scene_ = std::move(next);
-        ++reload_.reloads;
-        reload_.lastError.clear();
-        reload_.errorFile.clear();
-        reload_.errorLine = 0;
-        reload_.lastReloadTime = solver_->time();
-        reload_.lastReloadWall = std::chrono::system_clock::now();
-        std::fprintf(stderr, "sphsim: reloaded %s at t = %.4f s (reload %d)\n", path_.c_str(), solver_->time(),
-                     reload_.reloads);
-        return true;
-    } catch (const script::ScriptError& e) {
-        recordError(e.what(), e.file(), e.line());
-        if (watcher_ && !e.files().empty()) watcher_->setFiles(e.files());
-    } catch (const std::exception& e) {
-        recordError(path_ + ": " + e.what(), path_, 0);
+void Simulation::startReload() {
+    const double t = solver_->time(), fps = fps_;
+    const std::size_t obstacles = solver_->obstacles().size();
+    const double spacing = solver_->particleSpacing();
+    pending_ = std::async(std::launch::async, [path = path_, overrides = overrides_, t, fps, obstacles, spacing] {
+        Loaded out;
+        try {
+            script::LoadedScene next = script::loadScene(path, overrides);
+            out.files = next.files;
+            if (next.desc.obstacles.size() != obstacles)
+                throw SceneError("the edit changes the number of obstacles (" + std::to_string(obstacles) + " -> " +
+                                 std::to_string(next.desc.obstacles.size()) + "): reset to rebuild the scene");
+            // The particles stay, so the neighbours follow from the running spacing.
+            ScenePlan plan = planScene(next.desc, fps, planSeconds(next.desc));
+            plan.spacing = spacing;
+            const double r = next.desc.params.smoothingRadius / spacing;
+            plan.neighborsPerParticle = 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+            if (auto why = sph::checkPlan(next.desc, plan)) throw SceneError(*why);
+            // Every new motion must work now and a little ahead, before it is swapped in.
+            for (const ObstacleDesc& o : next.desc.obstacles)
+                if (o.motion)
+                    for (const double dt : {0.0, 1.0 / fps, 10.0 / fps}) o.motion(t + dt);
+            out.scene = std::move(next);
+            out.ok = true;
+        } catch (const script::ScriptError& e) {
+            out.error = e.what();
+            out.errorFile = e.file();
+            out.errorLine = e.line();
+            if (!e.files().empty()) out.files = e.files();
+        } catch (const std::exception& e) {
+            out.error = path + ": " + e.what();
+            out.errorFile = path;
+        }
+        return out;
+    });
+}
+
+bool Simulation::applyReload(Loaded loaded) {
+    // A reload was built completely in the background; it is swapped in only if every part of
+    // it is valid, and a broken edit leaves the running simulation exactly as it was.
+    if (loaded.ok) {
+        try {
+            script::LoadedScene& next = loaded.scene;
+            // The motions once more at the time reached while the scene loaded.
+            for (const ObstacleDesc& o : next.desc.obstacles)
+                if (o.motion) o.motion(solver_->time());
+            solver_->setParams(next.desc.params);  // validates first, throws before changing anything
+            std::vector<std::shared_ptr<MotionGuard>> guards = guardsOf(next.desc);
+            std::vector<ObstacleDesc> obstacles = next.desc.obstacles;
+            for (std::size_t o = 0; o < obstacles.size(); ++o) {
+                MotionGuard& g = *guards[o];
+                g.fallback = guards_[o]->effective();
+                g.hasFallback = true;
+                if (!g.primary) continue;  // stands still
+                obstacles[o].motion = [guard = guards[o], log = fallbackLog_](double t) -> ObstaclePose {
+                    if (!guard->failed) {
+                        try {
+                            return guard->primary(t);
+                        } catch (const std::exception& e) {
+                            guard->failed = true;
+                            FallbackLog::Entry entry{
+                                std::string(e.what()) + " -- back to this obstacle's motion from the last good scene",
+                                "", 0};
+                            if (const auto* se = dynamic_cast<const script::ScriptError*>(&e)) {
+                                entry.file = se->file();
+                                entry.line = se->line();
+                            }
+                            std::lock_guard lock(log->mutex);
+                            log->entries.push_back(std::move(entry));
+                        }
+                    }
+                    return guard->fallback ? guard->fallback(t) : ObstaclePose{};
+                };
+            }
+            solver_->setObstacleMotions(obstacles);
+            solver_->setPlanes(next.desc.planes);
+            guards_ = std::move(guards);
+            render_ = next.desc.render;
+            if (watcher_) watcher_->setFiles(next.files);
+            scene_ = std::move(next);
+            ++reload_.reloads;
+            reload_.lastError.clear();
+            reload_.errorFile.clear();
+            reload_.errorLine = 0;
+            reload_.lastReloadTime = solver_->time();
+            reload_.lastReloadWall = std::chrono::system_clock::now();
+            std::fprintf(stderr, "sphsim: reloaded %s at t = %.4f s (reload %d)\n", path_.c_str(), solver_->time(),
+                         reload_.reloads);
+            reportFallbacks();
+            return true;
+        } catch (const script::ScriptError& e) {
+            loaded.error = e.what();
+            loaded.errorFile = e.file();
+            loaded.errorLine = e.line();
+        } catch (const std::exception& e) {
+            loaded.error = path_ + ": " + e.what();
+            loaded.errorFile = path_;
+            loaded.errorLine = 0;
+        }
     }
+    recordError(loaded.error, loaded.errorFile, loaded.errorLine);
+    if (watcher_ && !loaded.files.empty()) watcher_->setFiles(loaded.files);
     ++reload_.failures;
     std::fprintf(stderr, "sphsim: reload rejected, still running the last good scene: %s\n", reload_.lastError.c_str());
     return false;
+}
+
+void Simulation::reportFallbacks() {
+    std::vector<FallbackLog::Entry> entries;
+    {
+        std::lock_guard lock(fallbackLog_->mutex);
+        entries.swap(fallbackLog_->entries);
+    }
+    for (const auto& e : entries) {
+        ++reload_.motionFallbacks;
+        recordError(e.message, e.file, e.line);
+        std::fprintf(stderr, "sphsim: %s\n", e.message.c_str());
+    }
 }
 
 void Simulation::recordError(const std::string& message, const std::string& file, int line) {
@@ -84,6 +233,8 @@ void Simulation::reset(const script::Overrides& sceneParams) {
     // The reset reads the file as it is now, so a save seen by the watcher before this point
     // needs no reload of its own afterwards.
     if (watcher_) watcher_->takeChange();
+    if (pending_.valid()) pending_.wait();
+    pending_ = {};
     script::Overrides overrides = overrides_;
     for (const auto& [name, value] : sceneParams) {
         std::erase_if(overrides, [&](const auto& o) { return o.first == name; });
@@ -93,6 +244,7 @@ void Simulation::reset(const script::Overrides& sceneParams) {
     std::unique_ptr<Solver> solver;
     try {
         next = script::loadScene(path_, overrides);
+        plan_ = requirePlausible(next.desc, next.desc.output.fps, planSeconds(next.desc));
         solver = std::make_unique<Solver>(next.desc);
     } catch (const script::ScriptError& e) {
         recordError(e.what(), e.file(), e.line());
@@ -103,6 +255,7 @@ void Simulation::reset(const script::Overrides& sceneParams) {
         throw;
     }
     solver_ = std::move(solver);
+    guards_ = guardsOf(next.desc);
     render_ = next.desc.render;
     fps_ = next.desc.output.fps;
     if (watcher_) watcher_->setFiles(next.files);
@@ -117,10 +270,22 @@ void Simulation::reset(const script::Overrides& sceneParams) {
 
 FrameStats Simulation::advanceFrame(const std::function<void()>& betweenSteps) {
     const double frameEnd = (frame_ + 1) / fps_;
+    long long steps = 0;
     FrameStats f = solver_->advanceTo(frameEnd, [&] {
+        if (++steps > kMaxStepsPerFrame) {
+            const StepStats& s = solver_->lastStep();
+            char msg[512];
+            std::snprintf(msg, sizeof msg,
+                          "frame %d needs more than %.0f solver steps (dt = %.3g s at t = %.4f s; fastest fluid "
+                          "particle %.3g m/s, speed of sound %.3g m/s): the scene moves too fast for its "
+                          "smoothing_radius",
+                          frame_ + 1, kMaxStepsPerFrame, s.dt, solver_->time(), s.maxSpeed, s.maxSoundSpeed);
+            throw StepLimitError(msg);
+        }
         pollReload();
         if (betweenSteps) betweenSteps();
     });
+    reportFallbacks();
     f.frame = ++frame_;
     return f;
 }

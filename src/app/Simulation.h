@@ -7,12 +7,15 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <future>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "FileWatcher.h"
+#include "ScenePlan.h"
 #include "SceneLoader.h"
 #include "Snapshot.h"
 #include "Solver.h"
@@ -25,8 +28,14 @@ struct ReloadStatus {
     std::string lastError;         // "file:line: message" of the last rejected edit, "" if none
     std::string errorFile;         // where that error is (empty: not tied to a file)
     int errorLine = 0;             // its line (0: the file as a whole)
+    int motionFallbacks = 0;       // reloaded motions that failed later and gave way to the last good ones
     double lastReloadTime = -1.0;  // simulated time when the last reload took effect
     std::chrono::system_clock::time_point lastReloadWall{};
+};
+
+// A frame that needs more solver steps than the plan allows (ScenePlan.h): the run stops.
+struct StepLimitError : std::runtime_error {
+    using std::runtime_error::runtime_error;
 };
 
 class Simulation {
@@ -50,15 +59,24 @@ public:
     FrameStats advanceFrame(const std::function<void()>& betweenSteps = {});
     std::optional<std::string> divergence(const FrameStats& f) const { return solver_->divergence(f.last); }
 
-    // Applies a reload now if the watcher saw a change (true if it tried).
+    // Hot reload runs in two halves. When the watcher sees a save, the new scene is loaded,
+    // checked (ScenePlan) and its motions called at the current time and a little ahead, on a
+    // background thread, so stepping never waits for it. At a later step boundary, a scene
+    // that passed everything is swapped in; one that did not is rejected, and the run goes on
+    // with the last good scene. Returns true when a reload was applied or rejected now.
+    // A motion installed by a reload that throws later gives way to the motion it replaced,
+    // reported on stderr and in reloadStatus().lastError, and the run goes on.
     bool pollReload();
+    // Waits for a reload being loaded in the background and handles it (tests).
+    bool finishReload();
     // Reloads the script and rebuilds all particles from it (the "reset" of the window).
     // sceneParams (NAME=VALUE of the scene's param() declarations) replace the command line's
     // values for those names from now on. Throws ScriptError or SceneError and then leaves the
     // running scene, and the overrides, as they were. Only between frames.
     void reset(const script::Overrides& sceneParams = {});
-    // Applies new solver parameters (validated; throws SceneError, changing nothing).
-    void setParams(const SolverParams& p) { solver_->setParams(p); }
+    // Applies new solver parameters (validated, also against the plan's limits; throws
+    // SceneError, changing nothing).
+    void setParams(const SolverParams& p);
 
     // Copies what the renderer needs; out.serial becomes this simulation's next serial, so
     // serials increase across all the buffers a caller fills in turn.
@@ -88,9 +106,35 @@ public:
     const script::Overrides& overrides() const { return overrides_; }
     const ReloadStatus& reloadStatus() const { return reload_; }
     const std::string& scenePath() const { return path_; }
+    // The scene file and every file it includes (outputs may not overwrite them).
+    const std::vector<std::string>& sceneFiles() const { return scene_.files; }
+    // The plan of the scene as loaded (neighbours per particle, steps per frame).
+    const ScenePlan& plan() const { return plan_; }
+
+    static constexpr double kMaxStepsPerFrame = PlanLimits{}.maxStepsPerFrame;
 
 private:
-    bool applyReload();
+    struct Loaded {  // a reload's outcome, built in the background
+        bool ok = false;
+        script::LoadedScene scene;
+        std::string error, errorFile;
+        int errorLine = 0;
+        std::vector<std::string> files;  // to watch, also when it failed
+    };
+    struct MotionGuard;
+    struct FallbackLog {
+        struct Entry {
+            std::string message, file;
+            int line = 0;
+        };
+        std::mutex mutex;
+        std::vector<Entry> entries;
+    };
+
+    static std::vector<std::shared_ptr<MotionGuard>> guardsOf(const SceneDesc& d);
+    void startReload();
+    bool applyReload(Loaded loaded);
+    void reportFallbacks();
     void recordError(const std::string& message, const std::string& file, int line);
 
     std::string path_;
@@ -100,6 +144,10 @@ private:
     std::unique_ptr<script::FileWatcher> watcher_;
     RenderOptions render_;
     ReloadStatus reload_;
+    ScenePlan plan_;
+    std::future<Loaded> pending_;  // a reload being loaded
+    std::vector<std::shared_ptr<MotionGuard>> guards_;  // per obstacle: the motion running now
+    std::shared_ptr<FallbackLog> fallbackLog_ = std::make_shared<FallbackLog>();
     int frame_ = 0;
     double fps_ = 120.0;
     int resets_ = 0;

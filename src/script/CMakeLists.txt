@@ -1,6 +1,7 @@
 # The scene layer: Lua scene files -> sph::SceneDesc, in a sandboxed Lua state.
 add_library(sph_script STATIC
   LuaState.cpp
+  SandboxLib.cpp
   LuaValue.cpp
   TableReader.cpp
   LuaMotion.cpp

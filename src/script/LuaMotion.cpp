@@ -28,6 +28,23 @@ std::optional<glm::vec3> readTriple(lua_State* L, int index) {
 
 std::string describe(lua_State* L, int index) {
     const int t = lua_type(L, index);
+    if (t == LUA_TTABLE && lua_rawlen(L, index) == 3) {
+        for (int k = 1; k <= 3; ++k) {
+            const int type = lua_rawgeti(L, index, k);
+            const double v = lua_tonumber(L, -1);
+            lua_pop(L, 1);
+            char buf[96];
+            if (type != LUA_TNUMBER) {
+                std::snprintf(buf, sizeof buf, "a table whose entry %d is a %s", k, lua_typename(L, type));
+                return buf;
+            }
+            if (!std::isfinite(v)) {
+                std::snprintf(buf, sizeof buf, "a table whose entry %d is %s", k,
+                              std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
+                return buf;
+            }
+        }
+    }
     if (t == LUA_TTABLE) return "a table of " + std::to_string(lua_rawlen(L, index)) + " entries";
     return std::string(t == LUA_TNIL ? "" : "a ") + lua_typename(L, t);
 }
@@ -51,7 +68,7 @@ sph::ObstacleMotion makeLuaMotion(std::shared_ptr<LuaState> state, const LuaValu
         lua_rawgeti(L, LUA_REGISTRYINDEX, ref);
         lua_pushnumber(L, t);
         try {
-            state->call(1, 2, state->limits().callInstructions);
+            state->call(1, 2, state->callBudget());
         } catch (const ScriptError& e) {
             throw ScriptError(e.file(), e.line(), prefix + e.message());
         }

@@ -2,7 +2,12 @@
 
 #include <lua.hpp>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
@@ -11,14 +16,19 @@
 #include <fstream>
 #include <sstream>
 
+#include "SandboxLib.h"
+
 namespace sph::script {
 
 namespace {
 
 constexpr int kMaxIncludeDepth = 32;
+constexpr long long kHookEvery = 10'000;  // instructions between looks at the wall clock
 
-int hookCount(long long budget) {
-    return static_cast<int>(std::clamp<long long>(budget, 1, INT_MAX));
+long long nowNs() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
 // How Lua shows a file chunk name in messages (luaO_chunkid): in full when it fits in
@@ -40,17 +50,75 @@ int lineAt(const std::string& s, std::size_t pos, std::size_t& after) {
     return line;
 }
 
-bool readFile(const std::string& path, std::string& text) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return false;
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-    return !in.bad();
+std::string sizeText(double bytes) {
+    char buf[64];
+    if (bytes >= 1024.0 * 1024.0) std::snprintf(buf, sizeof buf, "%.3g MiB", bytes / (1024.0 * 1024.0));
+    else std::snprintf(buf, sizeof buf, "%.0f bytes", bytes);
+    return buf;
+}
+
+// Reads a scene file: a regular file (not a folder, device or FIFO, also behind a symbolic
+// link) of at most maxBytes. Opened without blocking, so a FIFO cannot hang the reader.
+// Returns "" on success, else why not.
+std::string readScriptFile(const std::string& path, std::size_t maxBytes, std::string& text) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) return std::strerror(errno);
+    struct stat st {};
+    std::string why;
+    if (::fstat(fd, &st) != 0) {
+        why = std::strerror(errno);
+    } else if (!S_ISREG(st.st_mode)) {
+        why = S_ISDIR(st.st_mode)    ? "it is a folder, not a file"
+              : S_ISFIFO(st.st_mode) ? "it is a FIFO, not a regular file"
+                                     : "it is a device or special file, not a regular file";
+    } else if (static_cast<unsigned long long>(st.st_size) > maxBytes) {
+        why = "the file is " + sizeText(static_cast<double>(st.st_size)) + ", over the limit of " +
+              sizeText(static_cast<double>(maxBytes));
+    } else {
+        text.assign(static_cast<std::size_t>(st.st_size), '\0');
+        std::size_t got = 0;
+        while (why.empty()) {
+            if (got == text.size()) text.resize(std::min(maxBytes + 1, text.size() + 65536));
+            const ssize_t r = ::read(fd, text.data() + got, text.size() - got);
+            if (r < 0 && errno == EINTR) continue;
+            if (r < 0) why = std::strerror(errno);
+            else if (r == 0) break;
+            else got += static_cast<std::size_t>(r);
+            if (got > maxBytes)
+                why = "the file grows past the limit of " + sizeText(static_cast<double>(maxBytes));
+        }
+        text.resize(got);
+    }
+    ::close(fd);
+    return why;
+}
+
+// Whether path lies in the folder root (both absolute and canonical) or below it.
+bool isWithin(const std::filesystem::path& path, const std::filesystem::path& root) {
+    auto p = path.begin(), r = root.begin();
+    for (; r != root.end(); ++r, ++p) {
+        if (r->empty() && std::next(r) == root.end()) return true;  // a trailing separator
+        if (p == path.end() || *p != *r) return false;
+    }
+    return true;
+}
+
+std::string canonicalFolder(const std::string& file) {
+    std::error_code ec;
+    std::filesystem::path folder = std::filesystem::path(file).parent_path();
+    if (folder.empty()) folder = ".";
+    auto c = std::filesystem::weakly_canonical(std::filesystem::absolute(folder, ec), ec);
+    return ec ? std::string() : c.string();
 }
 
 void copyTruncated(char* dst, std::size_t size, const std::string& src) {
     std::snprintf(dst, size, "%s", src.c_str());
+}
+
+std::string formatSeconds(double s) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", s);
+    return buf;
 }
 
 }  // namespace
@@ -67,14 +135,12 @@ LuaState::LuaState(LuaLimits limits) : limits_(limits) {
         return 0;
     });
     openSafeLibraries();
-    activeBudget_ = limits_.callInstructions;
-    lua_sethook(L_, &LuaState::countHook, LUA_MASKCOUNT, hookCount(activeBudget_));
+    arm(callBudget());
 }
 
 LuaState::~LuaState() {
     // Finalizers (__gc) run in lua_close; the budget keeps a looping one from hanging exit.
-    activeBudget_ = limits_.callInstructions;
-    lua_sethook(L_, &LuaState::countHook, LUA_MASKCOUNT, hookCount(activeBudget_));
+    arm(callBudget());
     lua_close(L_);
 }
 
@@ -97,15 +163,62 @@ void* LuaState::allocate(void* ud, void* ptr, std::size_t osize, std::size_t nsi
     return p;
 }
 
+void LuaState::arm(LuaBudget budget) {
+    activeBudget_ = budget.instructions;
+    instructionsLeft_ = budget.instructions;
+    activeSeconds_ = budget.seconds;
+    deadlineNs_ = nowNs() + static_cast<long long>(std::min(budget.seconds, 1e6) * 1e9);
+    expired_ = expiredByTime_ = false;
+    setHookCount();
+}
+
+void LuaState::setHookCount() {
+    hookCount_ = expired_ ? 1 : static_cast<int>(std::clamp<long long>(std::min(instructionsLeft_, kHookEvery), 1, INT_MAX));
+    lua_sethook(L_, &LuaState::countHook, LUA_MASKCOUNT, hookCount_);
+}
+
 void LuaState::countHook(lua_State* L, lua_Debug* ar) {
     LuaState& self = of(L);
+    self.instructionsLeft_ -= self.hookCount_;
+    const bool outOfInstructions = self.instructionsLeft_ <= 0;
+    const bool outOfTime = !outOfInstructions && nowNs() > self.deadlineNs_;
+    if (!self.expired_) {
+        if (!outOfInstructions && !outOfTime) {
+            self.setHookCount();
+            return;
+        }
+        self.expired_ = true;
+        self.expiredByTime_ = outOfTime;
+    }
     lua_getinfo(L, "Sl", ar);
     // From now on every instruction fails, so a script cannot catch the error with pcall and
     // carry on with a fresh budget.
-    lua_sethook(L, &LuaState::countHook, LUA_MASKCOUNT, 1);
-    lua_pushfstring(L, "%s:%d: instruction limit of %I exceeded (runaway loop?)", ar->short_src,
-                    ar->currentline, static_cast<lua_Integer>(self.activeBudget_));
+    self.setHookCount();
+    if (self.expiredByTime_)
+        lua_pushfstring(L, "%s:%d: time limit of %s s exceeded (runaway loop?)", ar->short_src, ar->currentline,
+                        formatSeconds(self.activeSeconds_).c_str());
+    else
+        lua_pushfstring(L, "%s:%d: instruction limit of %I exceeded (runaway loop?)", ar->short_src,
+                        ar->currentline, static_cast<lua_Integer>(self.activeBudget_));
     lua_error(L);
+}
+
+void LuaState::checkWork(lua_State* L, double work, const char* what, const char* detail) {
+    LuaState& self = of(L);
+    char msg[512];
+    msg[0] = 0;
+    if (self.expired_ || nowNs() > self.deadlineNs_) {
+        if (!self.expired_) self.expiredByTime_ = true;
+        self.expired_ = true;
+        self.setHookCount();
+        std::snprintf(msg, sizeof msg, "%s: time limit of %s s exceeded (runaway loop?)", what,
+                      formatSeconds(self.activeSeconds_).c_str());
+    } else if (!(work <= static_cast<double>(self.activeBudget_))) {
+        std::snprintf(msg, sizeof msg, "%s: %s needs up to %.3g steps in the worst case, over the budget of %lld", what,
+                      detail, work, self.activeBudget_);
+    }
+    // No C++ object with a destructor is alive here: luaL_error does not return.
+    if (msg[0]) luaL_error(L, "%s", msg);
 }
 
 int LuaState::messageHandler(lua_State* L) {
@@ -184,6 +297,8 @@ void LuaState::openSafeLibraries() {
 
     lua_pushcfunction(L, &LuaState::include);
     lua_setglobal(L, "include");
+
+    installBoundedFunctions(L, limits_.maxFileBytes);
 }
 
 const LuaState::Chunk& LuaState::addChunk(const std::string& name, std::string text) {
@@ -213,7 +328,8 @@ const std::string* LuaState::sourceText(std::string_view chunk) const {
 void LuaState::runFile(const std::string& path) {
     recordFile(path);
     std::string text;
-    if (!readFile(path, text)) throw ScriptError(path, 0, "cannot read the scene file");
+    const std::string why = readScriptFile(path, limits_.maxFileBytes, text);
+    if (!why.empty()) throw ScriptError(path, 0, "cannot read the scene file: " + why);
     run(text, path);
 }
 
@@ -223,6 +339,7 @@ void LuaState::runString(const std::string& source, const std::string& chunkname
 
 void LuaState::run(const std::string& text, const std::string& chunkname) {
     mainChunk_ = chunkname;
+    root_ = canonicalFolder(chunkname);
     const Chunk& chunk = addChunk(chunkname, text);
     const std::string source = "@" + chunkname;
     const int status =
@@ -230,7 +347,7 @@ void LuaState::run(const std::string& text, const std::string& chunkname) {
     if (status != LUA_OK) throw errorFromStack(status);
     includeStack_.assign(1, chunkname);
     try {
-        call(0, 0, limits_.loadInstructions);
+        call(0, 0, loadBudget());
     } catch (...) {
         includeStack_.clear();
         throw;
@@ -238,18 +355,16 @@ void LuaState::run(const std::string& text, const std::string& chunkname) {
     includeStack_.clear();
 }
 
-int LuaState::call(int nargs, int nresults, long long instructionBudget) {
+int LuaState::call(int nargs, int nresults, LuaBudget budget) {
     lua_State* L = L_;
     const int base = lua_gettop(L) - nargs;  // the function
     lua_pushcfunction(L, &LuaState::messageHandler);
     lua_insert(L, base);
     errorPlaceCaptured_ = false;
-    activeBudget_ = instructionBudget;
-    lua_sethook(L, &LuaState::countHook, LUA_MASKCOUNT, hookCount(instructionBudget));
+    arm(budget);
     const int status = lua_pcall(L, nargs, nresults, base);
     // Code that runs outside any call (finalizers) gets the small budget.
-    activeBudget_ = limits_.callInstructions;
-    lua_sethook(L, &LuaState::countHook, LUA_MASKCOUNT, hookCount(activeBudget_));
+    arm(callBudget());
     if (status != LUA_OK) {
         ScriptError error = errorFromStack(status);
         lua_settop(L, base - 1);
@@ -275,8 +390,15 @@ int LuaState::include(lua_State* L) {
             if (p.is_relative())
                 p = std::filesystem::path(self.includeStack_.back()).parent_path() / p;
             path = p.lexically_normal().string();
-            std::string text;
-            if (std::find(self.includeStack_.begin(), self.includeStack_.end(), path) !=
+            std::string text, why;
+            std::error_code ec;
+            const auto resolved = std::filesystem::weakly_canonical(std::filesystem::absolute(p, ec), ec);
+            if (ec || self.root_.empty() || !isWithin(resolved, self.root_)) {
+                copyTruncated(error, sizeof error,
+                              "include('" + std::string(lua_tostring(L, 1)) + "'): '" + path +
+                                  "' is outside the scene's folder " + self.root_ +
+                                  " (includes must lie in that folder or below it)");
+            } else if (std::find(self.includeStack_.begin(), self.includeStack_.end(), path) !=
                 self.includeStack_.end()) {
                 std::string cycle;
                 for (const auto& f : self.includeStack_) cycle += f + " -> ";
@@ -285,8 +407,9 @@ int LuaState::include(lua_State* L) {
                 copyTruncated(error, sizeof error, "includes nested too deep");
             } else {
                 self.recordFile(path);
-                if (!readFile(path, text)) {
-                    copyTruncated(error, sizeof error, "include(): cannot read '" + path + "'");
+                why = readScriptFile(path, self.limits_.maxFileBytes, text);
+                if (!why.empty()) {
+                    copyTruncated(error, sizeof error, "include(): cannot read '" + path + "': " + why);
                 } else {
                     const Chunk& chunk = self.addChunk(path, std::move(text));
                     const std::string source = "@" + path;

@@ -4,13 +4,19 @@
 // touch the machine: base (without dofile/loadfile; load accepts text only), string (without
 // dump), table, math, utf8 and an os table holding only clock, time and date. There is no io,
 // no package/require, no debug library and no way to load binary chunks (bytecode can break out
-// of the VM). Two budgets keep a broken scene from hanging or exhausting the program: an
-// instruction limit (one for loading the scene, a smaller one for every call of a motion
-// function) and a memory cap enforced by the allocator.
+// of the VM). Budgets keep a broken scene from hanging or exhausting the program: an
+// instruction limit and a wall-clock limit (one pair for loading the scene, a smaller one for
+// every call of a motion function) and a memory cap enforced by the allocator. The C functions
+// that can run long without executing a Lua instruction (string.find/match/gmatch/gsub on
+// patterns that backtrack, string.rep, table.move, table.sort, load of huge text) are replaced
+// by wrappers that estimate their worst case first and refuse one over the budget
+// (SandboxLib.h), and check the wall clock, so every entry point ends within its time limit.
 //
 // include("other.lua") runs another file, resolved relative to the folder of the file that
-// calls it, and returns what that file returns. Every file read is recorded so the watcher can
-// reload the scene when any of them is saved.
+// calls it, and returns what that file returns. The file must lie in the main scene file's
+// folder or below it, after '..' and symbolic links are resolved; it must be a regular file of
+// at most LuaLimits::maxFileBytes (the main file too). Every file read is recorded so the
+// watcher can reload the scene when any of them is saved.
 #pragma once
 
 #include <cstddef>
@@ -31,6 +37,15 @@ struct LuaLimits {
     long long loadInstructions = 100'000'000;  // the scene file with its includes, about 0.3 s
     long long callInstructions = 1'000'000;    // each call of a motion function
     std::size_t memoryBytes = std::size_t(256) << 20;
+    double loadSeconds = 5.0;   // wall clock for the scene with its includes
+    double callSeconds = 0.25;  // wall clock for each call of a motion function
+    std::size_t maxFileBytes = std::size_t(4) << 20;  // the scene file and each include
+};
+
+// One budget: instructions and wall-clock seconds.
+struct LuaBudget {
+    long long instructions = 0;
+    double seconds = 0.0;
 };
 
 class LuaState {
@@ -48,10 +63,17 @@ public:
     void runFile(const std::string& path);
     void runString(const std::string& source, const std::string& chunkname);
 
-    // Calls the function below nargs arguments on the stack, protected, under an instruction
-    // budget; returns the number of results left on the stack (nresults may be LUA_MULTRET).
+    // Calls the function below nargs arguments on the stack, protected, under a budget;
+    // returns the number of results left on the stack (nresults may be LUA_MULTRET).
     // On error the function and its arguments are removed and a ScriptError is thrown.
-    int call(int nargs, int nresults, long long instructionBudget);
+    int call(int nargs, int nresults, LuaBudget budget);
+    LuaBudget loadBudget() const { return {limits_.loadInstructions, limits_.loadSeconds}; }
+    LuaBudget callBudget() const { return {limits_.callInstructions, limits_.callSeconds}; }
+
+    // For the sandbox's C functions: raises a Lua error (never returns) if the wall-clock
+    // limit has passed, or if work (in steps comparable to instructions) exceeds the budget of
+    // the running entry point. what names the function in the message.
+    static void checkWork(lua_State* L, double work, const char* what, const char* detail);
 
     // The main file (when run from a file) and every file include() tried to read, in order,
     // without duplicates; a missing include is listed too, so creating it triggers a reload.
@@ -96,6 +118,8 @@ private:
 
     static void* allocate(void* ud, void* ptr, std::size_t osize, std::size_t nsize);
     static void countHook(lua_State* L, lua_Debug* ar);
+    void arm(LuaBudget budget);
+    void setHookCount();
     static int messageHandler(lua_State* L);
     static int include(lua_State* L);
     static int textOnlyLoad(lua_State* L);
@@ -110,7 +134,14 @@ private:
     LuaLimits limits_;
     std::size_t memoryUsed_ = 0;
     bool capEnabled_ = true;
-    long long activeBudget_ = 0;
+    long long activeBudget_ = 0;      // instructions of the running entry point
+    long long instructionsLeft_ = 0;
+    int hookCount_ = 1;               // the count the hook was last set with
+    double activeSeconds_ = 0.0;
+    long long deadlineNs_ = 0;        // steady clock
+    bool expired_ = false;            // a limit was hit: every further instruction fails
+    bool expiredByTime_ = false;      // ... and it was the wall clock
+    std::string root_;                // includes must lie in this folder (canonical)
     bool loading_ = false;
     std::mutex mutex_;
 

@@ -116,6 +116,8 @@ int paramImpl(lua_State* L, ErrorText& err) {
             lua_pop(L, 1);
         }
     }
+    if (std::isnan(value)) return err.set(call + "the default is not a number (nan)"), 0;
+    if (std::isnan(lo) || std::isnan(hi)) return err.set(call + "min and max must be numbers, not nan"), 0;
     if (lo > hi) return err.set(call + "min " + fmtNumber(lo) + " is above max " + fmtNumber(hi)), 0;
     for (const auto& d : ctx->declared)
         if (d.param.name == name)

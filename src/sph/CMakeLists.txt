@@ -10,6 +10,7 @@ add_library(sph STATIC
   SolverPairs.cpp
   Export.cpp
   WallIntegrals.cpp
+  ScenePlan.cpp
 )
 target_include_directories(sph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph PUBLIC glm::glm OpenMP::OpenMP_CXX)

@@ -1,6 +1,11 @@
 #include "Export.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <memory>
 #include <numeric>
 #include <stdexcept>
@@ -24,10 +29,36 @@ const char* extension(ExportFormat f) {
     return "dat";
 }
 
+namespace {
+
+void writeParticles(std::FILE* f, ExportFormat format, const ParticleSet& ps, double time);
+
+}  // namespace
+
 void exportParticles(const std::string& path, ExportFormat format, const ParticleSet& ps, double time) {
-    std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "w"), &std::fclose);
-    if (!file) throw std::runtime_error("cannot write " + path);
-    std::FILE* f = file.get();
+    // Written whole or not at all: to a temporary name in the same folder, then renamed.
+    const std::filesystem::path target(path);
+    const std::filesystem::path tmp =
+        target.parent_path() / ("." + target.filename().string() + ".part-" + std::to_string(::getpid()));
+    std::FILE* f = std::fopen(tmp.c_str(), "w");
+    if (!f) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+    errno = 0;
+    writeParticles(f, format, ps, time);
+    bool ok = std::fflush(f) == 0 && !std::ferror(f);
+    const int writeErrno = errno;
+    ok = std::fclose(f) == 0 && ok;
+    std::error_code ec;
+    if (ok) std::filesystem::rename(tmp, target, ec);
+    if (!ok || ec) {
+        const std::string why = ec ? ec.message() : std::strerror(writeErrno ? writeErrno : EIO);
+        std::filesystem::remove(tmp, ec);
+        throw std::runtime_error("cannot write " + path + ": " + why);
+    }
+}
+
+namespace {
+
+void writeParticles(std::FILE* f, ExportFormat format, const ParticleSet& ps, double time) {
     const std::size_t n = ps.size();
     std::vector<std::uint32_t> byId(n);
     for (std::size_t i = 0; i < n; ++i) byId[ps.id[i]] = static_cast<std::uint32_t>(i);
@@ -69,7 +100,8 @@ void exportParticles(const std::string& path, ExportFormat format, const Particl
         }
         break;
     }
-    if (std::ferror(f)) throw std::runtime_error("error writing " + path);
 }
+
+}  // namespace
 
 }  // namespace sph

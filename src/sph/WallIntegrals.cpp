@@ -1,5 +1,6 @@
 #include "WallIntegrals.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sph {
@@ -54,7 +55,13 @@ const UnitTables& unitTables() {
 float WallIntegrals::calibrate(float spacing) {
     // The lattice sum of Poly6 over the layers beyond the wall, for a particle half a spacing
     // from it, as a fraction of the sum over the whole lattice, against the continuum integral.
-    const double h = h_, s = spacing, h2 = h * h;
+    // The ratio depends on h/spacing only, and the lattice sum costs (h/spacing)^3: beyond
+    // kMaxRatio (where the two agree to well under 1 %) it is taken at kMaxRatio, so a tiny
+    // spacing cannot stall the set-up.
+    constexpr double kMaxRatio = 32.0;
+    const double h = h_, h2 = h * h;
+    if (!(spacing > 0.0f) || !(h > 0.0)) return scale_ = 1.0f;
+    const double s = h / std::min(h / spacing, kMaxRatio);
     const int n = static_cast<int>(std::ceil(h / s)) + 1;
     double beyond = 0.0, total = 0.0;
     for (int a = -n; a <= n; ++a)
@@ -67,7 +74,7 @@ float WallIntegrals::calibrate(float spacing) {
                 if (c * s + 0.5 * s < 0.0) beyond += w;  // layers below the wall at -s/2
             }
     scale_ = 1.0f;
-    const float continuum = density(0.5f * spacing);
+    const float continuum = density(static_cast<float>(0.5 * s));
     scale_ = continuum > 0.0f && total > 0.0 ? static_cast<float>(beyond / total) / continuum : 1.0f;
     return scale_;
 }

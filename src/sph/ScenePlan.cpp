@@ -1,0 +1,138 @@
+#include "ScenePlan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "Solver.h"  // SceneError
+
+namespace sph {
+
+namespace {
+
+std::string num(double v) {
+    char buf[64];
+    if (std::fabs(v) >= 1000.0 && std::fabs(v) < 1e9) std::snprintf(buf, sizeof buf, "%.0f", v);
+    else std::snprintf(buf, sizeof buf, "%.3g", v);
+    return buf;
+}
+
+std::string place(const SceneDesc& scene, int line) {
+    if (scene.file.empty()) return "";
+    return line > 0 ? scene.file + ":" + std::to_string(line) + ": " : scene.file + ": ";
+}
+
+}  // namespace
+
+double blockSpacing(const FluidBlock& f) {
+    const glm::dvec3 size = glm::dvec3(f.max) - glm::dvec3(f.min);
+    if (!(size.x > 0 && size.y > 0 && size.z > 0)) return 0.0;
+    if (f.count <= 0) return f.spacing;
+    const double s = std::cbrt(size.x * size.y * size.z / static_cast<double>(f.count));
+    const double nx = std::max(1.0, std::round(size.x / s)), nz = std::max(1.0, std::round(size.z / s));
+    return std::cbrt(size.x / nx * s * (size.z / nz));
+}
+
+ScenePlan planScene(const SceneDesc& scene, double fps, double seconds) {
+    ScenePlan plan;
+    const SolverParams& p = scene.params;
+    const double h = p.smoothingRadius;
+    for (const FluidBlock& f : scene.fluids) {
+        const double s = blockSpacing(f);
+        if (plan.spacing == 0.0) plan.spacing = s;
+        if (f.count > 0) plan.fluidParticles += f.count;
+        else if (s > 0) {
+            const glm::dvec3 size = glm::dvec3(f.max) - glm::dvec3(f.min);
+            plan.fluidParticles += static_cast<long long>(std::min(
+                1e18, std::max(1.0, std::floor(size.x / s)) * std::max(1.0, std::floor(size.y / s)) *
+                          std::max(1.0, std::floor(size.z / s))));
+        }
+        const double v = glm::length(glm::dvec3(f.velocity));
+        if (v > plan.maxSpeed) plan.maxSpeed = v;
+    }
+    if (plan.spacing > 0.0) {
+        const double r = h / plan.spacing;
+        plan.neighborsPerParticle = 4.0 / 3.0 * 3.14159265358979323846 * r * r * r;
+    }
+
+    // The obstacles' speeds: their velocity where the motion gives one, else the displacement
+    // over one frame, at 65 times across the run.
+    const double frame = 1.0 / std::max(fps, 1e-9);
+    const double span = std::clamp(seconds, frame, 3600.0);
+    for (const ObstacleDesc& o : scene.obstacles) {
+        if (!o.motion) continue;
+        for (int k = 0; k <= 64; ++k) {
+            const double t = span * k / 64.0;
+            try {
+                const ObstaclePose a = o.motion(t);
+                double v = 0.0;
+                if (a.hasVelocity) v = glm::length(glm::dvec3(a.velocity));
+                const ObstaclePose b = o.motion(t + frame);
+                v = std::max(v, glm::length(glm::dvec3(b.position) - glm::dvec3(a.position)) / frame);
+                if (std::isfinite(v) && v > plan.maxSpeed) {
+                    plan.maxSpeed = v;
+                    plan.fastest = o.name.empty() ? "an obstacle" : "obstacle '" + o.name + "'";
+                }
+            } catch (...) {
+                break;  // the run reports a failing motion with its file and line
+            }
+        }
+    }
+
+    plan.soundSpeed = eosSoundSpeed(p);
+    // The solver's velocity and sound-speed criteria (Solver::timeStepCriteria); the
+    // acceleration one is not known before the run.
+    const double C = p.courantFactor;
+    double dt = C * h / std::max(1.0, plan.maxSpeed);
+    if (plan.soundSpeed > 0.0) dt = std::min(dt, C * h / plan.soundSpeed);
+    plan.timeStep = std::min(dt, p.maxTimeStep);
+    if (plan.timeStep > 0.0) plan.stepsPerFrame = std::ceil(frame / plan.timeStep - 1e-9);
+    return plan;
+}
+
+std::optional<std::string> checkPlan(const SceneDesc& scene, const ScenePlan& plan, const PlanLimits& limits) {
+    const double h = scene.params.smoothingRadius;
+    for (const FluidBlock& f : scene.fluids) {
+        for (const Plane& pl : scene.planes) {
+            // Wholly outside: even the block's corner furthest into the domain is beyond the plane.
+            glm::vec3 best;
+            for (int a = 0; a < 3; ++a) best[a] = pl.normal[a] >= 0 ? f.max[a] : f.min[a];
+            if (pl.signedDistance(best) < 0.0f) {
+                char n[96];
+                std::snprintf(n, sizeof n, "(%g, %g, %g) at offset %g", pl.normal.x, pl.normal.y, pl.normal.z,
+                              pl.offset);
+                return place(scene, f.line) + "the fluid block from (" + num(f.min.x) + ", " + num(f.min.y) + ", " +
+                       num(f.min.z) + ") to (" + num(f.max.x) + ", " + num(f.max.y) + ", " + num(f.max.z) +
+                       ") lies wholly outside the domain (beyond the boundary plane with normal " + n + ")";
+            }
+        }
+    }
+    if (plan.neighborsPerParticle > limits.maxNeighborsPerParticle) {
+        const int line = scene.fluids.empty() ? 0 : scene.fluids[0].line;
+        return place(scene, line) + "about " + num(plan.neighborsPerParticle) +
+               " neighbours per particle (smoothing_radius " + num(h) + " m over a particle spacing of " +
+               num(plan.spacing) + " m; the limit is " + num(limits.maxNeighborsPerParticle) +
+               "): lower smoothing_radius or use fewer particles (a coarser spacing); h = 2 spacings gives 34";
+    }
+    if (plan.stepsPerFrame > limits.maxStepsPerFrame) {
+        int line = 0;
+        for (const ObstacleDesc& o : scene.obstacles)
+            if (!plan.fastest.empty() && plan.fastest.find("'" + o.name + "'") != std::string::npos) line = o.line;
+        const std::string why = plan.maxSpeed > std::max(1.0, plan.soundSpeed)
+                                    ? (plan.fastest.empty() ? "the fluid starts" : plan.fastest + " moves") +
+                                          std::string(" at up to ") + num(plan.maxSpeed) + " m/s"
+                                    : "the speed of sound is " + num(plan.soundSpeed) + " m/s";
+        return place(scene, line) + "about " + num(plan.stepsPerFrame) + " solver steps per output frame (" + why +
+               ", so dt = " + num(plan.timeStep) + " s at smoothing_radius " + num(h) + " m; the limit is " +
+               num(limits.maxStepsPerFrame) + ")";
+    }
+    return std::nullopt;
+}
+
+ScenePlan requirePlausible(const SceneDesc& scene, double fps, double seconds, const PlanLimits& limits) {
+    ScenePlan plan = planScene(scene, fps, seconds);
+    if (auto why = checkPlan(scene, plan, limits)) throw SceneError(*why);
+    return plan;
+}
+
+}  // namespace sph
