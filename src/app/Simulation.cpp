@@ -80,8 +80,8 @@ std::unique_ptr<Simulation> Simulation::open(const std::string& scenePath, const
     return sim;
 }
 
-void Simulation::enableHotReload() {
-    if (!watcher_) watcher_ = std::make_unique<script::FileWatcher>();
+void Simulation::enableHotReload(std::chrono::milliseconds interval) {
+    if (!watcher_) watcher_ = std::make_unique<script::FileWatcher>(interval);
     watcher_->start(scene_.files);
 }
 

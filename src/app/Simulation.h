@@ -49,8 +49,9 @@ public:
     static std::unique_ptr<Simulation> open(const std::string& scenePath, const script::Overrides& overrides,
                                             bool watch);
 
-    // Watches the scene file and its includes; a save is applied at the next step boundary.
-    void enableHotReload();
+    // Watches the scene file and its includes (looking every interval); a save is applied at
+    // a step boundary once it has loaded.
+    void enableHotReload(std::chrono::milliseconds interval = std::chrono::milliseconds(100));
 
     // Advances to the next output frame (1/fps later). Pending reloads, and then betweenSteps
     // when given (the window's queued commands), run before every step. betweenSteps must not
