@@ -140,7 +140,7 @@ TEST_CASE("a slow or costly reload never pauses stepping and is rejected within 
     // The issue's 60,000-character gsub, and a pattern bomb in a motion: refused with their line.
     apptest::writeFile(path, replaced(scene, "scene {", "local s = ('a'):rep(60000):gsub('(a*)*b', '')\nscene {"));
     REQUIRE(stepUntilHandled(sim) > 0);
-    CHECK(sim.reloadStatus().lastError.find("tank.lua:2: string.gsub") != std::string::npos);
+    CHECK(sim.reloadStatus().lastError.find("tank.lua:3: string.gsub") != std::string::npos);
     apptest::writeFile(path, replaced(scene, kMotion,
                                       "string.find(('a'):rep(26), ('a?'):rep(26) .. ('a'):rep(26)) return {0, 0, 0}"));
     REQUIRE(stepUntilHandled(sim) > 0);
