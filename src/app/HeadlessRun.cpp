@@ -34,6 +34,8 @@ render::Image renderFrame(const Simulation& sim, render::HeadlessRenderer& rende
     render::Image image = renderer.render(snapshot, sim.renderOptions(), &timings);
     rec.graphicsUpdateMs = fillMs + 1000.0 * timings.uploadSeconds;
     rec.drawMs = 1000.0 * timings.drawSeconds;
+    rec.drawn = true;
+    rec.surfacePasses = timings.surfacePasses;
     return image;
 }
 
@@ -198,12 +200,14 @@ int runHeadless(const RunOptions& opt) {
             }
             return kExitDiverged;
         }
-        if (render) {
+        // Only frames that are written are drawn.
+        const bool png = opt.pngEvery > 0 && f % opt.pngEvery == 0;
+        const bool screenshot = f == frames && !opt.screenshot.empty();
+        if (render && (png || screenshot)) {
             image = renderFrame(*sim, *renderer, snapshot, rec);
             try {
-                if (opt.pngEvery > 0 && f % opt.pngEvery == 0)
-                    writePngAtomic(fs::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image);
-                if (f == frames && !opt.screenshot.empty()) writePngAtomic(opt.screenshot, image);
+                if (png) writePngAtomic(fs::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image);
+                if (screenshot) writePngAtomic(opt.screenshot, image);
             } catch (const std::exception& e) {
                 return writeFailed(f, e);
             }

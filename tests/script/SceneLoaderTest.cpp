@@ -106,6 +106,7 @@ TEST_CASE("a full scene gives the expected SceneDesc") {
     CHECK(r.camera.eye == glm::vec3(3, 2, 8));
     CHECK(r.camera.fovDegrees == 50.0f);
     CHECK(r.colorBy == sph::ColorBy::Density);
+    CHECK(r.mode == sph::RenderMode::Points);  // the default
     // color_range is the color_by mode's; color_ranges sets others; the rest stay automatic.
     CHECK(r.range(sph::ColorBy::Density).min == 0.0f);
     CHECK(r.range(sph::ColorBy::Density).max == 5.0f);
