@@ -46,6 +46,9 @@ struct ColorRange {
     bool automatic() const { return !(max > min); }
 };
 
+// points: the paper's sphere-shaded sprites; surface: a screen-space liquid surface.
+enum class RenderMode : int { Points = 0, Surface = 1 };
+
 struct CameraDesc {
     glm::vec3 eye{3.0f, 2.0f, 6.0f};
     glm::vec3 target{0.0f};
@@ -54,6 +57,7 @@ struct CameraDesc {
 };
 
 struct RenderOptions {
+    RenderMode mode = RenderMode::Points;
     CameraDesc camera;
     ColorBy colorBy = ColorBy::Speed;
     std::array<ColorRange, kColorModeCount> ranges{};  // one per colour mode, all automatic by default

@@ -24,6 +24,7 @@ add_library(sph STATIC
   shapes/Motion.cpp
   shapes/ShapeBodies.cpp
   Vorticity.cpp
+  ScenePlan.cpp
 )
 target_include_directories(sph PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph PUBLIC glm::glm OpenMP::OpenMP_CXX PRIVATE tinyobjloader::tinyobjloader)
