@@ -167,7 +167,7 @@ std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::sh
     // obstacles in the stats): a reload may add or remove shapes without renumbering boxes.
     std::vector<const LuaValue*> shapes;
     for (const LuaValue* item : items) {
-        if (item->kind != "box") { shapes.push_back(item); continue; }
+        if (isShapeKind(item->kind)) { shapes.push_back(item); continue; }
         TableReader b(*item, "box", {"name", "min", "max", "spacing", "motion"});
         sph::ObstacleDesc o;
         o.name = b.string("name").value_or("box" + std::to_string(out.size() + 1));

@@ -211,9 +211,11 @@ std::vector<const LuaValue*> TableReader::list(std::string_view key, const std::
     for (std::size_t i = 0; i < v->items.size(); ++i) {
         const LuaValue& item = v->items[i];
         const std::string where = quoted(key) + " entry " + std::to_string(i + 1);
-        if (item.type != LuaValue::Type::Table || !allowed(item.kind))
-            failAt(item, "expected " + names + " for " + where + ", got " +
-                             (item.kind.empty() ? item.typeName() : "a " + item.kind + "{}"));
+        if (item.type != LuaValue::Type::Table)
+            failAt(item, "expected " + names + " for " + where + ", got " + item.typeName());
+        if (!item.kind.empty() && !allowed(item.kind))
+            failAt(item, where + " is a " + item.kind + "{}; " + std::string(key) + " takes " + names);
+
         out.push_back(&item);
     }
     return out;

@@ -46,8 +46,8 @@ public:
     // The values of a list key: a table of items, each a table (made by itemKind{} if the
     // scene used a constructor); a single itemKind{} table is accepted as a list of one.
     std::vector<const LuaValue*> list(std::string_view key, const std::string& itemKind) const;
-    // The same for a list whose items may be made by any of kinds (the first names a single item
-    // in messages).
+    // The same for a list whose items may be made by any of kinds; a plain table (no
+    // constructor) is accepted too and stands for the first kind.
     std::vector<const LuaValue*> list(std::string_view key, const std::vector<std::string_view>& kinds) const;
 
     // Sub-reader for a table-valued key, named context in messages ("context.key" if empty).

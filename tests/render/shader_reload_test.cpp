@@ -23,7 +23,7 @@ void write(const fs::path& path, const std::string& text, int secondsAhead) {
 }
 
 void copyShaders(const fs::path& to) {
-    for (const char* name : {"particle.vert", "particle.frag", "box.vert", "box.frag"})
+    for (const char* name : {"particle.vert", "particle.frag", "box.vert", "box.frag", "solid.vert", "solid.frag"})
         fs::copy_file(rtest::shaderDir() / name, to / name);
 }
 

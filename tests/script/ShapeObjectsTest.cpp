@@ -89,7 +89,7 @@ TEST_CASE("shape objects: bad values are errors at their key") {
               .find("'axis' must not be zero") != std::string::npos);
     CHECK(std::string(error("sphere { name = 'a', position = {0.5, 0.5, 0.5}, radius = 1 }, sphere { name = 'a', position = {0, 0, 0}, radius = 1 }"))
               .find("used twice") != std::string::npos);
-    CHECK(std::string(error("plane { normal = {0, 1, 0}, point = {0, 0, 0} }")).find("expected box{...}, sphere{...}") != std::string::npos);
+    CHECK(std::string(error("plane { normal = {0, 1, 0}, point = {0, 0, 0} }")).find("obstacles takes box{...}, sphere{...}") != std::string::npos);
     // Motions: a box of particles cannot turn; a pose table with a typo names it.
     CHECK(std::string(error("box { min = {0.5, 0.5, 0.5}, max = {0.6, 0.6, 0.6}, motion = function(t) return { rotation = { axis = {0, 1, 0}, angle = t } } end }"))
               .find("can only translate") != std::string::npos);
