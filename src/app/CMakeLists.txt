@@ -11,6 +11,8 @@ add_library(sph_app STATIC
   SimulationThread.cpp
   Recorder.cpp
   Panels.cpp
+  KeyBindings.cpp
+  WindowInput.cpp
   WindowRun.cpp
 )
 target_include_directories(sph_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

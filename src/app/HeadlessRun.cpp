@@ -13,6 +13,7 @@
 #include "ImageWriter.h"
 #include "OffscreenContext.h"
 #include "Progress.h"
+#include "Recorder.h"
 #include "Stopwatch.h"
 #include "Simulation.h"
 
@@ -41,7 +42,9 @@ int runHeadless(const RunOptions& opt) {
     std::unique_ptr<StatsCsv> csv;
     std::unique_ptr<render::OffscreenContext> context;
     std::unique_ptr<render::HeadlessRenderer> renderer;
+    Recorder video;
     try {
+        if (!opt.video.empty() && !render) throw std::runtime_error("--video needs rendering: drop --no-render");
         if (!opt.statsFile.empty()) {
             const auto parent = std::filesystem::path(opt.statsFile).parent_path();
             if (!parent.empty()) std::filesystem::create_directories(parent);
@@ -51,6 +54,11 @@ int runHeadless(const RunOptions& opt) {
             const RenderOptions& ro = sim->renderOptions();
             context = std::make_unique<render::OffscreenContext>(ro.width, ro.height);
             renderer = std::make_unique<render::HeadlessRenderer>(*context, std::filesystem::path(dataDir()) / "shaders");
+            if (!opt.video.empty()) {
+                const auto parent = std::filesystem::path(opt.video).parent_path();
+                if (!parent.empty()) std::filesystem::create_directories(parent);
+                video.startVideo(opt.video, ro.width & ~1, ro.height & ~1, sim->fps());  // even sizes for the encoder
+            }
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sphsim: %s\n", e.what());
@@ -94,6 +102,11 @@ int runHeadless(const RunOptions& opt) {
                                      image.height, image.rgba);
                 if (f == frames && !opt.screenshot.empty())
                     render::writePng(opt.screenshot, image.width, image.height, image.rgba);
+                if (video.active()) {
+                    if (image.width != video.width() || image.height != video.height())
+                        image = render::crop(image, video.width(), video.height());
+                    video.add(f, image.rgba);
+                }
             } catch (const std::exception& e) {
                 std::fprintf(stderr, "sphsim: %s\n", e.what());
                 return kExitBadInput;
@@ -109,6 +122,14 @@ int runHeadless(const RunOptions& opt) {
         progress.update(f, rec.stats.time);
     }
     progress.finish();
+    if (video.active()) {
+        const int n = video.stop();
+        if (video.failed()) {
+            std::fprintf(stderr, "sphsim: ffmpeg failed writing %s\n", opt.video.c_str());
+            return kExitDiverged;
+        }
+        std::fprintf(stderr, "sphsim: wrote %s (%d frames)\n", opt.video.c_str(), n);
+    }
     if (frames > 0) printPaperTables(stdout, totals);
     if (sim->reloadStatus().reloads || sim->reloadStatus().failures)
         fmt::print("\nscene reloads applied: {}, rejected: {}\n", sim->reloadStatus().reloads, sim->reloadStatus().failures);

@@ -48,6 +48,9 @@ CommandLine parseCommandLine(int argc, char** argv) {
     app.add_option("--quit-after-frames", r.quitAfterFrames, "Close the window after N frames (for automation)")
         ->check(CLI::NonNegativeNumber);
     app.add_option("--screenshot", r.screenshot, "Write the last frame's image to this PNG file");
+    app.add_option("--video", r.video, "Headless: record every rendered frame into this video file (needs ffmpeg)");
+    app.add_option("--ui-map", r.uiMap,
+                   "Window: keep this file listing where the view and each parameter's control are (for scripted tests)");
     app.add_flag("!--no-progress", r.progress, "No progress line on stderr");
 
     CLI::App* bench = app.add_subcommand("bench", "Time the paper's dam break for each grid and thread count");

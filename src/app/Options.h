@@ -22,6 +22,8 @@ struct RunOptions {
     bool watch = true;
     int quitAfterFrames = -1;  // window: close after this many frames
     std::string screenshot;    // written at the end of the run
+    std::string video;         // headless: every rendered frame into this video (ffmpeg)
+    std::string uiMap;         // window: where the controls are, for scripted GUI tests
     bool progress = true;
 };
 

@@ -7,7 +7,7 @@
 
 #include <imgui.h>
 
-#include "WindowRun.h"
+#include "KeyBindings.h"
 
 namespace sph::app {
 
@@ -15,6 +15,7 @@ namespace {
 
 const ImVec4 kErrorColor(1.0f, 0.45f, 0.4f, 1.0f);
 const ImVec4 kDimColor(0.65f, 0.65f, 0.68f, 1.0f);
+const ImVec4 kChangedColor(1.0f, 0.8f, 0.35f, 1.0f);  // a parameter that differs from the script
 const char* const kSeriesNames[] = {"total", "neighbour search", "simulation update", "graphics update", "draw"};
 
 float seriesValue(const FrameTimingRow& r, int s) {
@@ -138,64 +139,86 @@ double Panels::shown(const std::string& key, double published, std::uint64_t app
     return it->second.first;
 }
 
-PanelActions Panels::draw(const SimFrame& frame, const TimingHistory& timings, const UiInfo& ui) {
-    PanelActions actions;
-    if (visible) {
-        const ImGuiViewport* vp = ImGui::GetMainViewport();
-        const float w = vp->WorkSize.x, h = vp->WorkSize.y;
+const std::vector<Panels::Tab>& Panels::tabs() {
+    static const std::vector<Tab> list = {
+        {"Parameters", &Panels::drawParameters},
+        {"Timings", &Panels::drawTimings},
+        {"Diagnostics", &Panels::drawDiagnostics},
+        {"Script", &Panels::drawScript},
+    };
+    return list;
+}
 
-        ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-        ImGui::SetNextWindowSize(ImVec2(400, std::max(200.0f, h - 16)), ImGuiCond_FirstUseEver);
-        if (ImGui::Begin("Parameters")) {
+PanelLayout Panels::layout(float width, float height) const {
+    PanelLayout l;
+    l.width = width;
+    l.height = height;
+    const ImGuiStyle& style = ImGui::GetStyle();
+    l.statusHeight = std::min(height, 2.0f * ImGui::GetTextLineHeightWithSpacing() + 2.0f * style.WindowPadding.y);
+    // Narrow enough to leave most of a small window to the view, wide enough for the sliders.
+    if (visible) l.sidebarWidth = std::min(std::clamp(width * 0.3f, 250.0f, 380.0f), width * 0.5f);
+    return l;
+}
+
+PanelActions Panels::draw(const SimFrame& frame, const TimingHistory& timings, const UiInfo& ui,
+                          const PanelLayout& layout) {
+    PanelActions actions;
+    const ImGuiWindowFlags docked = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                    ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoSavedSettings |
+                                    ImGuiWindowFlags_NoBringToFrontOnFocus;
+    if (visible && layout.sidebarWidth > 0.0f) {
+        ImGui::SetNextWindowPos(ImVec2(0, 0), ImGuiCond_Always);
+        ImGui::SetNextWindowSize(ImVec2(layout.sidebarWidth, std::max(1.0f, layout.height - layout.statusHeight)),
+                                 ImGuiCond_Always);
+        if (ImGui::Begin("##sidebar", nullptr, docked)) {
             drawRunControls(frame.status, ui, actions);
-            drawParameters(frame);
+            // The Script tab comes to the front by itself when an edit is rejected: that is when
+            // it matters.
+            const bool problem = !frame.status.reload.lastError.empty() || !ui.shaderErrors.empty();
+            const bool showScript = problem && !lastProblem_;
+            lastProblem_ = problem;
+            const Context context{frame, timings, ui, actions};
+            if (ImGui::BeginTabBar("##panels")) {
+                for (const Tab& tab : tabs()) {
+                    const bool select = showScript && std::string_view(tab.name) == "Script";
+                    if (ImGui::BeginTabItem(tab.name, nullptr, select ? ImGuiTabItemFlags_SetSelected : 0)) {
+                        ImGui::BeginChild(tab.name);
+                        (this->*tab.draw)(context);
+                        ImGui::EndChild();
+                        ImGui::EndTabItem();
+                    }
+                }
+                ImGui::EndTabBar();
+            }
         }
         ImGui::End();
-
-        // Timings on the right below the legend; Diagnostics and Script start as title bars at
-        // the top, between the Parameters and the legend, and open downwards over the view.
-        const float rightX = std::max(416.0f, w - 388.0f);
-        ImGui::SetNextWindowPos(ImVec2(rightX, h * 0.42f), ImGuiCond_FirstUseEver);
-        ImGui::SetNextWindowSize(ImVec2(380, std::max(200.0f, h * 0.58f - 8)), ImGuiCond_FirstUseEver);
-        if (ImGui::Begin("Timings")) drawTimings(frame, timings, ui);
-        ImGui::End();
-
-        ImGui::SetNextWindowPos(ImVec2(416, 8), ImGuiCond_FirstUseEver);
-        ImGui::SetNextWindowSize(ImVec2(360, 340), ImGuiCond_FirstUseEver);
-        ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
-        if (ImGui::Begin("Diagnostics")) drawDiagnostics(frame);
-        ImGui::End();
-
-        // The script panel opens by itself when an edit is rejected: that is when it matters.
-        ImGui::SetNextWindowPos(ImVec2(416, 38), ImGuiCond_FirstUseEver);
-        ImGui::SetNextWindowSize(ImVec2(360, 240), ImGuiCond_FirstUseEver);
-        ImGui::SetNextWindowCollapsed(true, ImGuiCond_FirstUseEver);
-        const bool problem = !frame.status.reload.lastError.empty() || !ui.shaderErrors.empty() ||
-                             !frame.status.runError.empty();
-        if (problem && problem != lastProblem_) ImGui::SetNextWindowCollapsed(false, ImGuiCond_Always);
-        lastProblem_ = problem;
-        if (ImGui::Begin("Script")) drawScript(frame.status, ui);
-        ImGui::End();
     }
+    drawStatusBar(frame, ui, layout);
     if (showHelp) drawHelp();
     return actions;
 }
 
 void Panels::drawRunControls(const SimStatus& s, const UiInfo& ui, PanelActions& actions) {
-    if (ImGui::Button(s.paused ? "Resume" : "Pause", ImVec2(70, 0))) sim_.togglePause();
+    if (ImGui::Button(s.paused ? "Resume" : "Pause", ImVec2(60, 0))) sim_.togglePause();
     tooltip("Space");
     ImGui::SameLine();
     if (ImGui::Button("Step")) sim_.step();
     tooltip("N: one output frame, then pause");
     ImGui::SameLine();
-    if (ImGui::Button("Reset")) sim_.reset();
-    tooltip("R: rebuild the scene from the script as it is now");
+    if (ImGui::Button("Restart")) sim_.restart();
+    tooltip("R: restart with the current parameters: the particles are rebuilt from the script, the parameters "
+            "stay as they are now");
     ImGui::SameLine();
+    if (ImGui::Button("Reload script")) sim_.reset();
+    tooltip("L: reload from the script: particles and parameters as the file says (edited parameters are lost)");
     if (ImGui::Button("Screenshot")) actions.screenshot = true;
     tooltip("P: write the view (without the panels) as a PNG");
     ImGui::SameLine();
-    if (ImGui::Button(ui.recording ? "Stop rec" : "Record")) actions.toggleRecording = true;
+    if (ImGui::Button(ui.recording ? "Stop recording" : "Record")) actions.toggleRecording = true;
     tooltip("V: record every displayed frame (a video when ffmpeg is on PATH, else PNG files)");
+    ImGui::SameLine();
+    if (ImGui::Button("Camera")) actions.resetCamera = true;
+    tooltip("Home: back to the scene's camera");
 
     bool realTime = s.realTime;
     if (ImGui::Checkbox("real time", &realTime)) sim_.setRealTime(realTime);
@@ -210,31 +233,77 @@ void Panels::drawRunControls(const SimStatus& s, const UiInfo& ui, PanelActions&
         pending("speed", speed, sim_.setSpeed(speed));
     ImGui::EndDisabled();
     tooltip("+ / -: double or halve the simulated seconds per wall second");
-
-    ImGui::Text("t = %.3f s   frame %d   %s", s.time, s.frame, s.paused ? "PAUSED" : (s.behind ? "behind real time" : "running"));
-    if (!s.runError.empty()) {
-        ImGui::PushStyleColor(ImGuiCol_Text, kErrorColor);
-        ImGui::TextWrapped("%s", s.runError.c_str());
-        ImGui::PopStyleColor();
-    }
-    if (!ui.message.empty()) ImGui::TextColored(kDimColor, "%s", ui.message.c_str());
-    ImGui::Separator();
 }
 
-void Panels::drawParameters(const SimFrame& frame) {
+void Panels::drawStatusBar(const SimFrame& frame, const UiInfo& ui, const PanelLayout& layout) {
+    const SimStatus& s = frame.status;
+    ImGui::SetNextWindowPos(ImVec2(0, layout.height - layout.statusHeight), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(layout.width, layout.statusHeight), ImGuiCond_Always);
+    const ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
+                                   ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing |
+                                   ImGuiWindowFlags_NoBringToFrontOnFocus | ImGuiWindowFlags_NoNav;
+    if (ImGui::Begin("##status", nullptr, flags)) {
+        // Line 1: the one thing to know now. Errors first; never more than one line, so nothing
+        // else in the window moves when it changes.
+        std::string text;
+        bool error = true;
+        if (!s.runError.empty()) text = s.runError;
+        else if (!s.commandError.empty()) text = s.commandError;
+        else if (!s.reload.lastError.empty()) text = "scene edit rejected (still running the last good scene): " + s.reload.lastError;
+        else if (!ui.shaderErrors.empty()) text = "shader error (the last good version is in use): " + ui.shaderErrors;
+        else {
+            text = ui.message;
+            error = false;
+        }
+        const std::string firstLine = text.substr(0, text.find('\n'));
+        ImGui::PushStyleColor(ImGuiCol_Text, error ? kErrorColor : kDimColor);
+        ImGui::TextUnformatted(firstLine.empty() ? " " : firstLine.c_str());
+        ImGui::PopStyleColor();
+        if (!text.empty() && ImGui::IsItemHovered()) {
+            ImGui::BeginTooltip();
+            ImGui::PushTextWrapPos(ImGui::GetFontSize() * 40.0f);
+            ImGui::TextUnformatted(text.c_str());
+            ImGui::PopTextWrapPos();
+            ImGui::EndTooltip();
+        }
+
+        // Line 2: the key hint, then where the run is and how fast, right-aligned.
+        ImGui::TextColored(kDimColor, "%s", kHintLine);
+        const double rate = s.paused ? 0.0 : s.framesPerSecond;
+        char state[256];
+        std::snprintf(state, sizeof state, "t = %.3f s   frame %d   %s   |   display %.0f fps   |   simulation %.0f frames/s (%.2fx real time)",
+                      s.time, s.frame, s.paused ? "PAUSED" : (s.behind ? "behind real time" : "running"), ui.displayFps,
+                      rate, rate / std::max(s.fps, 1e-9));
+        const float w = ImGui::CalcTextSize(state).x;
+        ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20.0f, ImGui::GetWindowContentRegionMax().x - w));
+        ImGui::TextUnformatted(state);
+    }
+    ImGui::End();
+}
+
+std::string Panels::controlMap(const PanelLayout& layout) const {
+    std::string out;
+    char line[256];
+    std::snprintf(line, sizeof line, "view %.0f %.0f %.0f %.0f\n", layout.viewX0(), layout.viewY0(), layout.viewX1(),
+                  layout.viewY1());
+    out += line;
+    for (const auto& [name, r] : controls_) {
+        std::snprintf(line, sizeof line, "%s %.0f %.0f %.0f %.0f\n", name.c_str(), r.x0, r.y0, r.x1, r.y1);
+        out += line;
+    }
+    return out;
+}
+
+void Panels::drawParameters(const Context& c) {
+    const SimFrame& frame = c.frame;
     const SimStatus& s = frame.status;
     const StepStats& last = frame.snapshot.stats.last;
-    if (!s.commandError.empty()) {
-        ImGui::PushStyleColor(ImGuiCol_Text, kErrorColor);
-        ImGui::TextWrapped("%s", s.commandError.c_str());
-        ImGui::PopStyleColor();
-    }
     ImGui::TextColored(kDimColor, "time step %.3g s   c = %.3g m/s   %.1f neighbours", last.dt, eosSoundSpeed(s.params),
                        last.neighborsPerParticle);
     tooltip("The last step's dt (the minimum of the three criteria of section 4.2, times the Courant factor), the "
             "equation of state's reference speed of sound, and the mean number of neighbours per particle.");
 
-    ImGui::PushItemWidth(-170.0f);
+    ImGui::PushItemWidth(-140.0f);
     const char* group = nullptr;
     bool open = false;
     for (const ParamInfo& info : paramTable()) {
@@ -245,14 +314,33 @@ void Panels::drawParameters(const SimFrame& frame) {
         if (!open) continue;
         const std::string key = std::string("param:") + info.name;
         double value = shown(key, info.get(s.params), s.appliedCommand);
+        // A parameter that differs from the script gets a revert button and its own colour;
+        // the button's place is kept when there is none, so the sliders never move.
+        const double scriptValue = info.get(s.scriptParams);
+        const bool differs = info.get(s.params) != scriptValue;
+        ImGui::PushID(info.name);
+        const float revertWidth = ImGui::CalcTextSize("<").x + 2.0f * ImGui::GetStyle().FramePadding.x;
+        if (differs) {
+            if (ImGui::Button("<", ImVec2(revertWidth, 0))) pending(key, scriptValue, sim_.setParam(info, scriptValue));
+            if (ImGui::IsItemHovered()) ImGui::SetTooltip("revert to the script's value, %s", info.format(s.scriptParams).c_str());
+        } else {
+            ImGui::Dummy(ImVec2(revertWidth, ImGui::GetFrameHeight()));
+        }
+        ImGui::SameLine(0.0f, 4.0f);
+        if (differs) ImGui::PushStyleColor(ImGuiCol_Text, kChangedColor);
         if (paramWidget(info, value)) pending(key, value, sim_.setParam(info, value));
+        if (differs) ImGui::PopStyleColor();
+        controls_[info.name] = {ImGui::GetItemRectMin().x, ImGui::GetItemRectMin().y, ImGui::GetItemRectMax().x,
+                                ImGui::GetItemRectMax().y};
+        ImGui::PopID();
         if (ImGui::IsItemHovered()) {
             ImGui::BeginTooltip();
             ImGui::PushTextWrapPos(ImGui::GetFontSize() * 30.0f);
             ImGui::Text("%s", info.description);
             ImGui::TextColored(kDimColor, "range %g .. %g %s%s", info.minValue, info.maxValue, info.unit,
                                info.type == ParamType::Real ? "   (Ctrl+click to type a value)" : "");
-            ImGui::TextColored(kDimColor, "saving the scene file sets it back to the file's value");
+            ImGui::TextColored(kDimColor, "the script says %s; saving the scene file sets it back to the file's value",
+                               info.format(s.scriptParams).c_str());
             ImGui::PopTextWrapPos();
             ImGui::EndTooltip();
         }
@@ -263,12 +351,12 @@ void Panels::drawParameters(const SimFrame& frame) {
 }
 
 void Panels::drawSceneParams(const SimStatus& s) {
-    if (!ImGui::CollapsingHeader("scene parameters (applied on reset)", ImGuiTreeNodeFlags_DefaultOpen)) return;
+    if (!ImGui::CollapsingHeader("scene parameters (applied on restart)", ImGuiTreeNodeFlags_DefaultOpen)) return;
     if (s.sceneParams.empty()) {
         ImGui::TextColored(kDimColor, "the scene declares none");
         return;
     }
-    ImGui::PushItemWidth(-170.0f);
+    ImGui::PushItemWidth(-140.0f);
     for (const SceneParam& p : s.sceneParams) {
         auto it = sceneEdits_.find(p.name);
         double value = it != sceneEdits_.end() ? it->second : p.value;
@@ -280,14 +368,14 @@ void Panels::drawSceneParams(const SimStatus& s) {
     }
     ImGui::PopItemWidth();
     ImGui::BeginDisabled(sceneEdits_.empty());
-    if (ImGui::Button("Reset with these values")) {
+    if (ImGui::Button("Restart with these values")) {
         script::Overrides overrides;
         for (const auto& [name, value] : sceneEdits_) {
             char buf[64];
             std::snprintf(buf, sizeof buf, "%.17g", value);
             overrides.emplace_back(name, buf);
         }
-        sim_.reset(std::move(overrides));
+        sim_.restart(std::move(overrides));
         sceneEdits_.clear();
     }
     ImGui::EndDisabled();
@@ -297,7 +385,7 @@ void Panels::drawRenderOptions(const SimFrame& frame) {
     const SimStatus& s = frame.status;
     if (!ImGui::CollapsingHeader("rendering", ImGuiTreeNodeFlags_DefaultOpen)) return;
     const std::uint64_t applied = s.appliedCommand;
-    ImGui::PushItemWidth(-170.0f);
+    ImGui::PushItemWidth(-140.0f);
 
     int colorBy = static_cast<int>(shown("render:color_by", static_cast<int>(s.render.colorBy), applied));
     const ColorBy mode = static_cast<ColorBy>(std::clamp(colorBy, 0, kColorModeCount - 1));
@@ -374,7 +462,10 @@ void Panels::drawRenderOptions(const SimFrame& frame) {
     ImGui::TextColored(kDimColor, "saving the scene file applies its render options");
 }
 
-void Panels::drawTimings(const SimFrame& frame, const TimingHistory& timings, const UiInfo& ui) {
+void Panels::drawTimings(const Context& c) {
+    const SimFrame& frame = c.frame;
+    const TimingHistory& timings = c.timings;
+    const UiInfo& ui = c.ui;
     const FrameTimingRow latest = timings.latest();
     const SimStatus& s = frame.status;
     const double rate = s.paused ? 0.0 : s.framesPerSecond;
@@ -414,7 +505,8 @@ void Panels::drawTimings(const SimFrame& frame, const TimingHistory& timings, co
     }
 }
 
-void Panels::drawDiagnostics(const SimFrame& frame) {
+void Panels::drawDiagnostics(const Context& c) {
+    const SimFrame& frame = c.frame;
     const Snapshot& snap = frame.snapshot;
     const FrameStats& f = snap.stats;
     const StepStats& l = f.last;
@@ -441,7 +533,9 @@ void Panels::drawDiagnostics(const SimFrame& frame) {
     }
 }
 
-void Panels::drawScript(const SimStatus& s, const UiInfo& ui) {
+void Panels::drawScript(const Context& c) {
+    const SimStatus& s = c.frame.status;
+    const UiInfo& ui = c.ui;
     ImGui::TextWrapped("%s (%s)", s.scenePath.c_str(), s.sceneName.c_str());
     ImGui::TextColored(kDimColor, ui.watching ? "reloaded when saved" : "not watched (--no-watch)");
     ImGui::Text("reloads %d, rejected %d, resets %d", s.reload.reloads, s.reload.failures, s.resets);

@@ -1,7 +1,13 @@
-// The window's Dear ImGui panels: Parameters (run controls, every solver parameter from
-// sph::paramTable(), the scene's own parameters, render options), Timings (the paper's five
-// per-frame timings and their recent history), Diagnostics, Script (hot reload status and
-// errors) and the help overlay.
+// The window's Dear ImGui panels, laid out so they never cover the view:
+// - a sidebar docked on the left: run controls, then one tab per panel: Parameters (every
+//   solver parameter from sph::paramTable(), marked and revertible where it differs from the
+//   script; the scene's own parameters; render options), Timings (the paper's five per-frame
+//   timings and their recent history), Diagnostics, Script (hot reload status and errors);
+// - a status bar along the bottom: the latest message or error in one fixed line, and a line
+//   with the key hint, the simulated time and the display and simulation rates;
+// - the help overlay.
+// The 3D view gets the rest of the window (viewRect()). Adding a panel is a draw function and
+// a line in the tab table (Panels.cpp).
 //
 // Panels only read published frames and send commands; they never touch the Simulation.
 #pragma once
@@ -56,6 +62,18 @@ struct UiInfo {
     bool watching = true;      // hot reload on
 };
 
+// Where the panels are, in ImGui's coordinates (screen coordinates of the window, y down).
+struct PanelLayout {
+    float sidebarWidth = 0.0f;  // 0 while the panels are hidden
+    float statusHeight = 0.0f;  // the status bar, always shown
+    float width = 0.0f, height = 0.0f;
+    // The part of the window left to the 3D view: x0, y0 (top left) to x1, y1.
+    float viewX0() const { return sidebarWidth; }
+    float viewY0() const { return 0.0f; }
+    float viewX1() const { return width; }
+    float viewY1() const { return height - statusHeight; }
+};
+
 struct PanelActions {
     bool screenshot = false;
     bool toggleRecording = false;
@@ -67,21 +85,42 @@ class Panels {
 public:
     explicit Panels(SimulationThread& sim) : sim_(sim) {}
 
+    // The layout for a display of width x height (after ImGui::NewFrame: it uses the font).
+    PanelLayout layout(float width, float height) const;
+
     // Builds this frame's panels (between ImGui::NewFrame and ImGui::Render).
-    PanelActions draw(const SimFrame& frame, const TimingHistory& timings, const UiInfo& ui);
+    PanelActions draw(const SimFrame& frame, const TimingHistory& timings, const UiInfo& ui, const PanelLayout& layout);
+
+    // Where each solver parameter's control was last drawn ("name x0 y0 x1 y1" lines, screen
+    // coordinates) and the view ("view x0 y0 x1 y1"), for scripted tests of the GUI.
+    std::string controlMap(const PanelLayout& layout) const;
 
     bool visible = true;    // all panels (G)
     bool showHelp = false;  // the key bindings (H, F1)
 
+    // One frame's inputs of the tabs' draw functions.
+    struct Context {
+        const SimFrame& frame;
+        const TimingHistory& timings;
+        const UiInfo& ui;
+        PanelActions& actions;
+    };
+    struct Tab {
+        const char* name;
+        void (Panels::*draw)(const Context&);
+    };
+
 private:
     void drawRunControls(const SimStatus& s, const UiInfo& ui, PanelActions& actions);
-    void drawParameters(const SimFrame& frame);
+    void drawStatusBar(const SimFrame& frame, const UiInfo& ui, const PanelLayout& layout);
+    void drawParameters(const Context& c);
     void drawSceneParams(const SimStatus& s);
     void drawRenderOptions(const SimFrame& frame);
-    void drawTimings(const SimFrame& frame, const TimingHistory& timings, const UiInfo& ui);
-    void drawDiagnostics(const SimFrame& frame);
-    void drawScript(const SimStatus& s, const UiInfo& ui);
+    void drawTimings(const Context& c);
+    void drawDiagnostics(const Context& c);
+    void drawScript(const Context& c);
     void drawHelp();
+    static const std::vector<Tab>& tabs();
 
     // An edit is shown as the user left it until the simulation has run its command; then the
     // published value takes over (which is the old one if the command was rejected).
@@ -92,6 +131,10 @@ private:
     std::map<std::string, std::pair<double, std::uint64_t>> pending_;
     std::map<std::string, double> sceneEdits_;  // scene parameters, applied on reset
     bool lastProblem_ = false;
+    struct Rect {
+        float x0, y0, x1, y1;
+    };
+    std::map<std::string, Rect> controls_;
 };
 
 }  // namespace sph::app

@@ -49,31 +49,47 @@ bool ffmpegOnPath() {
 
 Recorder::~Recorder() { stop(); }
 
-std::filesystem::path Recorder::start(const std::filesystem::path& outDir, int width, int height, double fps,
-                                      bool allowVideo) {
+void Recorder::begin(int width, int height) {
     stop();
     if (width <= 0 || height <= 0 || width % 2 || height % 2)
         throw std::runtime_error(fmt::format("cannot record {} x {} frames (even sizes only)", width, height));
-    std::filesystem::create_directories(outDir);
     width_ = width;
     height_ = height;
     lastFrame_ = -1;
     written_ = 0;
     lastPng_.clear();
+    failed_ = false;
+}
+
+void Recorder::openPipe(const std::filesystem::path& file, double fps) {
+    // Raw RGBA in, rows top-down; yuv420p out for players that know nothing else.
+    const std::string cmd =
+        fmt::format("ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgba -s {}x{} -r {:g} -i - -pix_fmt yuv420p {}",
+                    width_, height_, fps, shellQuote(file.string()));
+    pipe_ = ::popen(cmd.c_str(), "w");
+    if (!pipe_) throw std::runtime_error("cannot start ffmpeg for " + file.string() + ": " + std::strerror(errno));
+    target_ = file;
+    active_ = true;
+}
+
+std::filesystem::path Recorder::start(const std::filesystem::path& outDir, int width, int height, double fps,
+                                      bool allowVideo) {
+    begin(width, height);
+    std::filesystem::create_directories(outDir);
     if (allowVideo && ffmpegOnPath()) {
-        target_ = nextFreePath(outDir, "recording", "mp4");
-        // rawvideo in, rows bottom-up (vflip), yuv420p out for players that know nothing else.
-        const std::string cmd = fmt::format(
-            "ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgba -s {}x{} -r {:g} -i - -vf vflip -pix_fmt yuv420p {}",
-            width, height, fps, shellQuote(target_.string()));
-        pipe_ = ::popen(cmd.c_str(), "w");
-        if (!pipe_) throw std::runtime_error("cannot start ffmpeg: " + std::string(std::strerror(errno)));
+        openPipe(nextFreePath(outDir, "recording", "mp4"), fps);
     } else {
         target_ = nextFreePath(outDir, "recording", "");
         std::filesystem::create_directories(target_);
+        active_ = true;
     }
-    active_ = true;
     return target_;
+}
+
+void Recorder::startVideo(const std::filesystem::path& file, int width, int height, double fps) {
+    begin(width, height);
+    if (!ffmpegOnPath()) throw std::runtime_error(file.string() + ": recording a video needs ffmpeg on PATH");
+    openPipe(file, fps);
 }
 
 void Recorder::write(const std::vector<std::uint8_t>& rgba) {
@@ -84,11 +100,7 @@ void Recorder::write(const std::vector<std::uint8_t>& rgba) {
         }
     } else {
         const auto path = target_ / fmt::format("frame_{:06d}.png", written_ + 1);
-        const std::size_t rowBytes = static_cast<std::size_t>(width_) * 4;
-        flipped_.resize(rgba.size());
-        for (int y = 0; y < height_; ++y)
-            std::memcpy(flipped_.data() + y * rowBytes, rgba.data() + (height_ - 1 - y) * rowBytes, rowBytes);
-        render::writePng(path, width_, height_, flipped_);
+        render::writePng(path, width_, height_, rgba);
         lastPng_ = path;
     }
     ++written_;
@@ -120,7 +132,7 @@ int Recorder::stop() {
     if (!active_) return 0;
     active_ = false;
     if (pipe_) {
-        ::pclose(pipe_);
+        failed_ = ::pclose(pipe_) != 0;
         pipe_ = nullptr;
     }
     return written_;

@@ -31,12 +31,17 @@ public:
     // at fps frames per second. Returns the video file or the folder. Throws std::runtime_error.
     std::filesystem::path start(const std::filesystem::path& outDir, int width, int height, double fps,
                                 bool allowVideo = true);
-    // Adds the image of output frame `frame` (rows bottom-up, as glReadPixels returns them).
-    void add(int frame, const std::vector<std::uint8_t>& bottomUpRgba);
+    // Starts a video into file (any format ffmpeg knows by its extension, e.g. .mp4). Throws
+    // std::runtime_error naming the file when ffmpeg is not on PATH or cannot start.
+    void startVideo(const std::filesystem::path& file, int width, int height, double fps);
+    // Adds the image of output frame `frame` (RGBA, rows top-down).
+    void add(int frame, const std::vector<std::uint8_t>& rgba);
     // Finishes the file(s); returns how many frames were written.
     int stop();
 
     bool active() const { return active_; }
+    // After stop(): ffmpeg ended with an error (the video may be unusable).
+    bool failed() const { return failed_; }
     bool video() const { return pipe_ != nullptr; }
     const std::filesystem::path& target() const { return target_; }
     int frames() const { return written_; }
@@ -44,15 +49,16 @@ public:
     int height() const { return height_; }
 
 private:
-    void write(const std::vector<std::uint8_t>& bottomUpRgba);
+    void write(const std::vector<std::uint8_t>& rgba);
+    void begin(int width, int height);
+    void openPipe(const std::filesystem::path& file, double fps);
 
-    bool active_ = false;
+    bool active_ = false, failed_ = false;
     std::FILE* pipe_ = nullptr;
     std::filesystem::path target_, lastPng_;
     int width_ = 0, height_ = 0;
     int lastFrame_ = -1;
     int written_ = 0;
-    std::vector<std::uint8_t> flipped_;
 };
 
 }  // namespace sph::app

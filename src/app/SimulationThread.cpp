@@ -64,8 +64,24 @@ std::uint64_t SimulationThread::step() {
 std::uint64_t SimulationThread::reset(script::Overrides sceneParams) {
     return post([this, p = std::move(sceneParams)](Simulation&) {
         resetRequested_ = true;
+        keepParams_ = false;
         resetParams_ = p;
     });
+}
+
+std::uint64_t SimulationThread::restart(script::Overrides sceneParams) {
+    return post([this, p = std::move(sceneParams)](Simulation&) {
+        resetRequested_ = true;
+        keepParams_ = true;
+        resetParams_ = p;
+    });
+}
+
+std::vector<FrameRecord> SimulationThread::takeRecords() {
+    const std::lock_guard lock(recordsMutex_);
+    std::vector<FrameRecord> out;
+    out.swap(records_);
+    return out;
 }
 
 std::uint64_t SimulationThread::setSpeed(double speed) {
@@ -118,7 +134,7 @@ void SimulationThread::publish(bool newFrame) {
     sim_->fillSnapshot(f.snapshot);
     f.snapshot.stats = lastStats_;
     SimStatus& s = f.status;
-    s.fillMs = msSince(t0);
+    s.fillMs = fillMs_ = msSince(t0);
     s.frame = sim_->frame();
     s.time = sim_->solver().time();
     s.paused = paused_ && stepsRequested_ == 0;
@@ -130,6 +146,7 @@ void SimulationThread::publish(bool newFrame) {
     s.fps = sim_->fps();
     s.advanceMs = advanceMs_;
     s.params = sim_->solver().params();
+    s.scriptParams = sim_->scene().params;
     s.render = sim_->renderOptions();
     s.appliedCommand = queue_.applied();
     s.commandError = commandError_;
@@ -175,8 +192,14 @@ void SimulationThread::advance() {
         stepsRequested_ = 0;
         pausedByError_ = true;
         scriptError_ = false;
-    } else if (sim_->frame() % kCheckpointFrames == 0 || lastGood_.frame < 0) {
-        lastGood_ = sim_->checkpoint();
+    } else {
+        if (pausedByError_ && !scriptError_) {
+            // Resumed after the watchdog stopped the run, and stepping again: the message has
+            // done its job.
+            runError_.clear();
+            pausedByError_ = false;
+        }
+        if (sim_->frame() % kCheckpointFrames == 0 || lastGood_.frame < 0) lastGood_ = sim_->checkpoint();
     }
     if (pauseAt_ >= 0 && sim_->frame() >= pauseAt_) {
         paused_ = true;
@@ -191,26 +214,45 @@ void SimulationThread::advance() {
         rateStart_ = Clock::now();
     }
     publish(true);
+    FrameRecord rec;
+    rec.stats = lastStats_;
+    rec.fluidParticles = sim_->solver().fluidCount();
+    rec.obstacleParticles = sim_->solver().obstacleCount();
+    rec.reloads = sim_->reloadStatus().reloads;
+    rec.graphicsUpdateMs = fillMs_;
+    rec.totalMs = advanceMs_ + rec.graphicsUpdateMs;
+    const std::lock_guard lock(recordsMutex_);
+    records_.push_back(rec);
 }
 
 void SimulationThread::doReset() {
     resetRequested_ = false;
     try {
+        const SolverParams kept = sim_->solver().params();
         sim_->reset(resetParams_);
+        commandError_.clear();
+        if (keepParams_) {
+            try {
+                sim_->setParams(kept);
+            } catch (const std::exception& e) {
+                commandError_ = std::string("restarted, but with the script's parameters: ") + e.what();
+            }
+        }
         lastGood_ = {};
         runError_.clear();
-        commandError_.clear();
         lastStats_ = {};
         advanceMs_ = 0.0;
         if (pausedByError_) paused_ = false;
         pausedByError_ = scriptError_ = false;
-        std::fprintf(stderr, "sphsim: reset %s (%zu fluid + %zu obstacle particles)\n", sim_->scenePath().c_str(),
-                     sim_->solver().fluidCount(), sim_->solver().obstacleCount());
+        std::fprintf(stderr, "sphsim: %s %s (%zu fluid + %zu obstacle particles)\n",
+                     keepParams_ ? "restarted with the current parameters" : "reloaded from the script",
+                     sim_->scenePath().c_str(), sim_->solver().fluidCount(), sim_->solver().obstacleCount());
     } catch (const std::exception& e) {
-        commandError_ = std::string("reset failed, still running the last good scene: ") + e.what();
+        commandError_ = std::string(keepParams_ ? "restart" : "reload") + " failed, still running the last good scene: " + e.what();
         std::fprintf(stderr, "sphsim: %s\n", commandError_.c_str());
     }
     resetParams_.clear();
+    keepParams_ = false;
     reanchor();
     publish(true);
 }

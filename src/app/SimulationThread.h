@@ -12,11 +12,13 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "CommandQueue.h"
+#include "FrameRecord.h"
 #include "Simulation.h"
 #include "SnapshotBuffer.h"
 
@@ -36,6 +38,7 @@ struct SimStatus {
     double advanceMs = 0.0;    // wall time of the last frame's solver steps
     double fillMs = 0.0;       // wall time of copying it into the snapshot
     SolverParams params;
+    SolverParams scriptParams;  // what the scene file (and the command line) say
     RenderOptions render;
     std::uint64_t appliedCommand = 0;  // ticket of the last command run (CommandQueue::applied)
     std::string commandError;  // the last command that failed (e.g. a parameter out of range)
@@ -78,9 +81,16 @@ public:
     std::uint64_t setPaused(bool paused);
     std::uint64_t togglePause();
     std::uint64_t step();  // one output frame, then pause
-    // Rebuilds the scene from the script at the next frame boundary, with new values for the
-    // scene's own parameters when given. A script that fails keeps the running scene.
+    // Reloads from the script: rebuilds the scene, particles and solver parameters, from the
+    // file at the next frame boundary, with new values for the scene's own parameters when
+    // given. A script that fails keeps the running scene.
     std::uint64_t reset(script::Overrides sceneParams = {});
+    // The same, but the solver parameters in use (slider edits) are kept.
+    std::uint64_t restart(script::Overrides sceneParams = {});
+    // The records of the frames simulated since the last call, in order (for the stats CSV
+    // and the run's tables): solver statistics and the snapshot copy; the render thread adds
+    // its upload and draw times.
+    std::vector<FrameRecord> takeRecords();
     std::uint64_t setSpeed(double speed);  // clamped to [1/64, 64]
     std::uint64_t setRealTime(bool realTime);
     std::uint64_t setParam(const ParamInfo& param, double value);
@@ -110,6 +120,7 @@ private:
     int stepsRequested_ = 0;
     int pauseAt_ = -1;
     bool resetRequested_ = false;
+    bool keepParams_ = false;  // restart: the parameters in use survive the reset
     script::Overrides resetParams_;
     bool pausedByError_ = false;  // a reset resumes the run
     bool scriptError_ = false;    // ... and so does a reload that fixes the script
@@ -118,13 +129,16 @@ private:
     // The last good state, taken every kCheckpointFrames frames: a divergence rewinds to it.
     static constexpr int kCheckpointFrames = 10;
     Simulation::Checkpoint lastGood_;
-    double advanceMs_ = 0.0;
+    double advanceMs_ = 0.0, fillMs_ = 0.0;
     bool behind_ = false;
     Clock::time_point anchorWall_;  // real time: wall clock and simulated time that correspond
     double anchorSim_ = 0.0;
     Clock::time_point rateStart_;
     int rateFrames_ = 0;
     double framesPerSecond_ = 0.0;
+
+    std::mutex recordsMutex_;
+    std::vector<FrameRecord> records_;
 
     std::atomic<bool> stop_{false};
     std::thread thread_;  // last: starts once everything above is constructed

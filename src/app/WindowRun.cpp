@@ -1,28 +1,12 @@
 // The window run: the main thread owns the GLFW window and its GL 3.3 core context and draws
 // the newest published frame at display rate; a SimulationThread steps the scene.
 //
-// Key bindings (keys are ignored while an ImGui text field has the keyboard; the mouse is
-// ignored over a panel):
-//
-//   Space               pause / resume
-//   N                   single step: one output frame, then pause
-//   R                   reset: rebuild the scene from the script as it is now
-//   F                   real time (simulated time = wall time x speed) / as fast as possible
-//   + / -               double / halve the speed (real time)
-//   C                   colour by: speed, density, pressure, kind
-//   P                   screenshot: PNG of the view (without panels) in the --out folder
-//   V                   start / stop recording (video through ffmpeg if on PATH, else PNGs)
-//   G                   show / hide the panels
-//   H, F1               help (this list)
-//   Home                back to the scene's camera
-//   Esc, Q              quit
-//   Left drag           orbit
-//   Right / middle drag pan
-//   Wheel               zoom
-//   Arrows              orbit;  Shift+arrows: pan;  Page Up / Page Down: zoom
+// The pieces: KeyBindings (keys -> actions, and the help list), WindowInput (GLFW events
+// queued and handed to ImGui frame by frame), Panels (the docked sidebar and the status bar)
+// and render::WindowRenderer (the same view drawing as headless runs, into the part of the
+// window the panels leave free). This file wires them together: the frame loop, the camera,
+// screenshots, recording, the stats CSV and the summary printed on close.
 #include "WindowRun.h"
-
-#include <glad/gl.h>
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -30,116 +14,98 @@
 #include <backends/imgui_impl_glfw.h>
 #include <imgui.h>
 
-#include <csignal>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
-#include <cstring>
-#include <thread>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <thread>
+
+#include <fmt/core.h>
 
 #include "Camera.h"
+#include "FrameRecord.h"
 #include "HeadlessRun.h"
-#include "ImGuiRenderer.h"
 #include "ImageWriter.h"
-#include "Legend.h"
+#include "KeyBindings.h"
 #include "Panels.h"
-#include "ParticleRenderer.h"
 #include "Recorder.h"
-#include "Stopwatch.h"
 #include "SimulationThread.h"
+#include "Stopwatch.h"
 #include "WindowContext.h"
+#include "WindowInput.h"
+#include "WindowRenderer.h"
 
 namespace sph::app {
 
-const std::vector<KeyBinding>& keyBindings() {
-    static const std::vector<KeyBinding> bindings = {
-        {"Space", "pause / resume"},
-        {"N", "single step: one output frame, then pause"},
-        {"R", "reset: rebuild the scene from the script"},
-        {"F", "real time / as fast as possible"},
-        {"+ / -", "double / halve the speed"},
-        {"C", "colour by speed, density, pressure, vorticity, kind"},
-        {"P", "screenshot (PNG in the --out folder)"},
-        {"V", "start / stop recording"},
-        {"G", "show / hide the panels"},
-        {"H, F1", "this help"},
-        {"Home", "back to the scene's camera"},
-        {"Esc, Q", "quit"},
-        {"left drag", "orbit"},
-        {"right / middle drag", "pan"},
-        {"wheel", "zoom"},
-        {"arrows", "orbit (Shift: pan)"},
-        {"Page Up / Down", "zoom"},
-    };
-    return bindings;
-}
-
 namespace {
-
-
 
 bool sameCamera(const CameraDesc& a, const CameraDesc& b) {
     return a.eye == b.eye && a.target == b.target && a.up == b.up && a.fovDegrees == b.fovDegrees;
 }
+
+float aspectOf(const render::PixelRect& r) { return r.height > 0 ? static_cast<float>(r.width) / r.height : 1.0f; }
 
 // Everything the window run holds. Members are declared in the order they must be built;
 // they are destroyed in reverse, so the GL objects go while the context still exists and the
 // simulation thread stops before anything it could be waiting on.
 class WindowApp {
 public:
-    WindowApp(const RunOptions& options, std::unique_ptr<Simulation> sim, std::unique_ptr<render::WindowContext> window);
+    WindowApp(const RunOptions& options, std::unique_ptr<Simulation> sim, std::unique_ptr<render::WindowContext> window,
+              std::unique_ptr<StatsCsv> csv);
     ~WindowApp();
     int run();
 
 private:
-    static WindowApp& of(GLFWwindow* w) { return *static_cast<WindowApp*>(glfwGetWindowUserPointer(w)); }
-    static void onMouseButton(GLFWwindow* w, int button, int action, int mods);
-    static void onScroll(GLFWwindow* w, double dx, double dy);
-    static void onKey(GLFWwindow* w, int key, int scancode, int action, int mods);
-    void key(int key, int mods);
-
+    void handle(const std::vector<InputEvent>& events);
+    void act(Action action);
     void applyDrag();
     void takeFrame(const SimFrame& f);
-    void drawScene(const SimFrame& f, int width, int height);
-    void renderLists(bool foreground);
-    std::vector<std::uint8_t> readPixels(int width, int height);  // rows bottom-up
-    void screenshot(const std::filesystem::path& path, int width, int height);
-    void toggleRecording(int width, int height);
+    void takeRecords(double uploadMs, double drawMs);
+    render::PixelRect viewPixels(const PanelLayout& layout) const;
+    void frameCamera(const SimFrame& f, const render::PixelRect& view);
+    void screenshot(const std::filesystem::path& path, const render::PixelRect& view);
+    void toggleRecording(const render::PixelRect& view);
     void checkShaders();
+    void say(const std::string& message);
+    void printSummary(const SimFrame& last) const;
     void release();
 
     const RunOptions& options_;
     std::unique_ptr<render::WindowContext> window_;
     ImGuiContext* imgui_ = nullptr;
     bool imguiBackend_ = false;
-    std::unique_ptr<render::ParticleRenderer> particles_;
-    std::unique_ptr<render::ImGuiRenderer> gui_;
+    std::unique_ptr<WindowInput> input_;
+    std::unique_ptr<render::WindowRenderer> renderer_;
+    std::unique_ptr<StatsCsv> csv_;
+    RunTotals totals_;
     render::Camera camera_;
     CameraDesc sceneCamera_;
+    float sceneAspect_ = 16.0f / 9.0f, viewAspect_ = 0.0f;
+    bool applySceneCamera_ = true;
     int seenResets_ = 0;
     Recorder recorder_;
     TimingHistory timings_;
     UiInfo ui_;
     std::unique_ptr<SimulationThread> sim_;
     std::unique_ptr<Panels> panels_;
+    std::string lastControlMap_;
 
-    // Mouse drag: which button, and where the cursor was last frame.
-    int dragButton_ = -1;
+    int dragButton_ = -1;  // mouse drag: which button, and where the cursor was last frame
     double lastX_ = 0.0, lastY_ = 0.0;
     ColorBy colorBy_ = ColorBy::Speed;  // as last published, for C
     double speed_ = 1.0;
     bool realTime_ = true;
     bool screenshotRequested_ = false, recordRequested_ = false, quit_ = false;
-    double uploadMs_ = 0.0;
-    bool timingPending_ = false;
+    int viewHeight_ = 1;  // framebuffer pixels, for panning
     std::string lastShaderErrors_;
 };
 
 WindowApp::WindowApp(const RunOptions& options, std::unique_ptr<Simulation> sim,
-                     std::unique_ptr<render::WindowContext> window)
-    : options_(options), window_(std::move(window)) {
+                     std::unique_ptr<render::WindowContext> window, std::unique_ptr<StatsCsv> csv)
+    : options_(options), window_(std::move(window)), csv_(std::move(csv)) {
     const std::filesystem::path shaders = std::filesystem::path(dataDir()) / "shaders";
     IMGUI_CHECKVERSION();
     imgui_ = ImGui::CreateContext();
@@ -147,26 +113,21 @@ WindowApp::WindowApp(const RunOptions& options, std::unique_ptr<Simulation> sim,
     io.IniFilename = nullptr;  // panel layout is not saved next to the user's files
     ImGui::StyleColorsDark();
 
-    // Our callbacks first: ImGui's backend chains to the callbacks installed before it.
     GLFWwindow* w = window_->window();
-    glfwSetWindowUserPointer(w, this);
-    glfwSetMouseButtonCallback(w, onMouseButton);
-    glfwSetScrollCallback(w, onScroll);
-    glfwSetKeyCallback(w, onKey);
-    ImGui_ImplGlfw_InitForOpenGL(w, true);
+    // ImGui's backend without its callbacks: WindowInput queues the events and hands them on.
+    ImGui_ImplGlfw_InitForOpenGL(w, false);
     imguiBackend_ = true;
-
+    input_ = std::make_unique<WindowInput>(w);
     try {
-        window_->makeCurrent();
-        particles_ = std::make_unique<render::ParticleRenderer>(shaders);  // throws ShaderError
-        gui_ = std::make_unique<render::ImGuiRenderer>(shaders);
+        renderer_ = std::make_unique<render::WindowRenderer>(*window_, shaders);  // throws ShaderError
     } catch (...) {
         release();  // no destructor runs for a constructor that throws
         throw;
     }
 
-    sceneCamera_ = sim->renderOptions().camera;
-    camera_ = render::Camera(sceneCamera_);
+    const RenderOptions& ro = sim->renderOptions();
+    sceneCamera_ = ro.camera;
+    sceneAspect_ = static_cast<float>(ro.width) / static_cast<float>(ro.height);
     seenResets_ = sim->resets();
     ui_.watching = options.watch;
 
@@ -184,69 +145,86 @@ void WindowApp::release() {
     panels_.reset();
     sim_.reset();  // joins the simulation thread
     recorder_.stop();
-    if (window_) window_->makeCurrent();
-    gui_.reset();
-    particles_.reset();
+    renderer_.reset();
+    input_.reset();
     if (imguiBackend_) ImGui_ImplGlfw_Shutdown();
     imguiBackend_ = false;
     if (imgui_) ImGui::DestroyContext(imgui_);
     imgui_ = nullptr;
 }
 
-void WindowApp::onMouseButton(GLFWwindow* w, int button, int action, int) {
-    WindowApp& app = of(w);
-    if (action == GLFW_PRESS && app.dragButton_ < 0 && !ImGui::GetIO().WantCaptureMouse) {
-        app.dragButton_ = button;
-        glfwGetCursorPos(w, &app.lastX_, &app.lastY_);
-    } else if (action == GLFW_RELEASE && button == app.dragButton_) {
-        app.dragButton_ = -1;
+void WindowApp::say(const std::string& message) {
+    ui_.message = message;
+    std::fprintf(stderr, "sphsim: %s\n", message.c_str());
+}
+
+void WindowApp::handle(const std::vector<InputEvent>& events) {
+    const ImGuiIO& io = ImGui::GetIO();
+    for (const InputEvent& e : events) {
+        switch (e.type) {
+        case InputEvent::Type::Key:
+            // Keys go to a text field or slider that has the keyboard, not to the bindings.
+            if (e.action != GLFW_RELEASE && !io.WantCaptureKeyboard)
+                if (const auto action = actionForKey(e.code, e.mods)) act(*action);
+            break;
+        case InputEvent::Type::Button:
+            if (e.action == GLFW_PRESS && dragButton_ < 0 && !io.WantCaptureMouse) {
+                dragButton_ = e.code;
+                lastX_ = e.x;
+                lastY_ = e.y;
+            } else if (e.action == GLFW_RELEASE && e.code == dragButton_) {
+                dragButton_ = -1;
+            }
+            break;
+        case InputEvent::Type::Scroll:
+            if (!io.WantCaptureMouse) camera_.zoom(static_cast<float>(std::pow(0.9, e.y)));
+            break;
+        case InputEvent::Type::Char: break;
+        }
     }
 }
 
-void WindowApp::onScroll(GLFWwindow* w, double, double dy) {
-    if (ImGui::GetIO().WantCaptureMouse) return;
-    of(w).camera_.zoom(static_cast<float>(std::pow(0.9, dy)));
-}
-
-void WindowApp::onKey(GLFWwindow* w, int key, int, int action, int mods) {
-    if (action == GLFW_RELEASE || ImGui::GetIO().WantCaptureKeyboard) return;
-    of(w).key(key, mods);
-}
-
-void WindowApp::key(int key, int mods) {
-    const bool shift = (mods & GLFW_MOD_SHIFT) != 0;
+void WindowApp::act(Action a) {
     const float turn = 0.05f;
-    const int fbHeight = window_->framebufferSize().y;
-    switch (key) {
-    case GLFW_KEY_SPACE: sim_->togglePause(); break;
-    case GLFW_KEY_N: sim_->step(); break;
-    case GLFW_KEY_R: sim_->reset(); break;
-    case GLFW_KEY_F: sim_->setRealTime(!realTime_); realTime_ = !realTime_; break;
-    case GLFW_KEY_EQUAL:
-    case GLFW_KEY_KP_ADD: speed_ = std::min(speed_ * 2.0, SimulationThread::kMaxSpeed); sim_->setSpeed(speed_); break;
-    case GLFW_KEY_MINUS:
-    case GLFW_KEY_KP_SUBTRACT: speed_ = std::max(speed_ * 0.5, SimulationThread::kMinSpeed); sim_->setSpeed(speed_); break;
-    case GLFW_KEY_C: {
+    switch (a) {
+    case Action::TogglePause: sim_->togglePause(); break;
+    case Action::Step: sim_->step(); break;
+    case Action::Restart: sim_->restart(); break;
+    case Action::Reload: sim_->reset(); break;
+    case Action::ToggleRealTime:
+        realTime_ = !realTime_;
+        sim_->setRealTime(realTime_);
+        break;
+    case Action::Faster:
+        speed_ = std::min(speed_ * 2.0, SimulationThread::kMaxSpeed);
+        sim_->setSpeed(speed_);
+        break;
+    case Action::Slower:
+        speed_ = std::max(speed_ * 0.5, SimulationThread::kMinSpeed);
+        sim_->setSpeed(speed_);
+        break;
+    case Action::NextColorMode: {
         const ColorBy next = nextColorMode(colorBy_);
         sim_->post([next](Simulation& s) { s.renderOptions().colorBy = next; }, "render:color_by");
         colorBy_ = next;
         break;
     }
-    case GLFW_KEY_P: screenshotRequested_ = true; break;
-    case GLFW_KEY_V: recordRequested_ = true; break;
-    case GLFW_KEY_G: panels_->visible = !panels_->visible; break;
-    case GLFW_KEY_H:
-    case GLFW_KEY_F1: panels_->showHelp = !panels_->showHelp; break;
-    case GLFW_KEY_HOME: camera_ = render::Camera(sceneCamera_); break;
-    case GLFW_KEY_ESCAPE:
-    case GLFW_KEY_Q: quit_ = true; break;
-    case GLFW_KEY_LEFT: shift ? camera_.pan(-20, 0, fbHeight) : camera_.orbit(turn, 0); break;
-    case GLFW_KEY_RIGHT: shift ? camera_.pan(20, 0, fbHeight) : camera_.orbit(-turn, 0); break;
-    case GLFW_KEY_UP: shift ? camera_.pan(0, -20, fbHeight) : camera_.orbit(0, turn); break;
-    case GLFW_KEY_DOWN: shift ? camera_.pan(0, 20, fbHeight) : camera_.orbit(0, -turn); break;
-    case GLFW_KEY_PAGE_UP: camera_.zoom(0.9f); break;
-    case GLFW_KEY_PAGE_DOWN: camera_.zoom(1.0f / 0.9f); break;
-    default: break;
+    case Action::Screenshot: screenshotRequested_ = true; break;
+    case Action::ToggleRecording: recordRequested_ = true; break;
+    case Action::TogglePanels: panels_->visible = !panels_->visible; break;
+    case Action::ToggleHelp: panels_->showHelp = !panels_->showHelp; break;
+    case Action::HomeCamera: applySceneCamera_ = true; break;
+    case Action::Quit: quit_ = true; break;
+    case Action::OrbitLeft: camera_.orbit(turn, 0); break;
+    case Action::OrbitRight: camera_.orbit(-turn, 0); break;
+    case Action::OrbitUp: camera_.orbit(0, turn); break;
+    case Action::OrbitDown: camera_.orbit(0, -turn); break;
+    case Action::PanLeft: camera_.pan(-20, 0, viewHeight_); break;
+    case Action::PanRight: camera_.pan(20, 0, viewHeight_); break;
+    case Action::PanUp: camera_.pan(0, -20, viewHeight_); break;
+    case Action::PanDown: camera_.pan(0, 20, viewHeight_); break;
+    case Action::ZoomIn: camera_.zoom(0.9f); break;
+    case Action::ZoomOut: camera_.zoom(1.0f / 0.9f); break;
     }
 }
 
@@ -263,14 +241,10 @@ void WindowApp::applyDrag() {
     lastY_ = y;
     if (dx == 0.0f && dy == 0.0f) return;
     if (dragButton_ == GLFW_MOUSE_BUTTON_LEFT) camera_.orbit(-0.008f * dx, 0.008f * dy);
-    else camera_.pan(dx * sx, dy * sy, fb.y);
+    else camera_.pan(dx * sx, dy * sy, viewHeight_);
 }
 
 void WindowApp::takeFrame(const SimFrame& f) {
-    const auto t0 = Clock::now();
-    particles_->upload(f.snapshot);
-    uploadMs_ = msSince(t0);
-    timingPending_ = f.status.newFrame;
     colorBy_ = f.status.render.colorBy;
     speed_ = f.status.speed;
     realTime_ = f.status.realTime;
@@ -279,80 +253,106 @@ void WindowApp::takeFrame(const SimFrame& f) {
     if (f.status.resets != seenResets_ || !sameCamera(f.status.render.camera, sceneCamera_)) {
         seenResets_ = f.status.resets;
         sceneCamera_ = f.status.render.camera;
-        camera_ = render::Camera(sceneCamera_);
+        sceneAspect_ = static_cast<float>(f.status.render.width) / static_cast<float>(f.status.render.height);
+        applySceneCamera_ = true;
     }
 }
 
-void WindowApp::drawScene(const SimFrame& f, int width, int height) {
-    glViewport(0, 0, width, height);
-    particles_->draw(camera_, f.status.render, width, height);
-    renderLists(true);  // the legend
+render::PixelRect WindowApp::viewPixels(const PanelLayout& l) const {
+    const glm::ivec2 fb = window_->framebufferSize();
+    const float sx = l.width > 0 ? fb.x / l.width : 1.0f, sy = l.height > 0 ? fb.y / l.height : 1.0f;
+    render::PixelRect r;
+    r.x = static_cast<int>(std::lround(l.viewX0() * sx));
+    r.y = static_cast<int>(std::lround((l.height - l.viewY1()) * sy));  // GL counts from the bottom
+    r.width = std::max(1, fb.x - r.x);
+    r.height = std::max(1, static_cast<int>(std::lround((l.viewY1() - l.viewY0()) * sy)));
+    return r;
 }
 
-// Draws either the foreground list (the legend) or everything else (the panels), so pictures
-// can be taken of the view with its legend but without the panels.
-void WindowApp::renderLists(bool foreground) {
-    ImDrawData* all = ImGui::GetDrawData();
-    if (!all || !all->Valid) return;
-    const ImDrawList* fg = ImGui::GetForegroundDrawList();
-    ImVector<ImDrawList*> lists;
-    ImDrawData part = *all;
-    part.TotalVtxCount = part.TotalIdxCount = 0;
-    for (int i = 0; i < all->CmdListsCount; ++i)
-        if ((all->CmdLists[i] == fg) == foreground) {
-            lists.push_back(all->CmdLists[i]);
-            part.TotalVtxCount += all->CmdLists[i]->VtxBuffer.Size;
-            part.TotalIdxCount += all->CmdLists[i]->IdxBuffer.Size;
+// The scene's camera is framed for its own image size; the view has another shape (the
+// panels take the side of the window), so the camera moves back or closer until the scene
+// sits in the view as it sat in the scene's image. A resize reframes the current camera.
+void WindowApp::frameCamera(const SimFrame& f, const render::PixelRect& view) {
+    const float aspect = aspectOf(view);
+    const glm::vec3 lo = f.snapshot.domainMin, hi = f.snapshot.domainMax;
+    if (applySceneCamera_) {
+        camera_ = render::reframed(render::Camera(sceneCamera_), sceneAspect_, aspect, lo, hi);
+        applySceneCamera_ = false;
+    } else if (viewAspect_ > 0.0f && aspect != viewAspect_) {
+        camera_ = render::reframed(camera_, viewAspect_, aspect, lo, hi);
+    }
+    viewAspect_ = aspect;
+    viewHeight_ = view.height;
+}
+
+void WindowApp::takeRecords(double uploadMs, double drawMs) {
+    const double fps = sim_->frames().front().status.fps;
+    for (FrameRecord& rec : sim_->takeRecords()) {
+        // Frames the display skipped carry the upload and draw of the frame it showed.
+        rec.graphicsUpdateMs += uploadMs;
+        rec.drawMs = drawMs;
+        rec.totalMs += uploadMs + drawMs;
+        FrameTimingRow r;
+        r.neighbor = static_cast<float>(rec.stats.neighborMs);
+        r.simulate = static_cast<float>(rec.stats.simulateMs);
+        r.graphicsUpdate = static_cast<float>(rec.graphicsUpdateMs);
+        r.draw = static_cast<float>(rec.drawMs);
+        r.total = static_cast<float>(rec.totalMs);
+        timings_.add(r);
+        totals_.add(rec, 1.0 / fps);
+        if (csv_) {
+            try {
+                csv_->write(rec);
+            } catch (const std::exception& e) {
+                say(e.what());
+                csv_.reset();
+            }
         }
-    part.CmdLists = lists.Data;
-    part.CmdListsCount = lists.Size;
-    gui_->render(&part);
+    }
 }
 
-std::vector<std::uint8_t> WindowApp::readPixels(int width, int height) {
-    std::vector<std::uint8_t> rgba(static_cast<std::size_t>(width) * height * 4);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadBuffer(GL_BACK);
-    glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-    // The window's alpha is whatever blending left; pictures are opaque.
-    for (std::size_t i = 3; i < rgba.size(); i += 4) rgba[i] = 255;
-    return rgba;
-}
-
-void WindowApp::screenshot(const std::filesystem::path& path, int width, int height) {
-    std::vector<std::uint8_t> rgba = readPixels(width, height);
-    const std::size_t rowBytes = static_cast<std::size_t>(width) * 4;
-    std::vector<std::uint8_t> topDown(rgba.size());
-    for (int y = 0; y < height; ++y)
-        std::memcpy(topDown.data() + y * rowBytes, rgba.data() + (height - 1 - y) * rowBytes, rowBytes);
+void WindowApp::screenshot(const std::filesystem::path& path, const render::PixelRect& view) {
+    const render::Image image = renderer_->read(view);
     if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
-    render::writePng(path, width, height, topDown);
+    render::writePng(path, image.width, image.height, image.rgba);
 }
 
-void WindowApp::toggleRecording(int width, int height) {
+void WindowApp::toggleRecording(const render::PixelRect& view) {
     if (recorder_.active()) {
         const int n = recorder_.stop();
-        ui_.message = "recorded " + std::to_string(n) + " frames to " + recorder_.target().string();
-        std::fprintf(stderr, "sphsim: %s\n", ui_.message.c_str());
+        say("recorded " + std::to_string(n) + " frames to " + recorder_.target().string());
         return;
     }
     try {
         const double fps = sim_->frames().front().status.fps;
-        const auto target = recorder_.start(options_.outDir, width & ~1, height & ~1, fps);
-        ui_.message = "recording to " + target.string();
+        const auto target = recorder_.start(options_.outDir, view.width & ~1, view.height & ~1, fps);
+        say("recording to " + target.string());
     } catch (const std::exception& e) {
-        ui_.message = e.what();
+        say(e.what());
     }
-    std::fprintf(stderr, "sphsim: %s\n", ui_.message.c_str());
 }
 
 void WindowApp::checkShaders() {
-    if (particles_->reloadShaders() || gui_->reloadShaders()) std::fprintf(stderr, "sphsim: shaders reloaded\n");
-    std::string errors = particles_->shaderErrors();
-    if (!gui_->shader().lastError().empty()) errors += (errors.empty() ? "" : "\n") + gui_->shader().lastError();
+    if (renderer_->reloadShaders()) std::fprintf(stderr, "sphsim: shaders reloaded\n");
+    const std::string errors = renderer_->shaderErrors();
     if (errors != lastShaderErrors_ && !errors.empty()) std::fprintf(stderr, "sphsim: %s\n", errors.c_str());
     lastShaderErrors_ = errors;
     ui_.shaderErrors = errors;
+}
+
+// On close, what a headless run prints at its end: the paper's tables for the frames
+// simulated, and the parameters that differ from the script (to copy into it).
+void WindowApp::printSummary(const SimFrame& last) const {
+    fmt::print("sphsim: closed {} after {} simulated frames ({:.3f} s simulated; at close frame {}, t = {:.3f} s)\n",
+               last.status.sceneName, totals_.frames, totals_.simulatedSeconds, last.status.frame, last.status.time);
+    if (totals_.frames > 0) printPaperTables(stdout, totals_);
+    std::string changed;
+    for (const ParamInfo& info : paramTable())
+        if (info.get(last.status.params) != info.get(last.status.scriptParams))
+            changed += fmt::format("  {} = {} (the script says {})\n", info.name, info.format(last.status.params),
+                                   info.format(last.status.scriptParams));
+    fmt::print("\n{}", changed.empty() ? "parameters as in the script\n" : "parameters changed from the script:\n" + changed);
+    std::fflush(stdout);
 }
 
 int WindowApp::run() {
@@ -364,9 +364,9 @@ int WindowApp::run() {
     auto lastFrameTime = Clock::now();
     int exitCode = kExitOk;
     bool finalFrameShown = false;
+    double uploadMs = 0.0, drawMs = 0.0;
     while (!quit_ && !window_->shouldClose()) {
         glfwPollEvents();
-        applyDrag();
         const bool fresh = frames.acquire();
         const SimFrame& f = frames.front();
         if (fresh) takeFrame(f);
@@ -379,64 +379,67 @@ int WindowApp::run() {
         }
 
         ImGui_ImplGlfw_NewFrame();
+        const std::vector<InputEvent> events = input_->feed();
         ImGui::NewFrame();
+        handle(events);
+        applyDrag();
         const ImGuiIO& io = ImGui::GetIO();
-        render::drawLegend(ImGui::GetForegroundDrawList(), io.DisplaySize.x, io.DisplaySize.y,
-                           render::legendFor(f.snapshot, f.status.render));
+        const PanelLayout layout = panels_->layout(io.DisplaySize.x, io.DisplaySize.y);
+        const render::PixelRect view = viewPixels(layout);
+        frameCamera(f, view);
         ui_.recording = recorder_.active();
         ui_.recordTarget = recorder_.target().string();
         ui_.recordedFrames = recorder_.frames();
-        const PanelActions actions = panels_->draw(f, timings_, ui_);
+        const PanelActions actions = panels_->draw(f, timings_, ui_, layout);
         ImGui::Render();
-
-        // Draw, timed to glFinish: GL queues work, so without it we would time the queueing.
-        glFinish();
-        const auto t0 = Clock::now();
-        drawScene(f, fb.x, fb.y);
-        glFinish();
-        const double drawMs = msSince(t0);
-        if (timingPending_) {
-            timingPending_ = false;
-            FrameTimingRow r;
-            r.neighbor = static_cast<float>(f.snapshot.stats.neighborMs);
-            r.simulate = static_cast<float>(f.snapshot.stats.simulateMs);
-            r.graphicsUpdate = static_cast<float>(f.status.fillMs + uploadMs_);
-            r.draw = static_cast<float>(drawMs);
-            r.total = static_cast<float>(f.status.advanceMs + f.status.fillMs + uploadMs_ + drawMs);
-            timings_.add(r);
+        if (!options_.uiMap.empty()) {
+            const std::string map = panels_->controlMap(layout);
+            if (map != lastControlMap_) {
+                lastControlMap_ = map;
+                const std::string tmp = options_.uiMap + ".tmp";
+                std::ofstream(tmp) << map;
+                std::filesystem::rename(tmp, options_.uiMap);
+            }
         }
 
-        // Pictures: the view with its legend, before the panels are drawn over it.
+        render::FrameTimings t;
+        renderer_->drawView(f.snapshot, f.status.render, camera_, view, &t);
+        if (fresh) {
+            uploadMs = 1000.0 * t.uploadSeconds;
+            drawMs = 1000.0 * t.drawSeconds;
+        }
+        takeRecords(uploadMs, drawMs);
+
+        // Pictures: the view with its legend, before the panels are drawn over the window.
         if (screenshotRequested_ || actions.screenshot) {
             screenshotRequested_ = false;
             try {
                 const auto path = nextFreePath(options_.outDir, "screenshot", "png");
-                screenshot(path, fb.x, fb.y);
-                ui_.message = "screenshot " + path.string();
+                screenshot(path, view);
+                say("screenshot " + path.string());
             } catch (const std::exception& e) {
-                ui_.message = e.what();
+                say(e.what());
             }
-            std::fprintf(stderr, "sphsim: %s\n", ui_.message.c_str());
         }
         if (recordRequested_ || actions.toggleRecording) {
             recordRequested_ = false;
-            toggleRecording(fb.x, fb.y);
+            toggleRecording(view);
         }
         if (recorder_.active() && fresh && f.status.newFrame) {
             try {
-                if (fb.x / 2 * 2 != recorder_.width() || fb.y / 2 * 2 != recorder_.height())
+                if ((view.width & ~1) != recorder_.width() || (view.height & ~1) != recorder_.height())
                     throw std::runtime_error("the window changed size; the recording ended");
-                recorder_.add(f.status.frame, readPixels(recorder_.width(), recorder_.height()));
+                recorder_.add(f.status.frame,
+                              renderer_->read({view.x, view.y + (view.height & 1), recorder_.width(), recorder_.height()}).rgba);
             } catch (const std::exception& e) {
                 recorder_.stop();
-                ui_.message = e.what();
-                std::fprintf(stderr, "sphsim: %s\n", ui_.message.c_str());
+                say(e.what());
             }
         }
-        if (actions.resetCamera) camera_ = render::Camera(sceneCamera_);
+        if (actions.resetCamera) applySceneCamera_ = true;
 
-        renderLists(false);
-        window_->swapBuffers();
+        renderer_->drawPanels(ImGui::GetDrawData());
+        renderer_->present();
 
         const double dt = std::chrono::duration<double>(Clock::now() - lastFrameTime).count();
         lastFrameTime = Clock::now();
@@ -456,20 +459,21 @@ int WindowApp::run() {
         }
     }
 
+    const SimFrame& last = frames.front();
     if (!options_.screenshot.empty()) {
-        // The last frame again, into the back buffer, with nothing but its legend.
-        const SimFrame& f = frames.front();
+        // The last frame again, with nothing over the view but its legend.
         const glm::ivec2 fb = window_->framebufferSize();
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();
         const ImGuiIO& io = ImGui::GetIO();
-        render::drawLegend(ImGui::GetForegroundDrawList(), io.DisplaySize.x, io.DisplaySize.y,
-                           render::legendFor(f.snapshot, f.status.render));
-        ImGui::Render();
+        const render::PixelRect view = fb.x > 0 && fb.y > 0 ? viewPixels(panels_->layout(io.DisplaySize.x, io.DisplaySize.y))
+                                                            : render::PixelRect{};
+        ImGui::EndFrame();
         try {
-            drawScene(f, fb.x, fb.y);
-            screenshot(options_.screenshot, fb.x, fb.y);
-            std::fprintf(stderr, "sphsim: wrote %s (frame %d)\n", options_.screenshot.c_str(), f.status.frame);
+            if (view.width <= 0 || view.height <= 0) throw std::runtime_error("the window is minimised: no screenshot");
+            renderer_->drawView(last.snapshot, last.status.render, camera_, view);
+            screenshot(options_.screenshot, view);
+            std::fprintf(stderr, "sphsim: wrote %s (frame %d)\n", options_.screenshot.c_str(), last.status.frame);
         } catch (const std::exception& e) {
             std::fprintf(stderr, "sphsim: %s\n", e.what());
             if (exitCode == kExitOk) exitCode = kExitBadInput;
@@ -479,6 +483,9 @@ int WindowApp::run() {
         const int n = recorder_.stop();
         std::fprintf(stderr, "sphsim: recorded %d frames to %s\n", n, recorder_.target().string().c_str());
     }
+    sim_->stop();
+    takeRecords(uploadMs, drawMs);
+    printSummary(last);
     return exitCode;
 }
 
@@ -488,12 +495,27 @@ int runWindow(const RunOptions& options) {
     std::unique_ptr<Simulation> sim = Simulation::open(options.scene, options.sets, options.watch);
     if (!sim) return kExitBadInput;
 
+    std::unique_ptr<StatsCsv> csv;
+    try {
+        if (!options.statsFile.empty()) {
+            const auto parent = std::filesystem::path(options.statsFile).parent_path();
+            if (!parent.empty()) std::filesystem::create_directories(parent);
+            csv = std::make_unique<StatsCsv>(options.statsFile);
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sphsim: %s\n", e.what());
+        return kExitBadInput;
+    }
+
     std::unique_ptr<render::WindowContext> window;
     try {
         render::WindowOptions wo;
-        // The scene's image size, but big enough for the panels beside the view.
-        wo.width = std::max(sim->renderOptions().width, 1024);
-        wo.height = std::max(sim->renderOptions().height, 640);
+        // The scene's image beside the panels, within the screen's work area; never so small
+        // that the panels have no room.
+        const RenderOptions& ro = sim->renderOptions();
+        wo.width = std::max(ro.width + 340, 1024);
+        wo.height = std::max(ro.height + 50, 640);
+        wo.fitToScreen = true;
         wo.title = "sphsim - " + sim->scene().name;
         window = std::make_unique<render::WindowContext>(wo);
     } catch (const std::exception& e) {
@@ -507,7 +529,7 @@ int runWindow(const RunOptions& options) {
     std::fprintf(stderr, "sphsim: %s - %zu fluid + %zu obstacle particles in a window (H for help)\n",
                  sim->scene().name.c_str(), s.fluidCount(), s.obstacleCount());
     try {
-        WindowApp app(options, std::move(sim), std::move(window));
+        WindowApp app(options, std::move(sim), std::move(window), std::move(csv));
         return app.run();
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sphsim: %s\n", e.what());

@@ -1,8 +1,6 @@
 // The live desktop simulator: a GLFW window drawing the newest frame of a simulation that
-// runs on its own thread, with Dear ImGui panels to steer it (see WindowRun.cpp for the keys).
+// runs on its own thread, with Dear ImGui panels to steer it (the keys are in KeyBindings.h).
 #pragma once
-
-#include <vector>
 
 #include "Options.h"
 
@@ -14,12 +12,5 @@ inline constexpr int kExitNoWindow = -1;
 
 // Runs until the window is closed (or --quit-after-frames); returns the program's exit code.
 int runWindow(const RunOptions& options);
-
-struct KeyBinding {
-    const char* keys;
-    const char* action;
-};
-// The bindings the window handles, for the help overlay.
-const std::vector<KeyBinding>& keyBindings();
 
 }  // namespace sph::app

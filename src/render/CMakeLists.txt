@@ -12,6 +12,9 @@ add_library(sph_render STATIC
   ImGuiRenderer.cpp
   Legend.cpp
   ImageWriter.cpp
+  Readback.cpp
+  ViewRenderer.cpp
+  WindowRenderer.cpp
   HeadlessRenderer.cpp
 )
 target_include_directories(sph_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

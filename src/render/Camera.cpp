@@ -86,4 +86,29 @@ void Camera::setDistance(float distance) { distance_ = std::max(distance, kMinDi
 
 void Camera::setFovDegrees(float fov) { fovDegrees_ = std::clamp(fov, 1.0f, 170.0f); }
 
+float fitDistance(const Camera& camera, const glm::vec3& lo, const glm::vec3& hi, float aspect) {
+    const glm::vec3 back = glm::normalize(camera.eye() - camera.target());
+    const glm::vec3 right = glm::normalize(glm::cross(camera.up(), back));
+    const glm::vec3 up = glm::cross(back, right);
+    const float tanV = std::tan(glm::radians(camera.fovDegrees()) * 0.5f);
+    const float tanH = tanV * (aspect > 0.0f ? aspect : 1.0f);
+    // A corner r (from the target) is at depth d - r.back; it is inside when |r.right| and
+    // |r.up| are within tanH and tanV times that depth.
+    float d = 0.0f;
+    for (int k = 0; k < 8; ++k) {
+        const glm::vec3 corner((k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z);
+        const glm::vec3 r = corner - camera.target();
+        const float along = glm::dot(r, back);
+        d = std::max({d, along + std::abs(glm::dot(r, right)) / tanH, along + std::abs(glm::dot(r, up)) / tanV});
+    }
+    return d;
+}
+
+Camera reframed(const Camera& camera, float from, float to, const glm::vec3& lo, const glm::vec3& hi) {
+    Camera c = camera;
+    const float a = fitDistance(camera, lo, hi, from), b = fitDistance(camera, lo, hi, to);
+    if (a > 0.0f && b > 0.0f && std::isfinite(a) && std::isfinite(b)) c.setDistance(camera.distance() * b / a);
+    return c;
+}
+
 }  // namespace sph::render

@@ -55,4 +55,14 @@ private:
     float near_ = 0.0f, far_ = 0.0f;
 };
 
+// The distance from the camera's target at which the box [lo, hi] just fits a viewport of
+// aspect (width / height), with the camera's direction and field of view.
+float fitDistance(const Camera& camera, const glm::vec3& lo, const glm::vec3& hi, float aspect);
+
+// A camera framed for a viewport of aspect `from` (the scene's image), moved along its line of
+// sight so that the box [lo, hi] fills a viewport of aspect `to` as it filled the first: a
+// narrower view moves back until what the scene shows fits again, a wider one moves closer
+// only as far as the height allows.
+Camera reframed(const Camera& camera, float from, float to, const glm::vec3& lo, const glm::vec3& hi);
+
 }  // namespace sph::render

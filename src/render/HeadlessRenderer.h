@@ -1,33 +1,18 @@
 // One call per frame for rendering without a window: upload a snapshot, draw it with the
-// scene's camera and a colour legend, and read the image back, timing each part.
+// scene's camera and a colour legend, and read the image back, timing each part. The drawing
+// is ViewRenderer's, shared with the window (WindowRenderer).
 #pragma once
 
-#include <cstdint>
 #include <filesystem>
 #include <memory>
-#include <vector>
 
-#include "ImGuiRenderer.h"
 #include "OffscreenContext.h"
-#include "ParticleRenderer.h"
 #include "RenderOptions.h"
-#include "Scene.h"
+#include "ShaderProgram.h"
 #include "Snapshot.h"
-
-struct ImGuiContext;
+#include "ViewRenderer.h"
 
 namespace sph::render {
-
-struct FrameTimings {
-    double uploadSeconds = 0.0;    // Snapshot -> vertex buffers
-    double drawSeconds = 0.0;      // particles, boxes and legend, until the GPU has finished
-    double readbackSeconds = 0.0;  // framebuffer -> memory
-};
-
-struct Image {
-    int width = 0, height = 0;
-    std::vector<std::uint8_t> rgba;  // rows top-down
-};
 
 class HeadlessRenderer {
 public:
@@ -43,17 +28,12 @@ public:
     // receives the time of each stage.
     Image render(const Snapshot& snapshot, const RenderOptions& options, FrameTimings* timings = nullptr);
 
-    void setLegendVisible(bool on) { legend_ = on; }
-    ParticleRenderer& particles() { return *particles_; }
+    void setLegendVisible(bool on) { view_->setLegendVisible(on); }
+    ParticleRenderer& particles() { return view_->particles(); }
 
 private:
-    void drawLegend(const Snapshot& snapshot, const RenderOptions& options);
-
     OffscreenContext& context_;
-    std::unique_ptr<ParticleRenderer> particles_;
-    ImGuiContext* imgui_ = nullptr;  // private to this renderer, separate from any GUI's
-    std::unique_ptr<ImGuiRenderer> imguiRenderer_;
-    bool legend_ = true;
+    std::unique_ptr<ViewRenderer> view_;
 };
 
 }  // namespace sph::render

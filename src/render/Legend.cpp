@@ -31,7 +31,8 @@ LegendInfo legendFor(const Snapshot& snapshot, const RenderOptions& options) {
     return info;
 }
 
-void drawLegend(ImDrawList* list, float displayWidth, float displayHeight, const LegendInfo& info) {
+void drawLegend(ImDrawList* list, float left, float top, float right, float bottom, const LegendInfo& info) {
+    const float displayHeight = bottom - top;
     const float margin = 16.0f, pad = 6.0f, barWidth = 18.0f;
     const float lineHeight = ImGui::GetFontSize();
     const ImU32 text = IM_COL32(235, 235, 235, 255);
@@ -42,7 +43,7 @@ void drawLegend(ImDrawList* list, float displayWidth, float displayHeight, const
         float width = 0.0f;
         for (const char* n : names) width = std::max(width, ImGui::CalcTextSize(n).x);
         const float boxW = lineHeight + pad + width + 2 * pad;
-        const ImVec2 p0(displayWidth - margin - boxW, margin);
+        const ImVec2 p0(std::max(left, right - margin - boxW), top + margin);
         list->AddRectFilled(p0, {p0.x + boxW, p0.y + 2 * (lineHeight + pad) + pad}, panel, 4.0f);
         for (int k = 0; k < 2; ++k) {
             const ImVec2 swatch(p0.x + pad, p0.y + pad + k * (lineHeight + pad));
@@ -60,7 +61,7 @@ void drawLegend(ImDrawList* list, float displayWidth, float displayHeight, const
     const float barHeight = std::clamp(displayHeight * 0.4f, 40.0f, 400.0f);
     const float boxW = std::max(barWidth + pad + labelW, titleW) + 2 * pad;
     const float boxH = lineHeight + noteH + 2 * pad + barHeight + 2 * pad;
-    const ImVec2 p0(displayWidth - margin - boxW, margin);
+    const ImVec2 p0(std::max(left, right - margin - boxW), top + margin);
     list->AddRectFilled(p0, {p0.x + boxW, p0.y + boxH}, panel, 4.0f);
     list->AddText({p0.x + pad, p0.y + pad}, text, info.title.c_str());
     if (!info.note.empty()) list->AddText({p0.x + pad, p0.y + pad + lineHeight}, IM_COL32(190, 190, 195, 255), info.note.c_str());

@@ -23,7 +23,12 @@ struct LegendInfo {
 // The one place a legend is described, for the window and for headless images.
 LegendInfo legendFor(const Snapshot& snapshot, const RenderOptions& options);
 
-// Adds the legend at the right edge of a display displayWidth x displayHeight pixels.
-void drawLegend(ImDrawList* drawList, float displayWidth, float displayHeight, const LegendInfo& info);
+// Adds the legend at the top right corner of the view from (left, top) to (right, bottom), in
+// the draw list's pixels.
+void drawLegend(ImDrawList* drawList, float left, float top, float right, float bottom, const LegendInfo& info);
+// The same for a view that is the whole display, displayWidth x displayHeight pixels.
+inline void drawLegend(ImDrawList* drawList, float displayWidth, float displayHeight, const LegendInfo& info) {
+    drawLegend(drawList, 0.0f, 0.0f, displayWidth, displayHeight, info);
+}
 
 }  // namespace sph::render

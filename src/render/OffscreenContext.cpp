@@ -4,7 +4,8 @@
 
 #include <GL/osmesa.h>
 
-#include <cstring>
+#include "Readback.h"
+
 #include <stdexcept>
 
 namespace sph::render {
@@ -74,16 +75,8 @@ void OffscreenContext::resize(int width, int height) {
 }
 
 std::vector<std::uint8_t> OffscreenContext::readRgba() const {
-    const std::size_t row = static_cast<std::size_t>(width_) * 4;
-    std::vector<std::uint8_t> bottomUp(row * height_);
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, bottomUp.data());
-    // GL's origin is the bottom-left corner; images are stored from the top row down.
-    std::vector<std::uint8_t> topDown(bottomUp.size());
-    for (int y = 0; y < height_; ++y)
-        std::memcpy(topDown.data() + row * y, bottomUp.data() + row * (height_ - 1 - y), row);
-    return topDown;
+    // OSMesa's buffer has the alpha the drawing left; images of it keep that.
+    return render::readRgba({0, 0, width_, height_}, false);
 }
 
 std::string OffscreenContext::description() const {

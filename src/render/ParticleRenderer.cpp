@@ -149,10 +149,10 @@ void ParticleRenderer::uploadBoxes(bool domain, bool obstacles) {
 }
 
 void ParticleRenderer::draw(const Camera& camera, const RenderOptions& options, int viewportWidth,
-                            int viewportHeight) {
+                            int viewportHeight, int viewportX, int viewportY) {
     viewportWidth = std::max(viewportWidth, 1);
     viewportHeight = std::max(viewportHeight, 1);
-    glViewport(0, 0, viewportWidth, viewportHeight);
+    glViewport(viewportX, viewportY, viewportWidth, viewportHeight);
     glClearColor(options.background.r, options.background.g, options.background.b, 1.0f);
     glClearDepth(1.0);
     glDepthMask(GL_TRUE);

@@ -35,10 +35,12 @@ public:
     // domain and obstacles for draw(). A missing scalar or kind counts as 0.
     void upload(const Snapshot& snapshot);
 
-    // Clears the viewport (0, 0, width, height) to options.background and draws the last
-    // upload. options.pointRadius > 0 overrides the snapshot's radius; showPlanes draws the
-    // domain box; showObstacles draws obstacle boxes and obstacle particles.
-    void draw(const Camera& camera, const RenderOptions& options, int viewportWidth, int viewportHeight);
+    // Clears the framebuffer to options.background and draws the last upload into the viewport
+    // (x, y, width, height), GL pixels from the bottom-left corner. options.pointRadius > 0
+    // overrides the snapshot's radius; showPlanes draws the domain box; showObstacles draws
+    // obstacle boxes and obstacle particles.
+    void draw(const Camera& camera, const RenderOptions& options, int viewportWidth, int viewportHeight,
+              int viewportX = 0, int viewportY = 0);
 
     // Rebuilds any shader whose files changed; true when one was replaced. A shader that fails
     // keeps its previous version, and shaderErrors() reports it.

@@ -1,5 +1,7 @@
 #include "WindowContext.h"
 
+#include <algorithm>
+
 #include "GlLoader.h"  // glad first: GLFW must not include GL/gl.h
 
 #define GLFW_INCLUDE_NONE
@@ -54,7 +56,19 @@ WindowContext::WindowContext(const WindowOptions& options) {
     glfwWindowHint(GLFW_VISIBLE, options.visible ? GLFW_TRUE : GLFW_FALSE);
     glfwWindowHint(GLFW_RESIZABLE, options.resizable ? GLFW_TRUE : GLFW_FALSE);
     g_lastError.clear();
-    window_ = glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr, nullptr);
+    int width = options.width, height = options.height;
+    if (options.fitToScreen) {
+        // Within the primary monitor's work area, less a margin for the window's frame.
+        if (GLFWmonitor* monitor = glfwGetPrimaryMonitor()) {
+            int x = 0, y = 0, w = 0, h = 0;
+            glfwGetMonitorWorkarea(monitor, &x, &y, &w, &h);
+            if (w > 0 && h > 0) {
+                width = std::min(width, std::max(320, w - 16));
+                height = std::min(height, std::max(240, h - 40));
+            }
+        }
+    }
+    window_ = glfwCreateWindow(width, height, options.title.c_str(), nullptr, nullptr);
     if (!window_) {
         const std::string why = g_lastError;
         releaseGlfw();

@@ -17,6 +17,7 @@ struct WindowOptions {
     bool vsync = true;
     bool visible = true;  // false: a hidden window, e.g. for tests
     bool resizable = true;
+    bool fitToScreen = false;  // shrink to the primary monitor's work area
 };
 
 class WindowContext {

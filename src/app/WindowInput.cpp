@@ -1,0 +1,116 @@
+#include "WindowInput.h"
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <backends/imgui_impl_glfw.h>
+#include <imgui.h>
+
+namespace sph::app {
+
+namespace {
+WindowInput& of(GLFWwindow* w) { return *static_cast<WindowInput*>(glfwGetWindowUserPointer(w)); }
+}  // namespace
+
+WindowInput::WindowInput(GLFWwindow* window) : window_(window) {
+    glfwSetWindowUserPointer(window_, this);
+    glfwSetKeyCallback(window_, onKey);
+    glfwSetCharCallback(window_, onChar);
+    glfwSetMouseButtonCallback(window_, onMouseButton);
+    glfwSetScrollCallback(window_, onScroll);
+    glfwSetWindowFocusCallback(window_, onFocus);
+    glfwSetCursorEnterCallback(window_, onCursorEnter);
+}
+
+WindowInput::~WindowInput() {
+    glfwSetKeyCallback(window_, nullptr);
+    glfwSetCharCallback(window_, nullptr);
+    glfwSetMouseButtonCallback(window_, nullptr);
+    glfwSetScrollCallback(window_, nullptr);
+    glfwSetWindowFocusCallback(window_, nullptr);
+    glfwSetCursorEnterCallback(window_, nullptr);
+    glfwSetWindowUserPointer(window_, nullptr);
+}
+
+void WindowInput::onKey(GLFWwindow* w, int key, int, int action, int mods) {
+    InputEvent e;
+    e.type = InputEvent::Type::Key;
+    e.code = key;
+    e.action = action;
+    e.mods = mods;
+    of(w).queue_.push_back(e);
+}
+
+void WindowInput::onChar(GLFWwindow* w, unsigned int c) {
+    InputEvent e;
+    e.type = InputEvent::Type::Char;
+    e.character = c;
+    of(w).queue_.push_back(e);
+}
+
+void WindowInput::onMouseButton(GLFWwindow* w, int button, int action, int mods) {
+    InputEvent e;
+    e.type = InputEvent::Type::Button;
+    e.code = button;
+    e.action = action;
+    e.mods = mods;
+    glfwGetCursorPos(w, &e.x, &e.y);
+    of(w).queue_.push_back(e);
+}
+
+void WindowInput::onScroll(GLFWwindow* w, double dx, double dy) {
+    InputEvent e;
+    e.type = InputEvent::Type::Scroll;
+    e.x = dx;
+    e.y = dy;
+    of(w).queue_.push_back(e);
+}
+
+// Focus and the cursor entering or leaving only tell the backend where the mouse is.
+void WindowInput::onFocus(GLFWwindow* w, int focused) { ImGui_ImplGlfw_WindowFocusCallback(w, focused); }
+void WindowInput::onCursorEnter(GLFWwindow* w, int entered) { ImGui_ImplGlfw_CursorEnterCallback(w, entered); }
+
+std::vector<InputEvent> WindowInput::feed() {
+    ImGuiIO& io = ImGui::GetIO();
+    std::bitset<512> keyChanged;
+    std::bitset<5> buttonChanged;
+    std::vector<InputEvent> taken;
+    while (!queue_.empty()) {
+        const InputEvent e = queue_.front();
+        bool last = false;  // the event ends this frame's share
+        if (e.type == InputEvent::Type::Key && e.code >= 0 && e.code < 512 && e.action != GLFW_REPEAT) {
+            const bool down = e.action == GLFW_PRESS;
+            if (keys_[e.code] != down) {
+                if (keyChanged[e.code]) break;  // a second change of this key waits for the next frame
+                keyChanged[e.code] = true;
+                keys_[e.code] = down;
+            }
+        } else if (e.type == InputEvent::Type::Char) {
+            io.AddInputCharacter(e.character);
+        } else if (e.type == InputEvent::Type::Button && e.code >= 0 && e.code < 5) {
+            const bool down = e.action == GLFW_PRESS;
+            if (buttonChanged[e.code]) break;
+            buttonChanged[e.code] = true;
+            buttons_[e.code] = down;
+            io.MousePos = ImVec2(static_cast<float>(e.x), static_cast<float>(e.y));
+            // A click can start a text field (Ctrl+click on a slider): what is typed after it
+            // goes to the next frame, when the field exists.
+            last = true;
+        } else if (e.type == InputEvent::Type::Scroll) {
+            io.MouseWheelH += static_cast<float>(e.x);
+            io.MouseWheel += static_cast<float>(e.y);
+        }
+        taken.push_back(e);
+        queue_.pop_front();
+        if (last) break;
+    }
+    for (int k = 0; k < 512; ++k) io.KeysDown[k] = keys_[k];
+    for (int b = 0; b < 5; ++b) io.MouseDown[b] = buttons_[b];
+    io.KeyCtrl = keys_[GLFW_KEY_LEFT_CONTROL] || keys_[GLFW_KEY_RIGHT_CONTROL];
+    io.KeyShift = keys_[GLFW_KEY_LEFT_SHIFT] || keys_[GLFW_KEY_RIGHT_SHIFT];
+    io.KeyAlt = keys_[GLFW_KEY_LEFT_ALT] || keys_[GLFW_KEY_RIGHT_ALT];
+    io.KeySuper = keys_[GLFW_KEY_LEFT_SUPER] || keys_[GLFW_KEY_RIGHT_SUPER];
+    return taken;
+}
+
+}  // namespace sph::app
