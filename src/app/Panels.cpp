@@ -267,16 +267,25 @@ void Panels::drawStatusBar(const SimFrame& frame, const UiInfo& ui, const PanelL
             ImGui::EndTooltip();
         }
 
-        // Line 2: the key hint, then where the run is and how fast, right-aligned.
+        // Line 2: the key hint, then where the run is and how fast, right-aligned; shorter
+        // forms when the window is narrow.
         ImGui::TextColored(kDimColor, "%s", kHintLine);
         const double rate = s.paused ? 0.0 : s.framesPerSecond;
-        char state[256];
-        std::snprintf(state, sizeof state, "t = %.3f s   frame %d   %s   |   display %.0f fps   |   simulation %.0f frames/s (%.2fx real time)",
-                      s.time, s.frame, s.paused ? "PAUSED" : (s.behind ? "behind real time" : "running"), ui.displayFps,
-                      rate, rate / std::max(s.fps, 1e-9));
-        const float w = ImGui::CalcTextSize(state).x;
-        ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20.0f, ImGui::GetWindowContentRegionMax().x - w));
-        ImGui::TextUnformatted(state);
+        const char* state = s.paused ? "PAUSED" : (s.behind ? "behind real time" : "running");
+        const double realTime = rate / std::max(s.fps, 1e-9);
+        char forms[3][256];
+        std::snprintf(forms[0], sizeof forms[0],
+                      "t = %.3f s   frame %d   %s   |   display %.0f fps   |   simulation %.0f frames/s (%.2fx real time)",
+                      s.time, s.frame, state, ui.displayFps, rate, realTime);
+        std::snprintf(forms[1], sizeof forms[1], "t = %.3f s  %s  |  display %.0f fps  |  sim %.0f frames/s (%.2fx)", s.time,
+                      state, ui.displayFps, rate, realTime);
+        std::snprintf(forms[2], sizeof forms[2], "%.0f fps | sim %.0f/s", ui.displayFps, rate);
+        const float left = ImGui::GetStyle().WindowPadding.x + ImGui::CalcTextSize(kHintLine).x + 24.0f;
+        const float right = ImGui::GetWindowContentRegionMax().x;
+        int k = 0;
+        while (k < 2 && left + ImGui::CalcTextSize(forms[k]).x > right) ++k;
+        ImGui::SameLine(std::max(left, right - ImGui::CalcTextSize(forms[k]).x));
+        ImGui::TextUnformatted(forms[k]);
     }
     ImGui::End();
 }

@@ -222,6 +222,8 @@ void SimulationThread::advance() {
     rec.graphicsUpdateMs = fillMs_;
     rec.totalMs = advanceMs_ + rec.graphicsUpdateMs;
     const std::lock_guard lock(recordsMutex_);
+    // Nobody taking them (a test driving the thread alone) must not grow memory without end.
+    if (records_.size() >= kMaxRecords) records_.erase(records_.begin(), records_.begin() + kMaxRecords / 2);
     records_.push_back(rec);
 }
 

@@ -137,6 +137,7 @@ private:
     int rateFrames_ = 0;
     double framesPerSecond_ = 0.0;
 
+    static constexpr std::size_t kMaxRecords = 100000;
     std::mutex recordsMutex_;
     std::vector<FrameRecord> records_;
 

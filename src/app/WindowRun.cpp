@@ -42,6 +42,9 @@ namespace sph::app {
 
 namespace {
 
+// Below this the panels have no room.
+constexpr int kMinWindowWidth = 1024, kMinWindowHeight = 640;
+
 bool sameCamera(const CameraDesc& a, const CameraDesc& b) {
     return a.eye == b.eye && a.target == b.target && a.up == b.up && a.fovDegrees == b.fovDegrees;
 }
@@ -66,6 +69,7 @@ private:
     void takeRecords(double uploadMs, double drawMs);
     render::PixelRect viewPixels(const PanelLayout& layout) const;
     void frameCamera(const SimFrame& f, const render::PixelRect& view);
+    void sizeWindowToScene(const render::PixelRect& view);
     void screenshot(const std::filesystem::path& path, const render::PixelRect& view);
     void toggleRecording(const render::PixelRect& view);
     void checkShaders();
@@ -100,6 +104,8 @@ private:
     bool realTime_ = true;
     bool screenshotRequested_ = false, recordRequested_ = false, quit_ = false;
     int viewHeight_ = 1;  // framebuffer pixels, for panning
+    int sceneWidth_ = 0, sceneHeight_ = 0;  // the scene's image size
+    int sizingFrames_ = 0;
     std::string lastShaderErrors_;
 };
 
@@ -128,6 +134,8 @@ WindowApp::WindowApp(const RunOptions& options, std::unique_ptr<Simulation> sim,
     const RenderOptions& ro = sim->renderOptions();
     sceneCamera_ = ro.camera;
     sceneAspect_ = static_cast<float>(ro.width) / static_cast<float>(ro.height);
+    sceneWidth_ = ro.width;
+    sceneHeight_ = ro.height;
     seenResets_ = sim->resets();
     ui_.watching = options.watch;
 
@@ -285,6 +293,39 @@ void WindowApp::frameCamera(const SimFrame& f, const render::PixelRect& view) {
     viewHeight_ = view.height;
 }
 
+// In its first frames the window grows or shrinks so that the view has the scene's image size,
+// as far as the screen allows and never below a size the panels need: then the first view is
+// the picture the scene composed. The sidebar's width follows the window's, so it takes a few
+// frames to settle.
+void WindowApp::sizeWindowToScene(const render::PixelRect& view) {
+    if (sizingFrames_ >= 4) return;
+    ++sizingFrames_;
+    const glm::ivec2 fb = window_->framebufferSize(), win = window_->windowSize();
+    if (fb.x <= 0 || fb.y <= 0 || win.x <= 0 || win.y <= 0) return;
+    if (view.width == sceneWidth_ && view.height == sceneHeight_) return;
+    // The scene's size in window coordinates, then the window whose layout leaves exactly that
+    // to the view (the sidebar's width depends on the window's: a few rounds settle it).
+    const float sx = static_cast<float>(win.x) / fb.x, sy = static_cast<float>(win.y) / fb.y;
+    const float vw = sceneWidth_ * sx, vh = sceneHeight_ * sy;
+    float w = static_cast<float>(win.x), h = static_cast<float>(win.y);
+    for (int i = 0; i < 30; ++i) {
+        const PanelLayout l = panels_->layout(w, h);
+        w = vw + l.sidebarWidth;
+        h = vh + l.statusHeight;
+    }
+    int iw = std::max(static_cast<int>(std::lround(w)), kMinWindowWidth);
+    int ih = std::max(static_cast<int>(std::lround(h)), kMinWindowHeight);
+    if (GLFWmonitor* monitor = glfwGetPrimaryMonitor()) {
+        int x = 0, y = 0, mw = 0, mh = 0;
+        glfwGetMonitorWorkarea(monitor, &x, &y, &mw, &mh);
+        if (mw > 0 && mh > 0) {
+            iw = std::min(iw, std::max(320, mw - 16));
+            ih = std::min(ih, std::max(240, mh - 40));
+        }
+    }
+    if (iw != win.x || ih != win.y) glfwSetWindowSize(window_->window(), iw, ih);
+}
+
 void WindowApp::takeRecords(double uploadMs, double drawMs) {
     const double fps = sim_->frames().front().status.fps;
     for (FrameRecord& rec : sim_->takeRecords()) {
@@ -386,6 +427,7 @@ int WindowApp::run() {
         const ImGuiIO& io = ImGui::GetIO();
         const PanelLayout layout = panels_->layout(io.DisplaySize.x, io.DisplaySize.y);
         const render::PixelRect view = viewPixels(layout);
+        sizeWindowToScene(view);
         frameCamera(f, view);
         ui_.recording = recorder_.active();
         ui_.recordTarget = recorder_.target().string();
@@ -513,8 +555,8 @@ int runWindow(const RunOptions& options) {
         // The scene's image beside the panels, within the screen's work area; never so small
         // that the panels have no room.
         const RenderOptions& ro = sim->renderOptions();
-        wo.width = std::max(ro.width + 340, 1024);
-        wo.height = std::max(ro.height + 50, 640);
+        wo.width = std::max(ro.width + 340, kMinWindowWidth);
+        wo.height = std::max(ro.height + 50, kMinWindowHeight);
         wo.fitToScreen = true;
         wo.title = "sphsim - " + sim->scene().name;
         window = std::make_unique<render::WindowContext>(wo);
