@@ -14,6 +14,7 @@ const std::vector<KeyBinding>& keyBindings() {
         {"F", "real time / as fast as possible"},
         {"+ / -", "double / halve the speed"},
         {"C", "colour by speed, density, pressure, vorticity, kind"},
+        {"M", "draw the fluid as points / as a liquid surface"},
         {"P", "screenshot (PNG in the --out folder)"},
         {"V", "start / stop recording"},
         {"G", "show / hide the panels"},
@@ -42,6 +43,7 @@ std::optional<Action> actionForKey(int key, int mods) {
     case GLFW_KEY_MINUS:
     case GLFW_KEY_KP_SUBTRACT: return Action::Slower;
     case GLFW_KEY_C: return Action::NextColorMode;
+    case GLFW_KEY_M: return Action::ToggleSurface;
     case GLFW_KEY_P: return Action::Screenshot;
     case GLFW_KEY_V: return Action::ToggleRecording;
     case GLFW_KEY_G: return Action::TogglePanels;

@@ -8,7 +8,7 @@
 namespace sph::app {
 
 enum class Action {
-    TogglePause, Step, Restart, Reload, ToggleRealTime, Faster, Slower, NextColorMode, Screenshot,
+    TogglePause, Step, Restart, Reload, ToggleRealTime, Faster, Slower, NextColorMode, ToggleSurface, Screenshot,
     ToggleRecording, TogglePanels, ToggleHelp, HomeCamera, Quit,
     OrbitLeft, OrbitRight, OrbitUp, OrbitDown, PanLeft, PanRight, PanUp, PanDown, ZoomIn, ZoomOut,
 };

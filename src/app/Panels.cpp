@@ -163,6 +163,7 @@ PanelLayout Panels::layout(float width, float height) const {
 PanelActions Panels::draw(const SimFrame& frame, const TimingHistory& timings, const UiInfo& ui,
                           const PanelLayout& layout) {
     PanelActions actions;
+    controls_.clear();  // the controls drawn, and visible, this frame
     const ImGuiWindowFlags docked = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                                     ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoSavedSettings |
                                     ImGuiWindowFlags_NoBringToFrontOnFocus;
@@ -339,8 +340,10 @@ void Panels::drawParameters(const Context& c) {
         if (differs) ImGui::PushStyleColor(ImGuiCol_Text, kChangedColor);
         if (paramWidget(info, value)) pending(key, value, sim_.setParam(info, value));
         if (differs) ImGui::PopStyleColor();
-        controls_[info.name] = {ImGui::GetItemRectMin().x, ImGui::GetItemRectMin().y, ImGui::GetItemRectMax().x,
-                                ImGui::GetItemRectMax().y};
+        if (ImGui::IsItemVisible() && ImGui::GetItemRectMax().y <= ImGui::GetWindowPos().y + ImGui::GetWindowHeight() &&
+            ImGui::GetItemRectMin().y >= ImGui::GetWindowPos().y)
+            controls_[info.name] = {ImGui::GetItemRectMin().x, ImGui::GetItemRectMin().y, ImGui::GetItemRectMax().x,
+                                    ImGui::GetItemRectMax().y};
         ImGui::PopID();
         if (ImGui::IsItemHovered()) {
             ImGui::BeginTooltip();
@@ -395,6 +398,14 @@ void Panels::drawRenderOptions(const SimFrame& frame) {
     if (!ImGui::CollapsingHeader("rendering", ImGuiTreeNodeFlags_DefaultOpen)) return;
     const std::uint64_t applied = s.appliedCommand;
     ImGui::PushItemWidth(-140.0f);
+
+    static const char* const kModeNames[] = {"points", "surface"};
+    int drawMode = static_cast<int>(shown("render:mode", static_cast<int>(s.render.mode), applied));
+    if (ImGui::Combo("mode", &drawMode, kModeNames, 2))
+        pending("render:mode", drawMode, sim_.post([drawMode](Simulation& sim) {
+            sim.renderOptions().mode = static_cast<RenderMode>(drawMode);
+        }, "render:mode"));
+    tooltip("points: shaded spheres coloured by a field; surface: a liquid surface (screen-space). M switches");
 
     int colorBy = static_cast<int>(shown("render:color_by", static_cast<int>(s.render.colorBy), applied));
     const ColorBy mode = static_cast<ColorBy>(std::clamp(colorBy, 0, kColorModeCount - 1));
@@ -504,6 +515,11 @@ void Panels::drawTimings(const Context& c) {
             ImGui::Text("%.3f", timings.mean(k));
         }
         ImGui::EndTable();
+    }
+    if (const render::SurfacePassTimes& p = ui.surfacePasses; p.total() > 0) {
+        ImGui::Text("surface draw %.2f ms:", p.total());
+        ImGui::Text("  background %.2f  thickness %.2f  depth %.2f", p.background, p.thickness, p.depth);
+        ImGui::Text("  smoothing %.2f  shading %.2f", p.smoothing, p.shading);
     }
     for (int k = 0; k < TimingHistory::kSeries; ++k) {
         char overlay[64];

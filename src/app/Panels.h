@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "SimulationThread.h"
+#include "SurfaceRenderer.h"
 
 namespace sph::app {
 
@@ -60,6 +61,7 @@ struct UiInfo {
     int recordedFrames = 0;
     std::string message;       // e.g. where the last screenshot went
     bool watching = true;      // hot reload on
+    render::SurfacePassTimes surfacePasses;  // the last draw's surface passes, ms (zero in points mode)
 };
 
 // Where the panels are, in ImGui's coordinates (screen coordinates of the window, y down).
@@ -91,8 +93,9 @@ public:
     // Builds this frame's panels (between ImGui::NewFrame and ImGui::Render).
     PanelActions draw(const SimFrame& frame, const TimingHistory& timings, const UiInfo& ui, const PanelLayout& layout);
 
-    // Where each solver parameter's control was last drawn ("name x0 y0 x1 y1" lines, screen
-    // coordinates) and the view ("view x0 y0 x1 y1"), for scripted tests of the GUI.
+    // Where each solver parameter's control was drawn in the last frame, if it is in sight
+    // ("name x0 y0 x1 y1" lines, screen coordinates; scrolled out of the sidebar: absent), and
+    // the view ("view x0 y0 x1 y1"), for scripted tests of the GUI.
     std::string controlMap(const PanelLayout& layout) const;
 
     bool visible = true;    // all panels (G)

@@ -313,6 +313,10 @@ void SimulationThread::run() {
         }
         advance();
     }
+    // The last word: commands posted before the stop, and a frame that shows them (the
+    // window's summary on close reads it).
+    applyCommands();
+    publish(false);
 }
 
 }  // namespace sph::app

@@ -6,6 +6,8 @@
 #include <backends/imgui_impl_glfw.h>
 #include <imgui.h>
 
+#include <cfloat>
+
 namespace sph::app {
 
 namespace {
@@ -18,6 +20,7 @@ WindowInput::WindowInput(GLFWwindow* window) : window_(window) {
     glfwSetCharCallback(window_, onChar);
     glfwSetMouseButtonCallback(window_, onMouseButton);
     glfwSetScrollCallback(window_, onScroll);
+    glfwSetCursorPosCallback(window_, onCursor);
     glfwSetWindowFocusCallback(window_, onFocus);
     glfwSetCursorEnterCallback(window_, onCursorEnter);
 }
@@ -27,6 +30,7 @@ WindowInput::~WindowInput() {
     glfwSetCharCallback(window_, nullptr);
     glfwSetMouseButtonCallback(window_, nullptr);
     glfwSetScrollCallback(window_, nullptr);
+    glfwSetCursorPosCallback(window_, nullptr);
     glfwSetWindowFocusCallback(window_, nullptr);
     glfwSetCursorEnterCallback(window_, nullptr);
     glfwSetWindowUserPointer(window_, nullptr);
@@ -66,14 +70,31 @@ void WindowInput::onScroll(GLFWwindow* w, double dx, double dy) {
     of(w).queue_.push_back(e);
 }
 
-// Focus and the cursor entering or leaving only tell the backend where the mouse is.
+void WindowInput::onCursor(GLFWwindow* w, double x, double y) {
+    InputEvent e;
+    e.type = InputEvent::Type::Move;
+    e.x = x;
+    e.y = y;
+    of(w).queue_.push_back(e);
+}
+
 void WindowInput::onFocus(GLFWwindow* w, int focused) { ImGui_ImplGlfw_WindowFocusCallback(w, focused); }
-void WindowInput::onCursorEnter(GLFWwindow* w, int entered) { ImGui_ImplGlfw_CursorEnterCallback(w, entered); }
+
+void WindowInput::onCursorEnter(GLFWwindow* w, int entered) {
+    ImGui_ImplGlfw_CursorEnterCallback(w, entered);
+    if (!entered) {  // no position while the cursor is outside
+        InputEvent e;
+        e.type = InputEvent::Type::Move;
+        e.x = e.y = -FLT_MAX;
+        of(w).queue_.push_back(e);
+    }
+}
 
 std::vector<InputEvent> WindowInput::feed() {
     ImGuiIO& io = ImGui::GetIO();
     std::bitset<512> keyChanged;
     std::bitset<5> buttonChanged;
+    bool moved = false;
     std::vector<InputEvent> taken;
     while (!queue_.empty()) {
         const InputEvent e = queue_.front();
@@ -87,12 +108,19 @@ std::vector<InputEvent> WindowInput::feed() {
             }
         } else if (e.type == InputEvent::Type::Char) {
             io.AddInputCharacter(e.character);
+        } else if (e.type == InputEvent::Type::Move) {
+            haveCursor_ = true;
+            cursorX_ = e.x;
+            cursorY_ = e.y;
+            moved = true;
         } else if (e.type == InputEvent::Type::Button && e.code >= 0 && e.code < 5) {
-            const bool down = e.action == GLFW_PRESS;
-            if (buttonChanged[e.code]) break;
+            // After motion, the button waits a frame: ImGui must see the drag with it still down.
+            if (buttonChanged[e.code] || moved) break;
             buttonChanged[e.code] = true;
-            buttons_[e.code] = down;
-            io.MousePos = ImVec2(static_cast<float>(e.x), static_cast<float>(e.y));
+            buttons_[e.code] = e.action == GLFW_PRESS;
+            haveCursor_ = true;
+            cursorX_ = e.x;
+            cursorY_ = e.y;
             // A click can start a text field (Ctrl+click on a slider): what is typed after it
             // goes to the next frame, when the field exists.
             last = true;
@@ -106,6 +134,7 @@ std::vector<InputEvent> WindowInput::feed() {
     }
     for (int k = 0; k < 512; ++k) io.KeysDown[k] = keys_[k];
     for (int b = 0; b < 5; ++b) io.MouseDown[b] = buttons_[b];
+    if (haveCursor_) io.MousePos = ImVec2(static_cast<float>(cursorX_), static_cast<float>(cursorY_));
     io.KeyCtrl = keys_[GLFW_KEY_LEFT_CONTROL] || keys_[GLFW_KEY_RIGHT_CONTROL];
     io.KeyShift = keys_[GLFW_KEY_LEFT_SHIFT] || keys_[GLFW_KEY_RIGHT_SHIFT];
     io.KeyAlt = keys_[GLFW_KEY_LEFT_ALT] || keys_[GLFW_KEY_RIGHT_ALT];

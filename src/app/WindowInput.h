@@ -1,8 +1,10 @@
-// The window's input: GLFW callbacks queue every key, character, mouse button and wheel event,
-// and each frame hands ImGui the events that fit in it. A key or button changes state at most
-// once per frame, so a tap shorter than a frame is still seen pressed for one frame (ImGui
-// 1.86 reads key and button states, not events, and would miss it), and characters typed into
-// a text field arrive in order however slow the frames are.
+// The window's input: GLFW callbacks queue every key, character, mouse button, cursor and
+// wheel event, and each frame hands ImGui the events that fit in it. A key or button changes
+// state at most once per frame, so a tap shorter than a frame is still seen pressed for one
+// frame (ImGui 1.86 reads key and button states, not events, and would miss it); a button
+// change never shares a frame with cursor motion before it, so a drag is seen moving with the
+// button down; and characters typed into a text field arrive in order however slow the
+// frames are.
 #pragma once
 
 #include <bitset>
@@ -14,13 +16,13 @@ struct GLFWwindow;
 namespace sph::app {
 
 struct InputEvent {
-    enum class Type { Key, Char, Button, Scroll };
+    enum class Type { Key, Char, Button, Scroll, Move };
     Type type = Type::Key;
     int code = 0;    // GLFW key or mouse button
     int action = 0;  // GLFW_PRESS, GLFW_RELEASE, GLFW_REPEAT
     int mods = 0;    // GLFW modifier bits
     unsigned int character = 0;
-    double x = 0.0, y = 0.0;  // cursor (Button) or offsets (Scroll), screen coordinates
+    double x = 0.0, y = 0.0;  // cursor (Button, Move) or offsets (Scroll), screen coordinates
 };
 
 class WindowInput {
@@ -43,6 +45,7 @@ private:
     static void onChar(GLFWwindow* w, unsigned int c);
     static void onMouseButton(GLFWwindow* w, int button, int action, int mods);
     static void onScroll(GLFWwindow* w, double dx, double dy);
+    static void onCursor(GLFWwindow* w, double x, double y);
     static void onFocus(GLFWwindow* w, int focused);
     static void onCursorEnter(GLFWwindow* w, int entered);
 
@@ -50,6 +53,8 @@ private:
     std::deque<InputEvent> queue_;
     std::bitset<512> keys_;    // ImGui 1.86's KeysDown, indexed by GLFW key
     std::bitset<5> buttons_;   // ImGui's MouseDown
+    bool haveCursor_ = false;  // a cursor position was handed on: ImGui gets that, not a newer one
+    double cursorX_ = 0.0, cursorY_ = 0.0;
 };
 
 }  // namespace sph::app

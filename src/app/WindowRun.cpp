@@ -100,6 +100,7 @@ private:
     int dragButton_ = -1;  // mouse drag: which button, and where the cursor was last frame
     double lastX_ = 0.0, lastY_ = 0.0;
     ColorBy colorBy_ = ColorBy::Speed;  // as last published, for C
+    RenderMode mode_ = RenderMode::Points;  // as last published, for M
     double speed_ = 1.0;
     bool realTime_ = true;
     bool screenshotRequested_ = false, recordRequested_ = false, quit_ = false;
@@ -187,7 +188,8 @@ void WindowApp::handle(const std::vector<InputEvent>& events) {
         case InputEvent::Type::Scroll:
             if (!io.WantCaptureMouse) camera_.zoom(static_cast<float>(std::pow(0.9, e.y)));
             break;
-        case InputEvent::Type::Char: break;
+        case InputEvent::Type::Char:
+        case InputEvent::Type::Move: break;
         }
     }
 }
@@ -215,6 +217,12 @@ void WindowApp::act(Action a) {
         const ColorBy next = nextColorMode(colorBy_);
         sim_->post([next](Simulation& s) { s.renderOptions().colorBy = next; }, "render:color_by");
         colorBy_ = next;
+        break;
+    }
+    case Action::ToggleSurface: {
+        const RenderMode next = mode_ == RenderMode::Points ? RenderMode::Surface : RenderMode::Points;
+        sim_->post([next](Simulation& s) { s.renderOptions().mode = next; }, "render:mode");
+        mode_ = next;
         break;
     }
     case Action::Screenshot: screenshotRequested_ = true; break;
@@ -254,6 +262,7 @@ void WindowApp::applyDrag() {
 
 void WindowApp::takeFrame(const SimFrame& f) {
     colorBy_ = f.status.render.colorBy;
+    mode_ = f.status.render.mode;
     speed_ = f.status.speed;
     realTime_ = f.status.realTime;
     // The scene's camera applies at the start, after a reset, and when a saved edit changed
@@ -328,7 +337,11 @@ void WindowApp::sizeWindowToScene(const render::PixelRect& view) {
 
 void WindowApp::takeRecords(double uploadMs, double drawMs) {
     const double fps = sim_->frames().front().status.fps;
-    for (FrameRecord& rec : sim_->takeRecords()) {
+    std::vector<FrameRecord> records = sim_->takeRecords();
+    for (FrameRecord& rec : records) {
+        // The display shows the newest frame; the ones before it were skipped.
+        rec.drawn = &rec == &records.back();
+        if (rec.drawn) rec.surfacePasses = ui_.surfacePasses;
         // Frames the display skipped carry the upload and draw of the frame it showed.
         rec.graphicsUpdateMs += uploadMs;
         rec.drawMs = drawMs;
@@ -449,6 +462,7 @@ int WindowApp::run() {
         if (fresh) {
             uploadMs = 1000.0 * t.uploadSeconds;
             drawMs = 1000.0 * t.drawSeconds;
+            ui_.surfacePasses = t.surfacePasses;
         }
         takeRecords(uploadMs, drawMs);
 
@@ -525,9 +539,10 @@ int WindowApp::run() {
         const int n = recorder_.stop();
         std::fprintf(stderr, "sphsim: recorded %d frames to %s\n", n, recorder_.target().string().c_str());
     }
-    sim_->stop();
+    sim_->stop();  // it applies what was still queued and publishes its final state
     takeRecords(uploadMs, drawMs);
-    printSummary(last);
+    frames.acquire();
+    printSummary(frames.front());
     return exitCode;
 }
 

@@ -30,6 +30,7 @@ public:
 
     void setLegendVisible(bool on) { view_->setLegendVisible(on); }
     ParticleRenderer& particles() { return view_->particles(); }
+    SurfaceRenderer& surface() { return view_->surface(); }
 
 private:
     OffscreenContext& context_;

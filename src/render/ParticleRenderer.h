@@ -38,9 +38,10 @@ public:
     // Clears the framebuffer to options.background and draws the last upload into the viewport
     // (x, y, width, height), GL pixels from the bottom-left corner. options.pointRadius > 0
     // overrides the snapshot's radius; showPlanes draws the domain box; showObstacles draws
-    // obstacle boxes and obstacle particles.
+    // obstacle boxes and obstacle particles. drawFluid = false leaves the fluid particles out
+    // (the surface renderer's background).
     void draw(const Camera& camera, const RenderOptions& options, int viewportWidth, int viewportHeight,
-              int viewportX = 0, int viewportY = 0);
+              bool drawFluid = true, int viewportX = 0, int viewportY = 0);
 
     // Rebuilds any shader whose files changed; true when one was replaced. A shader that fails
     // keeps its previous version, and shaderErrors() reports it.
@@ -48,6 +49,8 @@ public:
     std::string shaderErrors() const;
 
     std::size_t particleCount() const { return count_; }
+    // The particles' vertex array: position at location 0, scalar at 1, kind at 2.
+    unsigned int vertexArray() const { return particleVao_; }
     float radius(const RenderOptions& options) const;
 
 private:

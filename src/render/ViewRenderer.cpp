@@ -47,6 +47,7 @@ Image crop(const Image& image, int width, int height) {
 
 ViewRenderer::ViewRenderer(const std::filesystem::path& shaderDir) {
     particles_ = std::make_unique<ParticleRenderer>(shaderDir);
+    surface_ = std::make_unique<SurfaceRenderer>(shaderDir);
     imgui_ = ImGui::CreateContext();  // leaves the current context as it was
     try {
         const ImGuiScope scope(imgui_);
@@ -64,6 +65,8 @@ ViewRenderer::~ViewRenderer() {
         const ImGuiScope scope(imgui_);
         imguiRenderer_.reset();
     }
+    surface_.reset();
+    particles_.reset();
     ImGui::DestroyContext(imgui_);
 }
 
@@ -92,13 +95,14 @@ void ViewRenderer::draw(const Snapshot& snapshot, const RenderOptions& options, 
 
     glFinish();  // GL runs asynchronously: time only this frame's drawing, to its end
     start = Clock::now();
-    particles_->draw(camera, options, view.width, view.height, view.x, view.y);
-    if (legend_) drawLegend(snapshot, options, view, framebufferWidth, framebufferHeight);
+    drawView(*particles_, *surface_, camera, options, view.width, view.height, &t.surfacePasses, view.x, view.y);
+    if (legend_ && options.mode == RenderMode::Points) drawLegend(snapshot, options, view, framebufferWidth, framebufferHeight);
     glFinish();
     t.drawSeconds = secondsSince(start);
     if (timings) {
         timings->uploadSeconds = t.uploadSeconds;
         timings->drawSeconds = t.drawSeconds;
+        timings->surfacePasses = t.surfacePasses;
     }
 }
 
@@ -111,12 +115,14 @@ Image ViewRenderer::read(const PixelRect& view, bool opaque, FrameTimings* timin
 
 bool ViewRenderer::reloadShaders() {
     bool changed = particles_->reloadShaders();
+    changed = surface_->reloadShaders() || changed;
     changed = imguiRenderer_->reloadShaders() || changed;
     return changed;
 }
 
 std::string ViewRenderer::shaderErrors() const {
     std::string errors = particles_->shaderErrors();
+    if (const std::string more = surface_->shaderErrors(); !more.empty()) errors += (errors.empty() ? "" : "\n") + more;
     const std::string& gui = imguiRenderer_->shader().lastError();
     if (!gui.empty()) errors += (errors.empty() ? "" : "\n") + gui;
     return errors;

@@ -1,5 +1,5 @@
-// Drawing one view of a snapshot: particles, boxes and the colour legend, into a rectangle of
-// the current framebuffer, timed, and reading it back. HeadlessRenderer (offscreen) and
+// Drawing one view of a snapshot: particles (as points or as a liquid surface), boxes and the
+// colour legend, into a rectangle of the current framebuffer, timed, and reading it back. HeadlessRenderer (offscreen) and
 // WindowRenderer (a GLFW window) are this plus their context: every drawing line is here.
 #pragma once
 
@@ -15,6 +15,7 @@
 #include "Readback.h"
 #include "RenderOptions.h"
 #include "Snapshot.h"
+#include "SurfaceRenderer.h"
 
 struct ImGuiContext;
 
@@ -24,6 +25,7 @@ struct FrameTimings {
     double uploadSeconds = 0.0;    // Snapshot -> vertex buffers
     double drawSeconds = 0.0;      // particles, boxes and legend, until the GPU has finished
     double readbackSeconds = 0.0;  // framebuffer -> memory
+    SurfacePassTimes surfacePasses;  // ms of each surface pass (zero in points mode)
 };
 
 struct Image {
@@ -44,8 +46,9 @@ public:
     ViewRenderer& operator=(const ViewRenderer&) = delete;
 
     // Uploads snapshot and draws it with camera into view, a rectangle of a framebuffer of
-    // framebufferWidth x framebufferHeight pixels, with the legend at the view's top right,
-    // waiting for the GPU. timings, when given, receives the upload and draw times.
+    // framebufferWidth x framebufferHeight pixels, with the legend at the view's top right (in
+    // points mode: the surface has no colour scale), waiting for the GPU. timings, when given,
+    // receives the upload and draw times and the surface passes.
     void draw(const Snapshot& snapshot, const RenderOptions& options, const Camera& camera, const PixelRect& view,
               int framebufferWidth, int framebufferHeight, FrameTimings* timings = nullptr);
     // The view's pixels, timed into timings->readbackSeconds when given.
@@ -53,6 +56,7 @@ public:
 
     void setLegendVisible(bool on) { legend_ = on; }
     ParticleRenderer& particles() { return *particles_; }
+    SurfaceRenderer& surface() { return *surface_; }
     // Rebuilds shaders whose files changed (true when one was replaced); errors name them.
     bool reloadShaders();
     std::string shaderErrors() const;
@@ -62,6 +66,7 @@ private:
                     int framebufferWidth, int framebufferHeight);
 
     std::unique_ptr<ParticleRenderer> particles_;
+    std::unique_ptr<SurfaceRenderer> surface_;
     ImGuiContext* imgui_ = nullptr;
     std::unique_ptr<ImGuiRenderer> imguiRenderer_;
     bool legend_ = true;

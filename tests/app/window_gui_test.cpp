@@ -1,8 +1,9 @@
-// The window as a user meets it, driven under an X server (Xvfb in CI) with xdotool for keys
-// and the mouse and ffmpeg's x11grab for pictures of the screen: the first view shows the
-// fluid, a slider drag changes exactly the parameter under the mouse, typed values arrive,
-// V records a video, and closing prints the run's summary. Without DISPLAY, xdotool or
-// ffmpeg (.ci/setup installs them) the tests say so and pass.
+// The window as a user meets it, on an X server of its own (Xvfb) so that no other window
+// covers it or takes its keys, driven with xdotool for keys and the mouse and ffmpeg's x11grab
+// for pictures of the screen: the first view shows the fluid, a slider drag changes exactly
+// the parameter under the mouse, typed values arrive, V records a video, and closing prints
+// the run's summary. Without Xvfb, xdotool or ffmpeg (.ci/setup installs them) the tests say
+// so and pass.
 #include <doctest/doctest.h>
 
 #include <stb_image.h>
@@ -20,18 +21,54 @@ using std::chrono::milliseconds;
 namespace {
 
 bool haveTools(bool needFfmpeg) {
-    const char* display = std::getenv("DISPLAY");
-    if (!display || !*display) {
-        MESSAGE("skipped: no DISPLAY (run under xvfb-run -a to test the window)");
-        return false;
-    }
-    if (std::system("command -v xdotool > /dev/null 2>&1") != 0 ||
+    if (std::system("command -v Xvfb > /dev/null 2>&1") != 0 || std::system("command -v xdotool > /dev/null 2>&1") != 0 ||
         (needFfmpeg && std::system("command -v ffmpeg > /dev/null 2>&1") != 0)) {
-        MESSAGE("skipped: xdotool or ffmpeg is not installed (.ci/setup installs them)");
+        MESSAGE("skipped: Xvfb, xdotool or ffmpeg is not installed (.ci/setup installs them)");
         return false;
     }
     return true;
 }
+
+// An Xvfb server for one test, 1280 x 800; DISPLAY points at it while it lives.
+class PrivateDisplay {
+public:
+    PrivateDisplay() {
+        int fds[2];
+        REQUIRE(::pipe(fds) == 0);
+        const std::string fd = std::to_string(fds[1]);
+        std::vector<std::string> args{"Xvfb", "-displayfd", fd, "-screen", "0", "1280x800x24", "-nolisten", "tcp"};
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        posix_spawn_file_actions_t actions;
+        posix_spawn_file_actions_init(&actions);
+        posix_spawn_file_actions_addclose(&actions, fds[0]);
+        posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+        const int rc = posix_spawnp(&pid_, "Xvfb", &actions, nullptr, argv.data(), environ);
+        posix_spawn_file_actions_destroy(&actions);
+        ::close(fds[1]);
+        REQUIRE_MESSAGE(rc == 0, "cannot start Xvfb");
+        // Xvfb writes its display number when it is ready for clients.
+        std::string number;
+        char c;
+        while (::read(fds[0], &c, 1) == 1 && c != '\n') number += c;
+        ::close(fds[0]);
+        REQUIRE_MESSAGE(!number.empty(), "Xvfb did not start");
+        if (const char* old = std::getenv("DISPLAY")) previous_ = old;
+        ::setenv("DISPLAY", (":" + number).c_str(), 1);
+    }
+    ~PrivateDisplay() {
+        if (previous_.empty()) ::unsetenv("DISPLAY");
+        else ::setenv("DISPLAY", previous_.c_str(), 1);
+        ::kill(pid_, SIGTERM);
+        int status = 0;
+        ::waitpid(pid_, &status, 0);
+    }
+
+private:
+    pid_t pid_ = -1;
+    std::string previous_;
+};
 
 // Runs a shell command and returns its standard output.
 std::string shell(const std::string& command) {
@@ -116,6 +153,7 @@ bool waitForRows(const apptest::fs::path& csv, std::size_t rows, milliseconds ti
 
 TEST_CASE("the first view: the whole window shows at least 80 % of the fluid a headless render of that frame shows") {
     if (!haveTools(true)) return;
+    PrivateDisplay display;
     TempDir dir("gui-view");
     const auto scene = dir / "tank.lua";
     apptest::writeFile(scene, tankScene());
@@ -165,13 +203,14 @@ TEST_CASE("the first view: the whole window shows at least 80 % of the fluid a h
 
 TEST_CASE("a slider drag changes exactly the parameter under the mouse, a typed value arrives, and closing prints the summary") {
     if (!haveTools(false)) return;
+    PrivateDisplay display;
     TempDir dir("gui-drag");
     const auto scene = dir / "tank.lua";
     apptest::writeFile(scene, tankScene());
     apptest::Process run({scene.string(), "--frames", "100000", "--threads", "1", "--ui-map", (dir / "map.txt").string(),
                           "--out", (dir / "out").string()},
                          dir / "run.out", dir / "run.err");
-    REQUIRE(apptest::waitUntil([&] { return readMap(dir / "map.txt").count("gravity_y") > 0; }, milliseconds(60000),
+    REQUIRE(apptest::waitUntil([&] { return readMap(dir / "map.txt").count("viscosity") > 0; }, milliseconds(60000),
                                milliseconds(50)));
     // The window sizes itself in its first frames; the controls are where they stay once the
     // map's view reaches the window's edge.
@@ -185,12 +224,26 @@ TEST_CASE("a slider drag changes exactly the parameter under the mouse, a typed 
     REQUIRE(!w.id.empty());
     std::this_thread::sleep_for(milliseconds(300));
     map = readMap(dir / "map.txt");
-    const Rect g = map["gravity_y"], v = map["viscosity"];
+    const std::string win = " --window " + w.id + " ";
+    // Ctrl+click on viscosity opens a text field; quick taps type into it and Enter applies.
+    const Rect v = map["viscosity"];
+    REQUIRE(v.x1 > v.x0);
+    shell("xdotool mousemove" + win + std::to_string(v.cx()) + " " + std::to_string(v.cy()) +
+          " sleep 0.2 keydown ctrl click 1 keyup ctrl sleep 0.3 key --delay 1 ctrl+a BackSpace 0 period 0 7 Return sleep 0.5");
+    // Scroll the sidebar with the wheel until the gravity sliders are in sight.
+    // One notch at a time, each taking effect (the map changes) before the next.
+    for (int k = 0; k < 30 && !(map.count("gravity_x") && map.count("gravity_y") && map.count("gravity_z")); ++k) {
+        const std::string before = apptest::readFile(dir / "map.txt");
+        shell("xdotool mousemove" + win + std::to_string(v.cx()) + " " + std::to_string(v.cy()) + " click 5");
+        apptest::waitUntil([&] { return apptest::readFile(dir / "map.txt") != before; }, milliseconds(5000),
+                           milliseconds(20));
+        map = readMap(dir / "map.txt");
+    }
+    const Rect g = map["gravity_y"];
     REQUIRE(g.x1 > g.x0);
     // The other gravity components sit right above and below: a drag that slipped would hit them.
     REQUIRE(map["gravity_x"].y1 <= g.y0 + 1);
     REQUIRE(map["gravity_z"].y0 >= g.y1 - 1);
-    const std::string win = " --window " + w.id + " ";
     // Drag gravity_y 60 pixels to the right, in small steps as a hand would.
     std::string drag = "xdotool mousemove" + win + std::to_string(g.cx()) + " " + std::to_string(g.cy()) +
                        " sleep 0.2 mousedown 1 sleep 0.2";
@@ -198,10 +251,9 @@ TEST_CASE("a slider drag changes exactly the parameter under the mouse, a typed 
         drag += " mousemove" + win + std::to_string(g.cx() + 10 * k) + " " + std::to_string(g.cy()) + " sleep 0.1";
     drag += " mouseup 1 sleep 0.3";
     shell(drag);
-    // Ctrl+click on viscosity opens a text field; quick taps type into it and Enter applies.
-    shell("xdotool mousemove" + win + std::to_string(v.cx()) + " " + std::to_string(v.cy()) +
-          " sleep 0.2 keydown ctrl click 1 keyup ctrl sleep 0.3 key --delay 1 ctrl+a BackSpace 0 period 0 7 Return sleep 0.5");
-    // q in the panels' view area quits.
+    // q over the view quits. Events are handed on one change per key a frame, so at a slow
+    // frame rate (software GL on a busy machine) the queue takes a while to drain; q waits
+    // its turn behind them.
     shell("xdotool mousemove" + win + std::to_string(w.width - 100) + " 200 sleep 0.2 key q");
     const int code = run.wait(milliseconds(30000));
     const std::string out = apptest::readFile(dir / "run.out");
@@ -233,6 +285,7 @@ TEST_CASE("a slider drag changes exactly the parameter under the mouse, a typed 
 
 TEST_CASE("V records a video of the view whose frame count and size ffprobe confirms") {
     if (!haveTools(true)) return;
+    PrivateDisplay display;
     TempDir dir("gui-video");
     const auto scene = dir / "tank.lua";
     apptest::writeFile(scene, tankScene());
