@@ -51,8 +51,8 @@ public:
     SurfaceRenderer& operator=(const SurfaceRenderer&) = delete;
 
     // A fluid particle with fewer neighbours than this within two particle spacings (four point
-    // radii) is spray. Inside the liquid a particle has about 32; at a face about 17, at an
-    // edge of a block 10 and at a corner 7.
+    // radii) is spray. On a cubic lattice a particle has 26 such neighbours inside (up to 32
+    // once it is compressed a little), 17 at a face, 11 at an edge and 7 at a corner.
     static constexpr int kSprayNeighbors = 4;
 
     // Copies the snapshot's positions and kinds into the renderer's buffers and marks spray.

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "HeadlessRenderer.h"
+#include "NeighborCount.h"
 #include "OffscreenContext.h"
 #include "RenderTestUtil.h"
 #include "SurfaceRenderer.h"
@@ -209,4 +210,18 @@ TEST_CASE("particles with few neighbours are spray: white points, not part of th
     const glm::vec2 inside = rtest::project(camera, {-0.8f, 0.0f, 0.3f}, W, H);
     CHECK(depth[int(inside.y) * W + int(inside.x)] > 0.0f);
     CHECK(timings.surfacePasses.spray > 0.0);
+}
+
+TEST_CASE("neighbour counts on a lattice: 26 inside, 7 at a corner; far and non-finite points have none") {
+    std::vector<glm::vec3> x;
+    addBlock(x, glm::vec3(0.0f), {5, 5, 5}, 1.0f);  // points at 0.5 .. 4.5
+    x.push_back({100.0f, 0.0f, 0.0f});
+    x.push_back({std::nanf(""), 0.0f, 0.0f});
+    std::vector<std::uint8_t> n;
+    countNeighbors(x, 2.0f, n);
+    REQUIRE(n.size() == x.size());
+    CHECK(n[(2 * 5 + 2) * 5 + 2] == 26);  // the centre: lattice points with 0 < |d| < 2
+    CHECK(n[0] == 7);                      // a corner
+    CHECK(n[125] == 0);
+    CHECK(n[126] == 0);
 }
