@@ -91,6 +91,7 @@ void ViewRenderer::draw(const Snapshot& snapshot, const RenderOptions& options, 
     FrameTimings t;
     auto start = Clock::now();
     particles_->upload(snapshot);
+    if (options.mode == RenderMode::Surface) surface_->upload(snapshot);
     t.uploadSeconds = secondsSince(start);
 
     glFinish();  // GL runs asynchronously: time only this frame's drawing, to its end
