@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SPHSIM_NATIVE "Compile for this machine's CPU (-march=native: AVX where it has it, about 2x faster)" ON)
 option(SPHSIM_TSAN "Build with the thread sanitizer" OFF)
+option(SPHSIM_ASAN "Build with the address and undefined-behaviour sanitizers" OFF)
 option(SPHSIM_BUILD_TESTS "Build the tests" ON)
 
 add_compile_options(-Wall -Wextra)
@@ -20,6 +21,14 @@ endif()
 if(SPHSIM_TSAN)
   add_compile_options(-fsanitize=thread -g -O1)
   add_link_options(-fsanitize=thread)
+endif()
+if(SPHSIM_ASAN)
+  if(SPHSIM_TSAN)
+    message(FATAL_ERROR "SPHSIM_ASAN and SPHSIM_TSAN cannot be combined")
+  endif()
+  # Any finding stops the program (no recovery), so a test that triggers one fails.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(glm REQUIRED)

@@ -4,10 +4,12 @@
 // nothing.
 #include <doctest/doctest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -146,12 +148,23 @@ TEST_CASE("a slow or costly reload never pauses stepping and is rejected within 
     REQUIRE(stepUntilHandled(sim) > 0);
     CHECK(sim.reloadStatus().lastError.find("string.find") != std::string::npos);
 
+    // The scene replaced by a symbolic link to /dev/zero, then by a FIFO: refused at once.
+    std::filesystem::remove(path);
+    std::filesystem::create_symlink("/dev/zero", path);
+    REQUIRE(stepUntilHandled(sim) > 0);
+    CHECK(sim.reloadStatus().lastError.find("not a regular file") != std::string::npos);
+    std::filesystem::remove(path);
+    REQUIRE(::mkfifo(path.c_str(), 0600) == 0);
+    REQUIRE(stepUntilHandled(sim) > 0);
+    CHECK(sim.reloadStatus().lastError.find("FIFO") != std::string::npos);
+    std::filesystem::remove(path);
+
     // An edit that makes the scene absurd for the particles it runs.
     apptest::writeFile(path, replaced(scene, "gravity_y = -9.8", "gravity_y = -9.8, smoothing_radius = 100"));
     REQUIRE(stepUntilHandled(sim) > 0);
     CHECK(sim.reloadStatus().lastError.find("neighbours per particle") != std::string::npos);
     CHECK(sim.reloadStatus().reloads == 0);
-    CHECK(sim.reloadStatus().failures == 4);
+    CHECK(sim.reloadStatus().failures == 6);
     CHECK(sim.solver().params().smoothingRadius == doctest::Approx(0.2));
     // So is a parameter edit (the window's slider) to the same effect.
     sph::SolverParams p = sim.solver().params();
