@@ -6,6 +6,7 @@ add_library(sph_app STATIC
   FrameRecord.cpp
   Progress.cpp
   HeadlessRun.cpp
+  OutputPaths.cpp
   Validation.cpp ValidationRuns.cpp SvgPlot.cpp Report.cpp
   Bench.cpp
   SimulationThread.cpp

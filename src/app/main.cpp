@@ -1,10 +1,13 @@
 // sphsim: see README.md. Dispatches to the window, the headless run, the bench or the report.
 #include <cstdio>
 #include <cstdlib>
+#include <string>
+#include <vector>
 
 #include "Bench.h"
 #include "HeadlessRun.h"
 #include "Options.h"
+#include "OutputPaths.h"
 #include "Report.h"
 #include "WindowRun.h"
 
@@ -19,6 +22,20 @@ int main(int argc, char** argv) {
     }
     const char* display = std::getenv("DISPLAY");
     if (!cl.run.headless && display && *display) {
+        // The window writes --screenshot at its end: check it now (the headless run checks
+        // all its outputs itself, once the scene has loaded).
+        if (!cl.run.screenshot.empty()) {
+            std::vector<std::string> files{cl.run.scene};
+            try {
+                files = sph::script::loadScene(cl.run.scene, cl.run.sets).files;
+            } catch (const std::exception&) {
+                // the run reports a bad scene
+            }
+            if (auto why = outputFileProblem(cl.run.screenshot, files)) {
+                std::fprintf(stderr, "sphsim: --screenshot %s: %s\n", cl.run.screenshot.c_str(), why->c_str());
+                return kExitBadInput;
+            }
+        }
         const int code = runWindow(cl.run);
         if (code != kExitNoWindow) return code;
         std::fprintf(stderr, "sphsim: no window could be opened, running headless\n");

@@ -102,6 +102,12 @@ TEST_CASE("outputs may not overwrite the scene or the files it includes") {
         CHECK(r.code == 2);
         CHECK(has(r.err, "refusing to overwrite"));
     }
+    // The window (under the test's virtual display) checks before it opens; so does the
+    // headless run it falls back to.
+    const Ran window = runSphsim(dir, {scene, "--set", "particles=200", "--quit-after-frames", "2", "--no-progress",
+                                       "--screenshot", (dir / "lib.lua").string()});
+    CHECK(window.code == 2);
+    CHECK(has(window.err, "refusing to overwrite"));
     CHECK(apptest::readFile(scene) == before);
     CHECK(apptest::readFile(dir / "lib.lua") == "return 0.05\n");
     // A scene named like the run's own output files, in the output folder.

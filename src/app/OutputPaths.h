@@ -1,0 +1,22 @@
+// Checks of the run's output paths before a run starts, so a bad one is exit 2 at once
+// instead of a failure after the run.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sph::app {
+
+// Whether a file can be created in folder (made first if missing); why not.
+std::optional<std::string> writableFolder(const std::filesystem::path& folder);
+
+// Whether path is one of the scene's files (the scene or an include).
+bool isSceneFile(const std::filesystem::path& path, const std::vector<std::string>& sceneFiles);
+
+// An output file: not a folder, not one of sceneFiles, and its folder can take it; why not.
+std::optional<std::string> outputFileProblem(const std::filesystem::path& path,
+                                             const std::vector<std::string>& sceneFiles);
+
+}  // namespace sph::app
