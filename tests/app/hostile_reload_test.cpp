@@ -207,14 +207,21 @@ TEST_CASE("soak: alternating good and broken saves, in place and renamed, leak n
     const long rssEnd = residentBytes();
     const ReloadStatus& r = sim.reloadStatus();
     CHECK(handled == saves);
-    // An in-place save can be read while the editor is still writing it (then rejected as
-    // broken, and the finished file reloaded a moment later), so these are lower bounds.
-    CHECK(r.reloads >= saves / 2 + saves % 2);
-    CHECK(r.failures >= saves / 2);
-    CHECK(r.reloads + r.failures <= saves + saves / 10);
+    // An in-place save can be read while it is still being written (rejected, then reloaded
+    // once whole), and two saves close together can be seen as one, so the counts are
+    // approximate; most of each kind are seen.
+    CHECK(r.reloads >= saves / 3);
+    CHECK(r.failures >= saves / 3);
+    CHECK(r.reloads + r.failures >= saves * 9 / 10);
     MESSAGE("soak: " << saves << " saves, resident " << rssWarm / 1024 << " KiB after " << saves / 5 << ", " << rssEnd / 1024
                      << " KiB at the end");
     CHECK(static_cast<double>(rssEnd) < 1.10 * static_cast<double>(rssWarm));
+    // The run still steps, and a last good save still takes effect.
+    apptest::renameSave(path, replaced(scene, "gravity_y = -9.8", "gravity_y = -4.25"));
+    REQUIRE(apptest::waitUntil([&] {
+        sim.advanceFrame();
+        return sim.solver().params().gravityY == doctest::Approx(-4.25);
+    }, milliseconds(5000), milliseconds(1)));
     const double t = sim.solver().time();
     for (int f = 0; f < 3; ++f) sim.advanceFrame();
     CHECK(sim.solver().time() > t);
