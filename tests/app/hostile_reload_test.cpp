@@ -33,7 +33,7 @@ std::string tankScene() {
 
 // Steps frames until the watcher's change has been applied or rejected; returns the frames
 // stepped meanwhile, or -1 on timeout.
-int stepUntilHandled(Simulation& sim, milliseconds timeout = milliseconds(8000)) {
+int stepUntilHandled(Simulation& sim, milliseconds timeout = milliseconds(8000), milliseconds pause = milliseconds(1)) {
     const ReloadStatus before = sim.reloadStatus();
     const auto end = Clock::now() + timeout;
     int frames = 0;
@@ -42,7 +42,7 @@ int stepUntilHandled(Simulation& sim, milliseconds timeout = milliseconds(8000))
         ++frames;
         const ReloadStatus& now = sim.reloadStatus();
         if (now.reloads != before.reloads || now.failures != before.failures) return frames;
-        std::this_thread::sleep_for(milliseconds(1));
+        std::this_thread::sleep_for(pause);
     }
     return -1;
 }
@@ -200,7 +200,8 @@ TEST_CASE("soak: alternating good and broken saves, in place and renamed, leak n
         if ((i / 2) % 2 == 0) apptest::writeFile(path, text);
         else apptest::renameSave(path, text);
         const double t = sim.solver().time();
-        if (stepUntilHandled(sim, milliseconds(5000)) > 0) ++handled;
+        // A few ms between frames: the soak shares the machine with the rest of the suite.
+        if (stepUntilHandled(sim, milliseconds(5000), milliseconds(4)) > 0) ++handled;
         CHECK(sim.solver().time() > t);
         if (i == saves / 5) rssWarm = residentBytes();
     }
