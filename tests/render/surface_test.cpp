@@ -2,6 +2,8 @@
 // that it keeps surfaces at different depths apart.
 #include <doctest/doctest.h>
 
+#include <glad/gl.h>
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -98,7 +100,10 @@ TEST_CASE("a resting block's surface is one region without holes, with the point
     const Mask points = notBackground(renderer.render(s, o), o.background);
     o.mode = sph::RenderMode::Surface;
     FrameTimings timings;
+    while (glGetError() != GL_NO_ERROR) {
+    }
     const Image surfaceImage = renderer.render(s, o, &timings);
+    CHECK(glGetError() == GL_NO_ERROR);
     const Mask surface = notBackground(surfaceImage, o.background);
     CHECK(renderer.surface().sprayCount() == 0);  // a block's corners are liquid, not spray
 
