@@ -6,6 +6,7 @@
 // show the background unchanged. The depth written is the nearest of fluid and scene.
 
 in vec2 vUv;
+uniform vec2 uViewOrigin;  // the viewport's corner in the target framebuffer (window: beside the panels)
 
 uniform sampler2D uBackground;  // RGBA8, everything but the fluid
 uniform sampler2D uSceneDepth;  // depth buffer: nearest of scene and (unsmoothed) fluid
@@ -49,7 +50,7 @@ vec3 tangent(ivec2 c, ivec2 d, float z, vec3 p) {
 
 void main() {
     gSize = textureSize(uDepth, 0);
-    ivec2 c = ivec2(gl_FragCoord.xy);
+    ivec2 c = ivec2(gl_FragCoord.xy - uViewOrigin);
     gl_FragDepth = texelFetch(uSceneDepth, c, 0).r;
     float z = texelFetch(uDepth, c, 0).r;
     if (z <= 0.0) {

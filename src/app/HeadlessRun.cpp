@@ -15,11 +15,13 @@
 #include <fmt/core.h>
 
 #include "Export.h"
+#include "OutputPaths.h"
 #include "FrameRecord.h"
 #include "HeadlessRenderer.h"
 #include "ImageWriter.h"
 #include "OffscreenContext.h"
 #include "Progress.h"
+#include "Recorder.h"
 #include "Stopwatch.h"
 #include "Simulation.h"
 
@@ -42,38 +44,6 @@ render::Image renderFrame(const Simulation& sim, render::HeadlessRenderer& rende
 namespace {
 
 namespace fs = std::filesystem;
-
-// Whether a file can be created in folder (creating the folder first if needed); why not.
-std::optional<std::string> writableFolder(const fs::path& folder) {
-    std::error_code ec;
-    const fs::path dir = folder.empty() ? fs::path(".") : folder;
-    fs::create_directories(dir, ec);
-    if (ec) return "cannot create the folder: " + ec.message();
-    if (!fs::is_directory(dir, ec)) return "it is not a folder";
-    const fs::path probe = dir / (".sphsim-write-test-" + std::to_string(::getpid()));
-    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
-    if (fd < 0) return std::string("cannot create files in it: ") + std::strerror(errno);
-    ::close(fd);
-    ::unlink(probe.c_str());
-    return std::nullopt;
-}
-
-// Whether path is one of the scene's files (the scene or an include).
-bool isSceneFile(const fs::path& path, const std::vector<std::string>& sceneFiles) {
-    std::error_code ec;
-    for (const std::string& f : sceneFiles)
-        if (fs::equivalent(path, f, ec)) return true;
-    return false;
-}
-
-// An output file: not a folder, not a scene file, and its folder can take it; why not.
-std::optional<std::string> outputFileProblem(const fs::path& path, const std::vector<std::string>& sceneFiles) {
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) return std::string("it is a folder");
-    if (isSceneFile(path, sceneFiles)) return std::string("it is the scene file or a file the scene includes; refusing to overwrite it");
-    if (auto why = writableFolder(path.parent_path())) return "its folder " + path.parent_path().string() + ": " + *why;
-    return std::nullopt;
-}
 
 // A PNG written whole or not at all: to a temporary name beside it, then renamed.
 void writePngAtomic(const fs::path& path, const render::Image& image) {
@@ -130,11 +100,15 @@ int runHeadless(const RunOptions& opt) {
     if (render && !opt.screenshot.empty())
         if (auto why = outputFileProblem(opt.screenshot, sceneFiles))
             return badOutput("--screenshot", opt.screenshot, *why);
+    if (!opt.video.empty())
+        if (auto why = outputFileProblem(opt.video, sceneFiles)) return badOutput("--video", opt.video, *why);
 
     std::unique_ptr<StatsCsv> csv;
     std::unique_ptr<render::OffscreenContext> context;
     std::unique_ptr<render::HeadlessRenderer> renderer;
+    Recorder video;
     try {
+        if (!opt.video.empty() && !render) throw std::runtime_error("--video needs rendering: drop --no-render");
         if (!opt.statsFile.empty()) {
             std::vector<std::string> names;  // a force and torque column group per obstacle
             for (const ObstacleDesc& o : sim->solver().obstacles()) names.push_back(o.name);
@@ -152,6 +126,11 @@ int runHeadless(const RunOptions& opt) {
             const RenderOptions& ro = sim->renderOptions();
             context = std::make_unique<render::OffscreenContext>(ro.width, ro.height);
             renderer = std::make_unique<render::HeadlessRenderer>(*context, std::filesystem::path(dataDir()) / "shaders");
+            if (!opt.video.empty()) {
+                const auto parent = std::filesystem::path(opt.video).parent_path();
+                if (!parent.empty()) std::filesystem::create_directories(parent);
+                video.startVideo(opt.video, ro.width & ~1, ro.height & ~1, sim->fps());  // even sizes for the encoder
+            }
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sphsim: %s\n", e.what());
@@ -213,14 +192,19 @@ int runHeadless(const RunOptions& opt) {
             }
             return kExitDiverged;
         }
-        // Only frames that are written are drawn.
+        // Only frames that are written (images, the video) are drawn.
         const bool png = opt.pngEvery > 0 && f % opt.pngEvery == 0;
         const bool screenshot = f == frames && !opt.screenshot.empty();
-        if (render && (png || screenshot)) {
+        if (render && (png || screenshot || video.active())) {
             image = renderFrame(*sim, *renderer, snapshot, rec);
             try {
                 if (png) writePngAtomic(fs::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image);
                 if (screenshot) writePngAtomic(opt.screenshot, image);
+                if (video.active()) {
+                    if (image.width != video.width() || image.height != video.height())
+                        image = render::crop(image, video.width(), video.height());
+                    video.add(f, image.rgba);
+                }
             } catch (const std::exception& e) {
                 return writeFailed(f, e);
             }
@@ -239,6 +223,14 @@ int runHeadless(const RunOptions& opt) {
         progress.update(f, rec.stats.time);
     }
     progress.finish();
+    if (video.active()) {
+        const int n = video.stop();
+        if (video.failed()) {
+            std::fprintf(stderr, "sphsim: ffmpeg failed writing %s\n", opt.video.c_str());
+            return kExitDiverged;
+        }
+        std::fprintf(stderr, "sphsim: wrote %s (%d frames)\n", opt.video.c_str(), n);
+    }
     if (frames > 0) printPaperTables(stdout, totals);
     if (sim->reloadStatus().reloads || sim->reloadStatus().failures)
         fmt::print("\nscene reloads applied: {}, rejected: {}\n", sim->reloadStatus().reloads, sim->reloadStatus().failures);

@@ -82,7 +82,7 @@ TEST_CASE("the legend is drawn at the right edge") {
     for (auto colorBy : {sph::ColorBy::Speed, sph::ColorBy::Kind}) {
         CAPTURE(static_cast<int>(colorBy));
         ImGui::NewFrame();
-        drawLegend(ImGui::GetForegroundDrawList(), W, H, {"speed (m/s)", 0.0f, 2.5f, colorBy});
+        drawLegend(ImGui::GetForegroundDrawList(), W, H, {"speed (m/s)", 0.0f, 2.5f, colorBy, ""});
         ImGui::Render();
         clearBlack();
         renderer.render(ImGui::GetDrawData());
