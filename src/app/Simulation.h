@@ -57,7 +57,9 @@ public:
     // Advances to the next output frame (1/fps later). Pending reloads, and then betweenSteps
     // when given (the window's queued commands), run before every step. betweenSteps must not
     // call reset(): the solver is in the middle of a frame. Returns the frame's statistics;
-    // check divergence() afterwards. Throws script::ScriptError when a motion function fails.
+    // check divergence() afterwards. Throws script::ScriptError when a motion function fails
+    // (one installed by a reload falls back instead, see pollReload), and StepLimitError when
+    // the frame needs more than kMaxStepsPerFrame steps.
     FrameStats advanceFrame(const std::function<void()>& betweenSteps = {});
     std::optional<std::string> divergence(const FrameStats& f) const { return solver_->divergence(f.last); }
 
