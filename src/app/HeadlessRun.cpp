@@ -21,6 +21,7 @@
 #include "ImageWriter.h"
 #include "OffscreenContext.h"
 #include "Progress.h"
+#include "Recorder.h"
 #include "Stopwatch.h"
 #include "Simulation.h"
 
@@ -99,11 +100,15 @@ int runHeadless(const RunOptions& opt) {
     if (render && !opt.screenshot.empty())
         if (auto why = outputFileProblem(opt.screenshot, sceneFiles))
             return badOutput("--screenshot", opt.screenshot, *why);
+    if (!opt.video.empty())
+        if (auto why = outputFileProblem(opt.video, sceneFiles)) return badOutput("--video", opt.video, *why);
 
     std::unique_ptr<StatsCsv> csv;
     std::unique_ptr<render::OffscreenContext> context;
     std::unique_ptr<render::HeadlessRenderer> renderer;
+    Recorder video;
     try {
+        if (!opt.video.empty() && !render) throw std::runtime_error("--video needs rendering: drop --no-render");
         if (!opt.statsFile.empty()) csv = std::make_unique<StatsCsv>(opt.statsFile);
     } catch (const WriteError& e) {
         std::fprintf(stderr, "sphsim: %s\n", e.what());
@@ -117,6 +122,11 @@ int runHeadless(const RunOptions& opt) {
             const RenderOptions& ro = sim->renderOptions();
             context = std::make_unique<render::OffscreenContext>(ro.width, ro.height);
             renderer = std::make_unique<render::HeadlessRenderer>(*context, std::filesystem::path(dataDir()) / "shaders");
+            if (!opt.video.empty()) {
+                const auto parent = std::filesystem::path(opt.video).parent_path();
+                if (!parent.empty()) std::filesystem::create_directories(parent);
+                video.startVideo(opt.video, ro.width & ~1, ro.height & ~1, sim->fps());  // even sizes for the encoder
+            }
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sphsim: %s\n", e.what());
@@ -169,14 +179,19 @@ int runHeadless(const RunOptions& opt) {
             }
             return kExitDiverged;
         }
-        // Only frames that are written are drawn.
+        // Only frames that are written (images, the video) are drawn.
         const bool png = opt.pngEvery > 0 && f % opt.pngEvery == 0;
         const bool screenshot = f == frames && !opt.screenshot.empty();
-        if (render && (png || screenshot)) {
+        if (render && (png || screenshot || video.active())) {
             image = renderFrame(*sim, *renderer, snapshot, rec);
             try {
                 if (png) writePngAtomic(fs::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image);
                 if (screenshot) writePngAtomic(opt.screenshot, image);
+                if (video.active()) {
+                    if (image.width != video.width() || image.height != video.height())
+                        image = render::crop(image, video.width(), video.height());
+                    video.add(f, image.rgba);
+                }
             } catch (const std::exception& e) {
                 return writeFailed(f, e);
             }
@@ -195,6 +210,14 @@ int runHeadless(const RunOptions& opt) {
         progress.update(f, rec.stats.time);
     }
     progress.finish();
+    if (video.active()) {
+        const int n = video.stop();
+        if (video.failed()) {
+            std::fprintf(stderr, "sphsim: ffmpeg failed writing %s\n", opt.video.c_str());
+            return kExitDiverged;
+        }
+        std::fprintf(stderr, "sphsim: wrote %s (%d frames)\n", opt.video.c_str(), n);
+    }
     if (frames > 0) printPaperTables(stdout, totals);
     if (sim->reloadStatus().reloads || sim->reloadStatus().failures)
         fmt::print("\nscene reloads applied: {}, rejected: {}\n", sim->reloadStatus().reloads, sim->reloadStatus().failures);

@@ -141,7 +141,7 @@ void SurfaceRenderer::resize(int width, int height) {
 }
 
 void SurfaceRenderer::draw(ParticleRenderer& particles, const Camera& camera, const RenderOptions& options, int width,
-                           int height, SurfacePassTimes* times) {
+                           int height, SurfacePassTimes* times, int x, int y) {
     width = std::max(width, 1);
     height = std::max(height, 1);
     GLint target = 0;
@@ -229,7 +229,7 @@ void SurfaceRenderer::draw(ParticleRenderer& particles, const Camera& camera, co
 
     // 5. Shading into the caller's framebuffer, with the depth of whatever is nearest.
     glBindFramebuffer(GL_FRAMEBUFFER, static_cast<GLuint>(target));
-    glViewport(0, 0, width, height);
+    glViewport(x, y, width, height);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_ALWAYS);
     glDepthMask(GL_TRUE);
@@ -244,6 +244,7 @@ void SurfaceRenderer::draw(ParticleRenderer& particles, const Camera& camera, co
         s.set("uSceneDepth", 1);
         s.set("uThickness", 2);
         s.set("uDepth", 3);
+        s.set("uViewOrigin", glm::vec2(static_cast<float>(x), static_cast<float>(y)));
         s.set("uProjection", projection);
         s.set("uInverseView", glm::inverse(view));
         s.set("uUp", glm::normalize(camera.up()));
@@ -319,12 +320,12 @@ std::string SurfaceRenderer::shaderErrors() const {
 }
 
 void drawView(ParticleRenderer& particles, SurfaceRenderer& surface, const Camera& camera,
-              const RenderOptions& options, int width, int height, SurfacePassTimes* times) {
+              const RenderOptions& options, int width, int height, SurfacePassTimes* times, int x, int y) {
     if (options.mode == RenderMode::Surface) {
-        surface.draw(particles, camera, options, width, height, times);
+        surface.draw(particles, camera, options, width, height, times, x, y);
     } else {
         if (times) *times = {};
-        particles.draw(camera, options, width, height);
+        particles.draw(camera, options, width, height, true, x, y);
     }
 }
 

@@ -60,10 +60,10 @@ public:
     std::size_t sprayCount() const { return sprayCount_; }
 
     // Draws the last upload as a surface into the bound framebuffer's viewport
-    // (0, 0, width, height). times, when given, receives each pass's time; measuring it waits for
+    // (x, y, width, height). times, when given, receives each pass's time; measuring it waits for
     // the GPU after every pass.
     void draw(ParticleRenderer& particles, const Camera& camera, const RenderOptions& options, int width,
-              int height, SurfacePassTimes* times = nullptr);
+              int height, SurfacePassTimes* times = nullptr, int x = 0, int y = 0);
 
     // The last frame's smoothed view distance per pixel, rows top-down, 0 where there is no
     // fluid (for tests and debugging; reads the GPU back).
@@ -91,9 +91,11 @@ private:
     int width_ = 0, height_ = 0;
 };
 
-// Draws options.mode: points through particles.draw(), or the surface through surface.
-// times, when given, receives the surface passes (all zero in points mode).
+// Draws options.mode into the viewport (x, y, width, height): points through
+// particles.draw(), or the surface through surface. times, when given, receives the surface
+// passes (all zero in points mode).
 void drawView(ParticleRenderer& particles, SurfaceRenderer& surface, const Camera& camera,
-              const RenderOptions& options, int width, int height, SurfacePassTimes* times = nullptr);
+              const RenderOptions& options, int width, int height, SurfacePassTimes* times = nullptr, int x = 0,
+              int y = 0);
 
 }  // namespace sph::render
