@@ -15,6 +15,7 @@
 
 #include <fmt/core.h>
 
+#include "FrameLoop.h"
 #include "FrameRecord.h"
 #include "HeadlessRun.h"
 #include "HeadlessRenderer.h"
@@ -122,16 +123,15 @@ int runBench(const BenchOptions& opt) {
                 double neighborSum = 0.0;
                 for (int f = 0; f <= frames; ++f) {
                     const auto t0 = Clock::now();
-                    FrameRecord rec;
-                    rec.stats = sim->advanceFrame();
-                    if (auto why = sim->divergence(rec.stats)) {
+                    FrameStep step = stepFrame(*sim);
+                    FrameRecord& rec = step.record;
+                    if (const auto& why = step.divergence) {
                         std::fprintf(stderr, "sphsim bench: %lld particles, %s grid: diverged at frame %d: %s\n", n, grid,
                                      rec.stats.frame, why->c_str());
                         return 3;
                     }
                     if (renderer) renderFrame(*sim, *renderer, snapshot, rec);
                     rec.totalMs = msSince(t0);
-                    rec.fluidParticles = sim->solver().fluidCount();
                     if (f == 0) continue;  // warm-up
                     row.totals.add(rec, 1.0 / sim->fps());
                     neighborSum += rec.stats.last.neighborsPerParticle;

@@ -2,6 +2,7 @@
 add_library(sph_app STATIC
   Options.cpp
   Simulation.cpp
+  FrameLoop.cpp
   AutoRange.cpp
   FrameRecord.cpp
   Progress.cpp

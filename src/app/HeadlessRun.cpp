@@ -16,6 +16,7 @@
 
 #include "Export.h"
 #include "OutputPaths.h"
+#include "FrameLoop.h"
 #include "FrameRecord.h"
 #include "HeadlessRenderer.h"
 #include "ImageWriter.h"
@@ -152,9 +153,9 @@ int runHeadless(const RunOptions& opt) {
     render::Image image;
     for (int f = 1; f <= frames; ++f) {
         const auto t0 = Clock::now();
-        FrameRecord rec;
+        FrameStep step;
         try {
-            rec.stats = sim->advanceFrame();
+            step = stepFrame(*sim);
         } catch (const StepLimitError& e) {  // the run got too fast for its resolution
             progress.finish();
             std::fprintf(stderr, "sphsim: the simulation failed: %s\n", e.what());
@@ -164,10 +165,8 @@ int runHeadless(const RunOptions& opt) {
             std::fprintf(stderr, "sphsim: frame %d: %s\n", f, e.what());
             return kExitBadInput;
         }
-        rec.fluidParticles = solver.fluidCount();
-        rec.obstacleParticles = solver.obstacleCount();
-        rec.reloads = sim->reloadStatus().reloads;
-        if (auto why = sim->divergence(rec.stats)) {
+        FrameRecord& rec = step.record;
+        if (const auto& why = step.divergence) {
             progress.finish();
             std::fprintf(stderr, "sphsim: the simulation failed at frame %d (t = %.4f s): %s\n", f, rec.stats.time,
                          why->c_str());

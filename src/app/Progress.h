@@ -3,6 +3,8 @@
 
 #include <chrono>
 
+#include "Stopwatch.h"
+
 namespace sph::app {
 
 class Progress {
@@ -12,7 +14,6 @@ public:
     void finish();
 
 private:
-    using Clock = std::chrono::steady_clock;
     int total_;
     double fps_;
     bool enabled_, tty_;

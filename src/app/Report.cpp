@@ -7,6 +7,7 @@
 
 #include <fmt/core.h>
 
+#include "Stopwatch.h"
 #include "SvgPlot.h"
 #include "Validation.h"
 
@@ -103,7 +104,7 @@ int writeReport(const ReportConfig& cfg) {
     if (ec) { std::fprintf(stderr, "sphsim report: cannot create %s: %s\n", cfg.outDir.c_str(), ec.message().c_str()); return 2; }
 
     std::vector<ReportRow> rows;
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = Clock::now();
     for (const auto& set : cfg.sweep) {
         ReportRow row;
         row.setting = set;
@@ -237,7 +238,7 @@ int writeReport(const ReportConfig& cfg) {
         fmt::print(log, "Pareto front:");
         for (auto i : front) fmt::print(log, " [{}]", rows[i].setting.label);
         fmt::print(log, "\nwritten to {} in {:.0f} s\n", cfg.outDir,
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+                   secondsSince(start));
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sphsim report: %s\n", e.what());
         return 2;

@@ -1,5 +1,7 @@
-#include "Stopwatch.h"
 #include "SimulationThread.h"
+
+#include "FrameLoop.h"
+#include "Stopwatch.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -162,9 +164,10 @@ void SimulationThread::publish(bool newFrame) {
 }
 
 void SimulationThread::advance() {
-    const auto t0 = Clock::now();
+    FrameStep step;
     try {
-        lastStats_ = sim_->advanceFrame([this] { applyCommands(); });
+        step = stepFrame(*sim_, [this] { applyCommands(); });
+        lastStats_ = step.record.stats;
     } catch (const std::exception& e) {
         // A motion function failed during the run. The scene stays as it is, paused, until a
         // corrected file is saved (then it resumes by itself) or the user resets it.
@@ -177,9 +180,9 @@ void SimulationThread::advance() {
         publish(false);
         return;
     }
-    advanceMs_ = msSince(t0);
+    advanceMs_ = step.record.totalMs;
     if (stepsRequested_ > 0) --stepsRequested_;
-    if (auto why = sim_->divergence(lastStats_)) {
+    if (const auto& why = step.divergence) {
         // Watchdog: rewind to the last good state and pause, naming the likely cause. The user
         // can change a parameter and resume from there, or reset.
         runError_ = "the simulation failed at frame " + std::to_string(lastStats_.frame) + ": " + *why;
@@ -214,11 +217,7 @@ void SimulationThread::advance() {
         rateStart_ = Clock::now();
     }
     publish(true);
-    FrameRecord rec;
-    rec.stats = lastStats_;
-    rec.fluidParticles = sim_->solver().fluidCount();
-    rec.obstacleParticles = sim_->solver().obstacleCount();
-    rec.reloads = sim_->reloadStatus().reloads;
+    FrameRecord rec = step.record;
     rec.graphicsUpdateMs = fillMs_;
     rec.totalMs = advanceMs_ + rec.graphicsUpdateMs;
     const std::lock_guard lock(recordsMutex_);

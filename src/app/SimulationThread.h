@@ -21,6 +21,7 @@
 #include "FrameRecord.h"
 #include "Simulation.h"
 #include "SnapshotBuffer.h"
+#include "Stopwatch.h"
 
 namespace sph::app {
 
@@ -101,8 +102,6 @@ public:
     static constexpr double kMinSpeed = 1.0 / 64.0, kMaxSpeed = 64.0;
 
 private:
-    using Clock = std::chrono::steady_clock;
-
     void run();
     void applyCommands();
     void publish(bool newFrame);

@@ -6,6 +6,7 @@
 #include <functional>
 #include <limits>
 
+#include "FrameLoop.h"
 #include "Solver.h"
 
 namespace sph::app {
@@ -13,7 +14,6 @@ namespace sph::app {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-using Clock = std::chrono::steady_clock;
 
 double sceneParam(const SceneDesc& d, const std::string& name) {
     for (const auto& p : d.sceneParams)
@@ -49,15 +49,14 @@ struct Driver {
         const double fps = loaded.desc.output.fps;
         double wall = 0.0;
         for (int f = 1; f <= frames; ++f) {
-            const auto t0 = Clock::now();
-            const FrameStats st = solver->advanceTo(f / fps);
-            wall += std::chrono::duration<double>(Clock::now() - t0).count();
-            cost.steps += st.steps;
-            if (auto why = solver->divergence(st.last)) {
-                cost.failure = "frame " + std::to_string(f) + ": " + *why;
+            const SolverFrame step = stepFrame(*solver, f / fps);
+            wall += step.wallMs / 1000.0;
+            cost.steps += step.stats.steps;
+            if (step.divergence) {
+                cost.failure = "frame " + std::to_string(f) + ": " + *step.divergence;
                 break;
             }
-            onFrame(*solver, st);
+            onFrame(*solver, step.stats);
         }
         cost.wallSeconds = wall;
         cost.simulatedSeconds = solver->time();

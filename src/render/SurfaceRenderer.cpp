@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "NeighborCount.h"
+#include "Stopwatch.h"
 
 namespace sph::render {
 
@@ -30,8 +31,6 @@ constexpr int kIterations = 2;
 // another surface and are ignored (the narrow range of Truong & Yuksel), so a surface does not
 // blur into one it overlaps.
 constexpr float kRangeRadii = 3.0f;
-
-using Clock = std::chrono::steady_clock;
 
 class PassClock {
 public:

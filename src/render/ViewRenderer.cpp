@@ -8,14 +8,11 @@
 #include <imgui.h>
 
 #include "Legend.h"
+#include "Stopwatch.h"
 
 namespace sph::render {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 // Makes an ImGui context current for a scope and puts the previous one back, so a GUI the
 // application runs at the same time keeps its own state.
