@@ -16,6 +16,7 @@
 
 #include "Export.h"
 #include "OutputPaths.h"
+#include "FrameLoop.h"
 #include "FrameRecord.h"
 #include "HeadlessRenderer.h"
 #include "ImageWriter.h"
@@ -156,9 +157,9 @@ int runHeadless(const RunOptions& opt) {
     render::Image image;
     for (int f = 1; f <= frames; ++f) {
         const auto t0 = Clock::now();
-        FrameRecord rec;
+        FrameStep step;
         try {
-            rec.stats = sim->advanceFrame();
+            step = stepFrame(*sim);
         } catch (const StepLimitError& e) {  // the run got too fast for its resolution
             progress.finish();
             std::fprintf(stderr, "sphsim: the simulation failed: %s\n", e.what());
@@ -168,19 +169,8 @@ int runHeadless(const RunOptions& opt) {
             std::fprintf(stderr, "sphsim: frame %d: %s\n", f, e.what());
             return kExitBadInput;
         }
-        rec.fluidParticles = solver.fluidCount();
-        rec.obstacleParticles = solver.obstacleCount();
-        rec.reloads = sim->reloadStatus().reloads;
-        for (std::size_t o = 0; o < solver.obstacles().size(); ++o) {
-            ObstacleLoad load;
-            load.name = solver.obstacles()[o].name;
-            for (int a = 0; a < 3; ++a) {
-                load.force[a] = o < solver.obstacleForces().size() ? solver.obstacleForces()[o][a] : 0.0;
-                load.torque[a] = o < solver.obstacleTorques().size() ? solver.obstacleTorques()[o][a] : 0.0;
-            }
-            rec.obstacles.push_back(std::move(load));
-        }
-        if (auto why = sim->divergence(rec.stats)) {
+        FrameRecord& rec = step.record;
+        if (const auto& why = step.divergence) {
             progress.finish();
             std::fprintf(stderr, "sphsim: the simulation failed at frame %d (t = %.4f s): %s\n", f, rec.stats.time,
                          why->c_str());
