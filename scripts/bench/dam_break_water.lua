@@ -17,7 +17,7 @@ scene {
     solver = solver == 1 and "dfsph" or "wcsph",
     viscosity = 0.01,
     density = "continuity",
-    artificial_viscosity = 0.02,
+    artificial_viscosity = 0.1,
     courant_factor = solver == 1 and 0.3 or 0.4,
     max_time_step = 0.005,
   },

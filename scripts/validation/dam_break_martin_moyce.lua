@@ -16,7 +16,7 @@ local duration = param("duration", 7.5, { min = 0.1, max = 50, description = "si
 
 local solver = param("pressure_solver", 0, { min = 0, max = 1, description = "0: wcsph (stabilised), 1: dfsph" })
 local nu = param("kinematic_viscosity", 1e-6, { min = 0, max = 1, description = "kinematic viscosity, m^2/s (water: 1e-6)" })
-local monaghan = param("monaghan_alpha", 0.02, { min = 0, max = 1,
+local monaghan = param("monaghan_alpha", 0.1, { min = 0, max = 1,
   description = "alpha of Monaghan's artificial viscosity on approaching pairs (wcsph)" })
 local alpha = param("viscosity_alpha", 0, { min = 0, max = 1,
   description = "extra laminar artificial viscosity nu = alpha h c0 / 8 (the earlier water preset used 0.1)" })

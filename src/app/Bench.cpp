@@ -4,7 +4,9 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -13,6 +15,7 @@
 
 #include <fmt/core.h>
 
+#include "FrameLoop.h"
 #include "FrameRecord.h"
 #include "HeadlessRun.h"
 #include "HeadlessRenderer.h"
@@ -63,9 +66,64 @@ struct BenchRow {
     }
 };
 
+// The water section: the water dam break (scripts/bench/dam_break_water.lua) with each pressure
+// solver, on all threads, without drawing. Prints cost against accuracy.
+int runWaterBench(const BenchOptions& opt) {
+    const std::string scene = dataDir() + "/scripts/bench/dam_break_water.lua";
+    const int side = opt.quick ? 20 : 46;
+    const double seconds = opt.quick ? 0.05 : 0.25;
+    const int threads = omp_get_num_procs();
+    fmt::print("\nWater dam break ({}^3 particles at spacing 2/94 m, nu = 0.01 m^2/s, {} s simulated, {} threads)\n",
+               side, seconds, threads);
+    fmt::print("  {:>8} {:>9} {:>12} {:>9} {:>7} {:>10} {:>14} {:>14}\n", "solver", "particles", "s per sim s",
+               "ms/step", "steps", "iter/step", "mean dens. %", "max dens. %");
+    for (const char* solver : {"wcsph", "dfsph"}) {
+        std::unique_ptr<Simulation> sim;
+        try {
+            sim = std::make_unique<Simulation>(scene, script::Overrides{{"particles_per_side", std::to_string(side)},
+                                                                          {"pressure_solver", solver[0] == 'd' ? "1" : "0"},
+                                                                          {"threads", std::to_string(threads)}});
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "sphsim bench: %s\n", e.what());
+            return 2;
+        }
+        omp_set_num_threads(threads);
+        const int frames = std::max(1, static_cast<int>(seconds * sim->fps() + 0.5));
+        double ms = 0.0, errSum = 0.0, errMax = 0.0;
+        long long steps = 0, iterations = 0;
+        for (int f = 0; f < frames; ++f) {
+            const FrameStats st = sim->advanceFrame();
+            if (auto why = sim->divergence(st)) {
+                std::fprintf(stderr, "sphsim bench: water dam break, %s: diverged at frame %d: %s\n", solver, st.frame,
+                             why->c_str());
+                return 3;
+            }
+            ms += st.neighborMs + st.simulateMs;
+            steps += st.steps;
+            iterations += st.pressureIterations + st.divergenceIterations;
+            errSum += st.last.densityErrorMean;
+            errMax = std::max(errMax, st.densityErrorMaxOverFrame);
+        }
+        const double simulated = frames / sim->fps();
+        fmt::print("  {:>8} {:>9} {:>12.1f} {:>9.1f} {:>7} {:>10.1f} {:>14.3f} {:>14.2f}\n", solver,
+                   sim->solver().fluidCount(), ms / 1000.0 / simulated, steps ? ms / steps : 0.0, steps,
+                   steps ? static_cast<double>(iterations) / steps : 0.0, 100.0 * errSum / frames, 100.0 * errMax);
+        std::fflush(stdout);
+    }
+    return 0;
+}
+
 }  // namespace
 
 int runBench(const BenchOptions& opt) {
+    if (!opt.csv.empty()) {  // checked before the long run, without truncating an existing file
+        std::FILE* probe = std::fopen(opt.csv.c_str(), "a");
+        if (!probe) {
+            std::fprintf(stderr, "sphsim bench: cannot write %s: %s\n", opt.csv.c_str(), std::strerror(errno));
+            return 2;
+        }
+        std::fclose(probe);
+    }
     const std::string scene = opt.scene.empty() ? dataDir() + "/scripts/dam_break.lua" : opt.scene;
     std::vector<long long> counts = opt.counts;
     if (counts.empty()) counts = {48958, 98958, 210504};
@@ -112,16 +170,15 @@ int runBench(const BenchOptions& opt) {
                 double neighborSum = 0.0;
                 for (int f = 0; f <= frames; ++f) {
                     const auto t0 = Clock::now();
-                    FrameRecord rec;
-                    rec.stats = sim->advanceFrame();
-                    if (auto why = sim->divergence(rec.stats)) {
+                    FrameStep step = stepFrame(*sim);
+                    FrameRecord& rec = step.record;
+                    if (const auto& why = step.divergence) {
                         std::fprintf(stderr, "sphsim bench: %lld particles, %s grid: diverged at frame %d: %s\n", n, grid,
                                      rec.stats.frame, why->c_str());
                         return 3;
                     }
                     if (renderer) renderFrame(*sim, *renderer, snapshot, rec);
                     rec.totalMs = msSince(t0);
-                    rec.fluidParticles = sim->solver().fluidCount();
                     if (f == 0) continue;  // warm-up
                     row.totals.add(rec, 1.0 / sim->fps());
                     neighborSum += rec.stats.last.neighborsPerParticle;
@@ -196,7 +253,7 @@ int runBench(const BenchOptions& opt) {
         }
         std::fclose(f);
     }
-    return 0;
+    return runWaterBench(opt);
 }
 
 }  // namespace sph::app

@@ -2,15 +2,19 @@
 add_library(sph_app STATIC
   Options.cpp
   Simulation.cpp
+  FrameLoop.cpp
   AutoRange.cpp
   FrameRecord.cpp
   Progress.cpp
   HeadlessRun.cpp
+  OutputPaths.cpp
   Validation.cpp ValidationRuns.cpp SvgPlot.cpp Report.cpp
   Bench.cpp
   SimulationThread.cpp
   Recorder.cpp
   Panels.cpp
+  KeyBindings.cpp
+  WindowInput.cpp
   WindowRun.cpp
 )
 target_include_directories(sph_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -4,15 +4,38 @@
 
 #include "Params.h"
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <stdexcept>
 
 namespace sph::app {
 
-StatsCsv::StatsCsv(const std::string& path) : path_(path) {
+StatsCsv::StatsCsv(const std::string& path, std::vector<std::string> obstacles)
+    : path_(path), obstacles_(std::move(obstacles)) {
     file_ = std::fopen(path.c_str(), "w");
-    if (!file_) throw std::runtime_error("cannot write the stats file " + path);
-    std::fprintf(file_, "%s\n", header());
-    std::fflush(file_);
+    if (!file_) throw std::runtime_error("cannot write the stats file " + path + ": " + std::strerror(errno));
+    // Unbuffered: each row goes out in one write, and nothing of a failed row stays behind.
+    std::setvbuf(file_, nullptr, _IONBF, 0);
+    std::string head = header();
+    for (const std::string& name : obstacles_)
+        for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) head += fmt::format(",obstacle_{}_{}", name, c);
+    append(head + "\n");
+}
+
+void StatsCsv::append(const std::string& text) {
+    errno = 0;
+    const bool ok = std::fwrite(text.data(), 1, text.size(), file_) == text.size() && std::fflush(file_) == 0;
+    if (ok) {
+        good_ += static_cast<long long>(text.size());
+        return;
+    }
+    const std::string why = errno ? std::strerror(errno) : "write failed";
+    // Cut off what part of the row got out, so the file ends with the last whole row.
+    std::clearerr(file_);
+    if (::ftruncate(::fileno(file_), good_) == 0) std::fseek(file_, good_, SEEK_SET);
+    throw WriteError("cannot write the stats file " + path_ + ": " + why);
 }
 
 StatsCsv::~StatsCsv() {
@@ -29,14 +52,21 @@ const char* StatsCsv::header() {
 void StatsCsv::write(const FrameRecord& r) {
     const FrameStats& f = r.stats;
     const StepStats& s = f.last;
-    fmt::print(file_, "{},{:.9g},{},{:.6g},{:.6g},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.4g},{},{},{},{},{:.4g}\n",
+    std::string row = fmt::format("{},{:.9g},{},{:.6g},{:.6g},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.4g},{},{},{},{},{:.4g}",
                f.frame, f.time, f.steps, f.dtMin, f.dtMax, r.fluidParticles, r.obstacleParticles, r.totalMs,
                f.neighborMs, f.simulateMs, r.graphicsUpdateMs, r.drawMs, f.densityErrorMaxOverFrame,
                s.densityErrorMean, s.maxSpeed, s.kineticEnergy, s.nanCount, s.escaped, s.maxAcceleration,
                s.neighborsPerParticle, r.reloads, s.solver == static_cast<int>(SolverKind::Dfsph) ? "dfsph" : "wcsph",
                f.pressureIterations, f.divergenceIterations, s.solverResidual);
-    std::fflush(file_);
-    if (std::ferror(file_)) throw std::runtime_error("error writing the stats file " + path_);
+    for (const std::string& name : obstacles_) {
+        const ObstacleLoad* load = nullptr;
+        for (const ObstacleLoad& o : r.obstacles)
+            if (o.name == name) load = &o;
+        if (!load) { row += ",,,,,,"; continue; }
+        for (double v : load->force) row += fmt::format(",{:.6g}", v);
+        for (double v : load->torque) row += fmt::format(",{:.6g}", v);
+    }
+    append(row + "\n");
 }
 
 void RunTotals::add(const FrameRecord& r, double frameSeconds) {
@@ -48,6 +78,8 @@ void RunTotals::add(const FrameRecord& r, double frameSeconds) {
     drawMs += r.drawMs;
     steps += r.stats.steps;
     ++frames;
+    if (r.drawn) ++framesDrawn;
+    surfacePasses += r.surfacePasses;
     fluidParticles = r.fluidParticles;
 }
 
@@ -91,6 +123,19 @@ void printPaperTables(std::FILE* out, const RunTotals& run) {
     const double other = run.totalMs - parts;
     fmt::print(out, "  (the four parts cover {:.1f} of {:.1f} ms; the rest, {:.1f} ms, is statistics, export and image files)\n",
                parts, run.totalMs, other > 0 ? other : 0.0);
+    if (run.framesDrawn < run.frames)
+        fmt::print(out, "  (graphics update and draw are those of the {} of {} frames drawn: a run without a window draws only "
+                        "the frames it writes)\n", run.framesDrawn, run.frames);
+    if (run.framesDrawn > 0) {
+        const double n = run.framesDrawn;
+        fmt::print(out, "  draw per drawn frame: {:.2f} ms", run.drawMs / n);
+        const render::SurfacePassTimes& p = run.surfacePasses;
+        if (p.total() > 0)
+            fmt::print(out, "; surface passes: background {:.2f}, thickness {:.2f}, depth {:.2f}, smoothing {:.2f}, "
+                            "shading {:.2f}, spray {:.2f} ms", p.background / n, p.thickness / n, p.depth / n,
+                       p.smoothing / n, p.shading / n, p.spray / n);
+        fmt::print(out, "\n");
+    }
 }
 
 }  // namespace sph::app

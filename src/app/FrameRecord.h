@@ -4,27 +4,48 @@
 
 #include <cstddef>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "Stats.h"
+#include "SurfaceRenderer.h"
 
 namespace sph::app {
 
+// The fluid's force (N) and torque (N m, about the obstacle's position) on one obstacle.
+struct ObstacleLoad {
+    std::string name;
+    double force[3] = {0, 0, 0}, torque[3] = {0, 0, 0};
+};
+
 struct FrameRecord {
     FrameStats stats;
+    std::vector<ObstacleLoad> obstacles;  // at the frame's last step
     std::size_t fluidParticles = 0, obstacleParticles = 0;
     double totalMs = 0.0;           // wall time of the whole frame
     double graphicsUpdateMs = 0.0;  // snapshot copy + upload to the GPU
     double drawMs = 0.0;            // drawing until the GPU finished
+    bool drawn = false;             // whether the frame was drawn (headless runs draw only what they write)
+    render::SurfacePassTimes surfacePasses;  // the draw's surface passes (zero in points mode)
     int reloads = 0;
 };
 
+// A write to an output file failed (a full disk, an I/O error); the message names the file.
+struct WriteError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
 // The stats CSV: one row per frame, flushed after every row so a crashed or killed run keeps
-// what it had.
+// what it had. A row that cannot be written whole is cut off again, so the file never ends in
+// a partial row.
 class StatsCsv {
 public:
-    explicit StatsCsv(const std::string& path);  // throws std::runtime_error naming the path
+    // obstacles: the names of the obstacles whose force and torque get columns of their own,
+    // obstacle_<name>_fx, _fy, _fz, _tx, _ty, _tz (a row fills them by name; an obstacle a
+    // reload removed leaves them empty). Throws std::runtime_error naming the path if it cannot
+    // be opened, WriteError if the header cannot be written; write() throws WriteError.
+    explicit StatsCsv(const std::string& path, std::vector<std::string> obstacles = {});
     ~StatsCsv();
     StatsCsv(const StatsCsv&) = delete;
     StatsCsv& operator=(const StatsCsv&) = delete;
@@ -32,8 +53,11 @@ public:
     static const char* header();
 
 private:
+    void append(const std::string& text);
     std::FILE* file_ = nullptr;
     std::string path_;
+    std::vector<std::string> obstacles_;
+    long long good_ = 0;  // bytes of whole rows written
 };
 
 // Totals over a run, for the paper's Table 1 (minutes per simulated second) and Table 2
@@ -42,7 +66,8 @@ struct RunTotals {
     double simulatedSeconds = 0.0;
     double totalMs = 0.0, neighborMs = 0.0, simulateMs = 0.0, graphicsUpdateMs = 0.0, drawMs = 0.0;
     long long steps = 0;
-    int frames = 0;
+    int frames = 0, framesDrawn = 0;
+    render::SurfacePassTimes surfacePasses;  // summed over the frames drawn
     std::size_t fluidParticles = 0;
     void add(const FrameRecord& r, double frameSeconds);
     double minutesPerSimulatedSecond() const;

@@ -9,10 +9,17 @@ add_library(sph_render STATIC
   Camera.cpp
   ColorMap.cpp
   ParticleRenderer.cpp
+  SolidRenderer.cpp
   ImGuiRenderer.cpp
   Legend.cpp
   ImageWriter.cpp
+  Readback.cpp
+  ViewRenderer.cpp
+  WindowRenderer.cpp
   HeadlessRenderer.cpp
+  Framebuffer.cpp
+  SurfaceRenderer.cpp
+  NeighborCount.cpp
 )
 target_include_directories(sph_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sph_render PUBLIC

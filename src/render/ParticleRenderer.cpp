@@ -56,6 +56,7 @@ void streamBuffer(GLuint vbo, const void* data, std::size_t bytes, std::size_t c
 ParticleRenderer::ParticleRenderer(std::filesystem::path shaderDir) {
     particleShader_ = std::make_unique<ShaderProgram>(shaderDir, "particle.vert", "particle.frag");
     boxShader_ = std::make_unique<ShaderProgram>(shaderDir, "box.vert", "box.frag");
+    solids_ = std::make_unique<SolidRenderer>(shaderDir);
 
     glGenVertexArrays(1, &particleVao_);
     glGenBuffers(1, &positionVbo_);
@@ -131,6 +132,7 @@ void ParticleRenderer::upload(const Snapshot& snapshot) {
     domainMin_ = snapshot.domainMin;
     domainMax_ = snapshot.domainMax;
     obstacles_ = snapshot.obstacles;
+    solids_->upload(snapshot.solids);
 }
 
 float ParticleRenderer::radius(const RenderOptions& options) const {
@@ -149,10 +151,10 @@ void ParticleRenderer::uploadBoxes(bool domain, bool obstacles) {
 }
 
 void ParticleRenderer::draw(const Camera& camera, const RenderOptions& options, int viewportWidth,
-                            int viewportHeight) {
+                            int viewportHeight, bool drawFluid, int viewportX, int viewportY) {
     viewportWidth = std::max(viewportWidth, 1);
     viewportHeight = std::max(viewportHeight, 1);
-    glViewport(0, 0, viewportWidth, viewportHeight);
+    glViewport(viewportX, viewportY, viewportWidth, viewportHeight);
     glClearColor(options.background.r, options.background.g, options.background.b, 1.0f);
     glClearDepth(1.0);
     glDepthMask(GL_TRUE);
@@ -180,6 +182,7 @@ void ParticleRenderer::draw(const Camera& camera, const RenderOptions& options, 
         s.set("uScalarInvRange", range > 0.0f ? 1.0f / range : 0.0f);
         s.set("uColorByKind", options.colorBy == ColorBy::Kind ? 1 : 0);
         s.set("uShowObstacles", options.showObstacles ? 1 : 0);
+        s.set("uShowFluid", drawFluid ? 1 : 0);
         s.set("uColorMap", 0);
         s.set("uColorMapSize", kColorMapSize);
         s.set("uObstacleGrey", colormap::kObstacleGrey);
@@ -195,6 +198,8 @@ void ParticleRenderer::draw(const Camera& camera, const RenderOptions& options, 
         glDisable(GL_PROGRAM_POINT_SIZE);
         glBindTexture(GL_TEXTURE_1D, 0);
     }
+
+    if (options.showObstacles) solids_->draw(view, projection);
 
     const bool domain = options.showPlanes;
     const bool obstacles = options.showObstacles && !obstacles_.empty();
@@ -232,12 +237,14 @@ void ParticleRenderer::draw(const Camera& camera, const RenderOptions& options, 
 bool ParticleRenderer::reloadShaders() {
     const bool particles = particleShader_->reloadIfChanged();
     const bool boxes = boxShader_->reloadIfChanged();
-    return particles || boxes;
+    const bool solids = solids_->reloadShaders();
+    return particles || boxes || solids;
 }
 
 std::string ParticleRenderer::shaderErrors() const {
     std::string errors = particleShader_->lastError();
     if (!boxShader_->lastError().empty()) errors += (errors.empty() ? "" : "\n") + boxShader_->lastError();
+    if (!solids_->shaderError().empty()) errors += (errors.empty() ? "" : "\n") + solids_->shaderError();
     return errors;
 }
 

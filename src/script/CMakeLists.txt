@@ -1,9 +1,11 @@
 # The scene layer: Lua scene files -> sph::SceneDesc, in a sandboxed Lua state.
 add_library(sph_script STATIC
   LuaState.cpp
+  SandboxLib.cpp
   LuaValue.cpp
   TableReader.cpp
   LuaMotion.cpp
+  ShapeObjects.cpp
   SceneBuilder.cpp
   SceneLoader.cpp
   FileWatcher.cpp

@@ -5,6 +5,7 @@
 
 #include "LuaMotion.h"
 #include "LuaState.h"
+#include "ShapeObjects.h"
 #include "TableReader.h"
 
 namespace sph::script {
@@ -155,10 +156,18 @@ std::vector<sph::Plane> readPlanes(const TableReader& s) {
     return planes;
 }
 
-std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::shared_ptr<LuaState>& state) {
+std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::shared_ptr<LuaState>& state,
+                                             float h) {
     std::vector<sph::ObstacleDesc> out;
     std::vector<int> lines;
-    for (const LuaValue* item : s.list("obstacles", "box")) {
+    std::vector<std::string_view> kinds{"box"};
+    kinds.insert(kinds.end(), shapeKinds().begin(), shapeKinds().end());
+    const std::vector<const LuaValue*> items = s.list("obstacles", kinds);
+    // Boxes of particles first, then the shaped solids (their indices are the order of the
+    // obstacles in the stats): a reload may add or remove shapes without renumbering boxes.
+    std::vector<const LuaValue*> shapes;
+    for (const LuaValue* item : items) {
+        if (isShapeKind(item->kind)) { shapes.push_back(item); continue; }
         TableReader b(*item, "box", {"name", "min", "max", "spacing", "motion"});
         sph::ObstacleDesc o;
         o.name = b.string("name").value_or("box" + std::to_string(out.size() + 1));
@@ -178,12 +187,21 @@ std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::sh
         lines.push_back(item->line);
         out.push_back(std::move(o));
     }
+    for (const LuaValue* item : shapes) {
+        sph::ObstacleDesc o = readShapeObstacle(*item, state, h, item->kind + std::to_string(out.size() + 1));
+        for (std::size_t k = 0; k < out.size(); ++k)
+            if (out[k].name == o.name)
+                failAt(*item, "obstacle name '" + o.name + "' is used twice (first at line " +
+                                  std::to_string(lines[k]) + ")");
+        lines.push_back(item->line);
+        out.push_back(std::move(o));
+    }
     return out;
 }
 
 sph::RenderOptions readRender(const TableReader& s) {
     sph::RenderOptions r;
-    const auto t = s.sub("render", {"camera", "color_by", "color_range", "color_ranges", "point_radius", "width",
+    const auto t = s.sub("render", {"mode", "camera", "color_by", "color_range", "color_ranges", "point_radius", "width",
                                     "height", "background", "show_obstacles", "show_planes"},
                          "render");
     if (!t) return r;
@@ -200,6 +218,13 @@ sph::RenderOptions readRender(const TableReader& s) {
             if (*fov < 1.0 || *fov > 179.0) c->fail("fov", "'fov' must be within 1..179 degrees, got " + fmtNumber(*fov));
             r.camera.fovDegrees = static_cast<float>(*fov);
         }
+    }
+    if (const auto mode = t->string("mode")) {
+        if (*mode == "points") r.mode = sph::RenderMode::Points;
+        else if (*mode == "surface") r.mode = sph::RenderMode::Surface;
+        else
+            t->fail("mode", "'mode' must be points or surface, not '" + *mode + "'" +
+                                didYouMean(*mode, std::vector<std::string_view>{"points", "surface"}));
     }
     if (const auto by = t->string("color_by")) {
         const auto mode = sph::colorModeByName(*by);
@@ -273,7 +298,7 @@ sph::SceneDesc buildScene(const LuaValue& scene, const std::shared_ptr<LuaState>
     d.params = readPreset(s, d.fluids);
     readParams(s, d.params);
     d.planes = readPlanes(s);
-    d.obstacles = readObstacles(s, state);
+    d.obstacles = readObstacles(s, state, static_cast<float>(d.params.smoothingRadius));
     render = readRender(s);
     d.output = readOutput(s);
     return d;

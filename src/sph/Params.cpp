@@ -248,7 +248,7 @@ std::optional<SolverParams> preset(std::string_view name, double spacing, double
         p.viscosity = 1e-6;
         p.density = static_cast<int>(DensityMode::Continuity);
         p.densityDiffusion = 0.1;
-        p.artificialViscosity = 0.02;
+        p.artificialViscosity = 0.1;
         p.gravityY = -9.81;
         p.courantFactor = 0.4;
         p.maxTimeStep = 1e-3;

@@ -34,6 +34,7 @@ void densitySumObstacles(const Model& m, SimData& d, const NeighborSearch& nb);
 // kernel separable in their normals, close for Poly6). Floored at 1/8 (a corner).
 float insideFraction(const Model& m, const BoundaryContacts& c, std::size_t i);
 
+
 // The time-step criteria (paper section 4.2, with the minimum instead of the paper's max),
 // plus the viscous limit C_nu h^2 / nu of explicit diffusion.
 struct DtCriteria {

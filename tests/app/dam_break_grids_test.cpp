@@ -8,14 +8,16 @@
 #include <vector>
 
 #include "Simulation.h"
+#include "SceneLoader.h"
 
 using namespace sph;
 
 namespace {
 
-std::vector<glm::vec3> runDamBreak(const char* grid, int threads, int frames) {
-    app::Simulation sim(std::string(SPHSIM_SOURCE_DIR) + "/scripts/dam_break.lua",
-                        {{"particles", "3000"}, {"grid", grid}, {"threads", std::to_string(threads)}});
+std::vector<glm::vec3> runDamBreak(const char* grid, int threads, int frames, sph::script::Overrides extra = {}) {
+    sph::script::Overrides sets{{"particles", "3000"}, {"grid", grid}, {"threads", std::to_string(threads)}};
+    sets.insert(sets.end(), extra.begin(), extra.end());
+    app::Simulation sim(std::string(SPHSIM_SOURCE_DIR) + "/scripts/dam_break.lua", sets);
     for (int f = 0; f < frames; ++f) {
         const FrameStats s = sim.advanceFrame();
         REQUIRE_FALSE(sim.divergence(s));
@@ -57,4 +59,39 @@ TEST_CASE("the dam break is bit-identical for 1, 2 and 3 threads with either gri
         CHECK(std::memcmp(one.data(), three.data(), one.size() * sizeof(glm::vec3)) == 0);
     }
     omp_set_num_threads(omp_get_num_procs());
+}
+
+TEST_CASE("DFSPH and the stabilised WCSPH are bit-identical for 1, 2 and 3 threads") {
+    const std::vector<std::pair<const char*, sph::script::Overrides>> solvers = {
+        {"dfsph", {{"solver", "dfsph"}}},
+        {"wcsph continuity", {{"density", "continuity"}, {"artificial_viscosity", "0.05"}}},
+    };
+    for (const auto& [name, sets] : solvers) {
+        CAPTURE(name);
+        const auto one = runDamBreak("sorted", 1, 8, sets), two = runDamBreak("sorted", 2, 8, sets),
+                   three = runDamBreak("sorted", 3, 8, sets);
+        CHECK(std::memcmp(one.data(), two.data(), one.size() * sizeof(glm::vec3)) == 0);
+        CHECK(std::memcmp(one.data(), three.data(), one.size() * sizeof(glm::vec3)) == 0);
+    }
+    omp_set_num_threads(omp_get_num_procs());
+}
+
+TEST_CASE("sweeping the viscosity to the top of its range on the paper's dam break never blows it up") {
+    // The viscous limit dt <= C_nu h^2 / nu keeps a thick fluid stable: it slows, it does not
+    // explode. Each viscosity runs from the same start for a few frames.
+    for (const char* nu : {"0", "0.5", "6.4", "100"}) {
+        CAPTURE(nu);
+        app::Simulation sim(std::string(SPHSIM_SOURCE_DIR) + "/scripts/dam_break.lua",
+                            {{"particles", "800"}, {"viscosity", nu}, {"threads", "2"}});
+        double vmax = 0.0;
+        for (int f = 0; f < 6; ++f) {
+            const FrameStats s = sim.advanceFrame();
+            INFO(sim.divergence(s).value_or("ok"));
+            REQUIRE_FALSE(sim.divergence(s));
+            vmax = std::max(vmax, s.last.maxSpeed);
+            if (std::string(nu) != "0") CHECK(s.last.dtViscous >= s.last.dt * 0.999);
+        }
+        // A free fall over 6 frames of 1/120 s reaches 0.49 m/s; a blow-up is far faster.
+        CHECK(vmax < 2.0);
+    }
 }

@@ -3,9 +3,9 @@
 // rho0 (the constant-density solve) and does not change (the divergence-free solve). No speed of
 // sound limits the step: it follows the CFL condition on the velocity. One step:
 //   1. density     rho_i = sum_j m_j W_poly6 + rho0 (1 - inside_i)    (the solids' share, additive)
-//   2. factor      alpha_i = 1 / ((S_i + 2 b_i) . (S_i + b_i) + sum_j |m_j grad W_ij|^2)   (BK17 eq. 11)
+//   2. factor      alpha_i = 1 / (|S_i + b_i|^2 + sum_j |m_j grad W_ij|^2)          (BK17 eq. 11)
 //                  S_i = sum_fluid m_j grad W_ij, b_i = sum_solid m_b grad W_ib (the solids'
-//                  density gradient); the 2 is the mirrored pressure of the solids (below)
+//                  density gradient)
 //   3. divergence  make D rho_i / Dt = 0 with the velocities of the last step     (BK17 alg. 2)
 //   4. forces      non-pressure accelerations: gravity, viscosity, the solids' viscosity
 //   5. time step   dt = C min(h / v_max, sqrt(h / a_max), C_nu h^2 / nu / C)
@@ -13,8 +13,10 @@
 //   7. density     make rho*_i = rho_i + dt D rho_i / Dt equal rho0 (compressions only) (BK17 alg. 3)
 //   8. integrate   x += dt v*
 // Pressure: a velocity change -dt sum_j m_j (k_i + k_j) grad W_ij with k = p / rho^2; a solid
-// mirrors the particle's own pressure (p_b = p_i, so a factor 2 on k_i), as the planes of the
-// WCSPH solver do. Both solves are warm-started from the previous step's k.
+// pushes with the particle's own k_i only (k_b = 0, as SPlisHSPlasH's DFSPH). Measured and
+// rejected: mirroring the pressure into the solid (k_b = k_i, as the WCSPH planes do) makes the
+// Jacobi diagonal (S + 2b) . (S + b) indefinite next to a wall. Both solves are warm-started
+// from the previous step's k.
 #include <algorithm>
 #include <cmath>
 
@@ -156,7 +158,8 @@ private:
 
     // Per particle, this step:
     std::vector<float> invDenominator_;  // alpha_i / rho_i of BK17 (1 / the denominator)
-    std::vector<glm::vec3> extra_;       // b_obstacles + 2 b_walls: the solids' part of k_i's push
+    std::vector<glm::vec3> extra_;       // b_walls: the planes' part of k_i's push (obstacle
+                                         // particles are in the spans, with k = 0)
     std::vector<glm::vec3> wallGradient_;  // b_walls = -rho0 sum_c G(d_c) n_c
     std::vector<float> wallFlux_;        // sum_c v_c . b_wall_c (moving solids)
     std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
@@ -217,9 +220,9 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
             flux += glm::dot(k->velocity, g);
         }
         const glm::vec3 b = bObstacles + bWalls;
-        const float denominator = glm::dot(S + 2.0f * b, S + b) + simd::sum(acc.sq);
+        const float denominator = glm::dot(S + b, S + b) + simd::sum(acc.sq);
         invDenominator_[i] = denominator > 1e-9f * rho0 * rho0 / (K.h2) ? 1.0f / denominator : 0.0f;
-        extra_[i] = bObstacles + 2.0f * bWalls;
+        extra_[i] = bWalls;
         wallGradient_[i] = bWalls;
         wallFlux_[i] = flux;
     }
@@ -453,8 +456,8 @@ double Dfsph::advance(const StepContext& c, double maxDt, StepStats& s) {
 }
 
 void Dfsph::obstacleParticleForces(const StepContext& c) const {
-    // The pressure of fluid particle i on obstacle particle b (mirrored: 2 k_i) and the viscous
-    // drag, as the reaction of what b does to i: F_b = sum_i m_i m_b 2 k_i grad_i W_ib - m_i a_visc.
+    // The pressure of fluid particle i on obstacle particle b and the viscous drag, as the
+    // reaction of what b does to i: F_b = sum_i m_i m_b k_i grad_i W_ib - m_i a_visc.
     const Model& m = c.model;
     SimData& d = c.data;
     const Kernels& K = m.kernels;
@@ -475,7 +478,7 @@ void Dfsph::obstacleParticleForces(const StepContext& c) const {
             const float hr = K.h - r;
             const float k = d.particles.kappa[i] + d.particles.kappaV[i];
             const glm::vec3 gradW = coef * hr * hr / r * rib;
-            glm::vec3 fi = d.particles.mass[i] * mb * 2.0f * k * gradW;
+            glm::vec3 fi = d.particles.mass[i] * mb * k * gradW;
             fi -= d.particles.mass[i] * nu * K.viscLapCoef * (mb / m.rho0()) * hr *
                   (d.particles.velocity[b] - d.particles.velocity[i]);
             f += glm::dvec3(fi);
