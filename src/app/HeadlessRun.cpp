@@ -31,7 +31,7 @@ render::Image renderFrame(const Simulation& sim, render::HeadlessRenderer& rende
 }
 
 int runHeadless(const RunOptions& opt) {
-    std::unique_ptr<Simulation> sim = Simulation::open(opt.scene, opt.sets, opt.watch);
+    std::unique_ptr<Simulation> sim = Simulation::open(opt.scene, opt.sets, opt.watch, opt.probesFile);
     if (!sim) return kExitBadInput;
     const int frames = opt.frames >= 0 ? opt.frames : sim->scene().output.frames;
     const auto format = parseExportFormat(opt.exportFormat);

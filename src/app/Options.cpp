@@ -34,6 +34,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
     app.add_option("--out", r.outDir, "Output folder for images and exported particles")->capture_default_str();
     app.add_option("--png-every", r.pngEvery, "Write a PNG every K frames (0 = none)")->check(CLI::NonNegativeNumber);
     app.add_option("--stats", r.statsFile, "Write per-frame statistics and timings to this CSV file");
+    app.add_option("--probes", r.probesFile,
+                   "Write the scene's probe samples to this CSV file (time, one column per probe)");
     app.add_option("--export-every", r.exportEvery, "Write the particles every K frames (0 = never)")
         ->check(CLI::NonNegativeNumber);
     app.add_option("--export-format", r.exportFormat, "Particle file format")

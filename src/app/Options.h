@@ -15,6 +15,7 @@ struct RunOptions {
     std::string outDir = "out";
     int pngEvery = 0;
     std::string statsFile;
+    std::string probesFile;  // the scene's probe samples as CSV
     int exportEvery = 0;
     std::string exportFormat = "csv";
     script::Overrides sets;

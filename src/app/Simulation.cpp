@@ -12,15 +12,62 @@ Simulation::Simulation(std::string scenePath, script::Overrides overrides)
     solver_ = std::make_unique<Solver>(scene_.desc);
     render_ = scene_.desc.render;
     fps_ = scene_.desc.output.fps;
+    probes_ = makeProbes(scene_.desc);
 }
 
 Simulation::~Simulation() = default;
 
+// Samples kept in memory for the window's plots.
+constexpr std::size_t kProbeHistory = 20000;
+
+std::unique_ptr<ProbeRecorder> Simulation::makeProbes(const SceneDesc& desc) {
+    if (desc.probes.empty()) return nullptr;
+    auto r = std::make_unique<ProbeRecorder>(desc.probes, desc.probeRate, kProbeHistory);
+    if (!probePath_.empty()) {
+        const std::string path = probeFiles_ == 0 ? probePath_ : probeFileWithSuffix(probePath_, probeFiles_);
+        r->openFile(path);
+        ++probeFiles_;
+        if (probeFiles_ > 1) std::fprintf(stderr, "sphsim: a new probe set: its samples go to %s\n", path.c_str());
+    }
+    return r;
+}
+
+void Simulation::setProbeFile(const std::string& path) {
+    probePath_ = path;
+    probeFiles_ = 0;
+    if (scene_.desc.probes.empty()) {
+        std::fprintf(stderr, "sphsim: the scene declares no probes; %s is written once it does\n", path.c_str());
+        probes_.reset();
+        return;
+    }
+    probes_ = makeProbes(scene_.desc);
+}
+
+void Simulation::fillProbeView(ProbeView& out, std::size_t maxSamples) const {
+    if (!probes_) {
+        out = ProbeView{};
+        return;
+    }
+    out.probes = probes_->probes();
+    out.columns = probes_->columns();
+    out.samples = probes_->samples();
+    out.file = probes_->filePath();
+    const auto& t = probes_->times();
+    const std::size_t first = t.size() > maxSamples ? t.size() - maxSamples : 0;
+    out.times.assign(t.begin() + static_cast<std::ptrdiff_t>(first), t.end());
+    out.values.resize(out.columns.size());
+    for (std::size_t c = 0; c < out.columns.size(); ++c) {
+        const auto& v = probes_->values(c);
+        out.values[c].assign(v.begin() + static_cast<std::ptrdiff_t>(first), v.end());
+    }
+}
+
 std::unique_ptr<Simulation> Simulation::open(const std::string& scenePath, const script::Overrides& overrides,
-                                             bool watch) {
+                                             bool watch, const std::string& probeFile) {
     std::unique_ptr<Simulation> sim;
     try {
         sim = std::make_unique<Simulation>(scenePath, overrides);
+        if (!probeFile.empty()) sim->setProbeFile(probeFile);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sphsim: %s\n", e.what());
         return nullptr;
@@ -48,9 +95,21 @@ bool Simulation::applyReload() {
         if (next.desc.obstacles.size() != solver_->obstacles().size())
             throw SceneError("the edit changes the number of obstacles (" + std::to_string(solver_->obstacles().size()) +
                              " -> " + std::to_string(next.desc.obstacles.size()) + "): reset to rebuild the scene");
+        // The same probe columns keep their file; a changed set starts the next one.
         solver_->setParams(next.desc.params);  // validates first, throws before changing anything
         solver_->setObstacleMotions(next.desc.obstacles);
         solver_->setPlanes(next.desc.planes);
+        // The same probe columns keep their file; a changed set starts the next one.
+        if (probes_ && sameProbeColumns(probes_->probes(), next.desc.probes)) {
+            probes_->update(next.desc.probes, next.desc.probeRate);
+        } else {
+            try {
+                probes_ = makeProbes(next.desc);
+            } catch (const std::exception& e) {
+                probes_.reset();
+                std::fprintf(stderr, "sphsim: %s: the probes are not recorded\n", e.what());
+            }
+        }
         render_ = next.desc.render;
         if (watcher_) watcher_->setFiles(next.files);
         scene_ = std::move(next);
@@ -102,7 +161,15 @@ void Simulation::reset(const script::Overrides& sceneParams) {
         recordError(path_ + ": " + e.what(), path_, 0);
         throw;
     }
+    std::unique_ptr<ProbeRecorder> probes;
+    try {
+        probes = makeProbes(next.desc);
+    } catch (const std::exception& e) {
+        recordError(path_ + ": " + e.what(), path_, 0);
+        throw;
+    }
     solver_ = std::move(solver);
+    probes_ = std::move(probes);
     render_ = next.desc.render;
     fps_ = next.desc.output.fps;
     if (watcher_) watcher_->setFiles(next.files);
@@ -117,10 +184,14 @@ void Simulation::reset(const script::Overrides& sceneParams) {
 
 FrameStats Simulation::advanceFrame(const std::function<void()>& betweenSteps) {
     const double frameEnd = (frame_ + 1) / fps_;
+    // Probes sample at step ends: before each step (the end of the previous one) and at the end
+    // of the frame; a time already sampled is not sampled again.
     FrameStats f = solver_->advanceTo(frameEnd, [&] {
+        sampleProbes();
         pollReload();
         if (betweenSteps) betweenSteps();
     });
+    sampleProbes();
     f.frame = ++frame_;
     return f;
 }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "FileWatcher.h"
+#include "Probes.h"
 #include "SceneLoader.h"
 #include "Snapshot.h"
 #include "Solver.h"
@@ -29,16 +30,27 @@ struct ReloadStatus {
     std::chrono::system_clock::time_point lastReloadWall{};
 };
 
+// The scene's probes as the window shows them: what they are and their recent samples.
+struct ProbeView {
+    std::vector<ProbeDesc> probes;
+    std::vector<std::string> columns;
+    std::vector<float> times;                // the recent samples, oldest first
+    std::vector<std::vector<float>> values;  // per column, aligned with times
+    std::size_t samples = 0;                 // taken since the probe set began
+    std::string file;                        // the CSV file being written, "" if none
+};
+
 class Simulation {
 public:
     // Loads the scene and builds the solver; throws script::ScriptError or SceneError.
     Simulation(std::string scenePath, script::Overrides overrides);
     ~Simulation();
 
-    // For the runs: loads the scene, watching it for saves when watch is set. On a bad scene it
+    // For the runs: loads the scene, watching it for saves when watch is set, and writing its
+    // probes to probeFile when one is given. On a bad scene or an unwritable probe file it
     // prints the error (naming file and line) on stderr and returns null.
     static std::unique_ptr<Simulation> open(const std::string& scenePath, const script::Overrides& overrides,
-                                            bool watch);
+                                            bool watch, const std::string& probeFile = {});
 
     // Watches the scene file and its includes; a save is applied at the next step boundary.
     void enableHotReload();
@@ -59,6 +71,16 @@ public:
     void reset(const script::Overrides& sceneParams = {});
     // Applies new solver parameters (validated; throws SceneError, changing nothing).
     void setParams(const SolverParams& p) { solver_->setParams(p); }
+
+    // --probes FILE: every probe sample goes to FILE as CSV (time, then one column per probe,
+    // flushed per row). A reload that changes the probe set (names or kinds), and a reset,
+    // continue in FILE with a suffix, e.g. probes.1.csv, probes.2.csv, so no file has two
+    // headers. A scene without probes writes nothing. Throws std::runtime_error if FILE cannot
+    // be written.
+    void setProbeFile(const std::string& path);
+    const ProbeRecorder* probes() const { return probes_.get(); }
+    // Copies the probes and their last maxSamples samples.
+    void fillProbeView(ProbeView& out, std::size_t maxSamples = 2000) const;
 
     // Copies what the renderer needs; out.serial becomes this simulation's next serial, so
     // serials increase across all the buffers a caller fills in turn.
@@ -92,6 +114,11 @@ public:
 private:
     bool applyReload();
     void recordError(const std::string& message, const std::string& file, int line);
+    // A recorder for the scene's probes (null without probes), writing to the next probe file.
+    std::unique_ptr<ProbeRecorder> makeProbes(const SceneDesc& desc);
+    void sampleProbes() {
+        if (probes_) probes_->poll(*solver_);
+    }
 
     std::string path_;
     script::Overrides overrides_;
@@ -103,6 +130,9 @@ private:
     int frame_ = 0;
     double fps_ = 120.0;
     int resets_ = 0;
+    std::unique_ptr<ProbeRecorder> probes_;
+    std::string probePath_;
+    int probeFiles_ = 0;  // probe files opened so far
     mutable std::uint64_t serial_ = 0;  // a count of snapshots, not part of the scene's state
 };
 

@@ -487,7 +487,7 @@ int WindowApp::run() {
 }  // namespace
 
 int runWindow(const RunOptions& options) {
-    std::unique_ptr<Simulation> sim = Simulation::open(options.scene, options.sets, options.watch);
+    std::unique_ptr<Simulation> sim = Simulation::open(options.scene, options.sets, options.watch, options.probesFile);
     if (!sim) return kExitBadInput;
 
     std::unique_ptr<render::WindowContext> window;

@@ -5,6 +5,7 @@ add_library(sph_script STATIC
   TableReader.cpp
   LuaMotion.cpp
   SceneBuilder.cpp
+  ProbeReader.cpp
   SceneLoader.cpp
   FileWatcher.cpp
 )

@@ -5,6 +5,7 @@
 
 #include "LuaMotion.h"
 #include "LuaState.h"
+#include "ProbeReader.h"
 #include "TableReader.h"
 
 namespace sph::script {
@@ -254,7 +255,7 @@ sph::SceneDesc buildScene(const LuaValue& scene, const std::shared_ptr<LuaState>
                           const std::string& defaultName) {
     const TableReader s(scene, "scene",
                         {"name", "preset", "spacing", "expected_speed", "params", "domain", "planes",
-                         "fluid", "obstacles", "render", "output"});
+                         "fluid", "obstacles", "render", "output", "probes", "probe_rate"});
     sph::SceneDesc d;
     d.name = s.string("name").value_or(defaultName);
     if (d.name.empty()) s.fail("name", "the scene's 'name' must not be empty");
@@ -265,6 +266,7 @@ sph::SceneDesc buildScene(const LuaValue& scene, const std::shared_ptr<LuaState>
     d.obstacles = readObstacles(s, state);
     d.render = readRender(s);
     d.output = readOutput(s);
+    readProbes(s, d);
     return d;
 }
 

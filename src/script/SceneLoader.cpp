@@ -188,6 +188,7 @@ int constructor(lua_State* L) {
 constexpr char kBlock[] = "block";
 constexpr char kBox[] = "box";
 constexpr char kPlane[] = "plane";
+constexpr char kProbe[] = "probe";
 
 void registerFunctions(lua_State* L, LoaderContext* ctx) {
     const std::pair<const char*, lua_CFunction> withContext[] = {
@@ -203,6 +204,8 @@ void registerFunctions(lua_State* L, LoaderContext* ctx) {
     lua_setglobal(L, "box");
     lua_pushcfunction(L, &constructor<kPlane>);
     lua_setglobal(L, "plane");
+    lua_pushcfunction(L, &constructor<kProbe>);
+    lua_setglobal(L, "probe");
 }
 
 Overrides lastValuePerName(const Overrides& given) {

@@ -1,6 +1,7 @@
 # The solver: no GL, no Lua, no ImGui.
 add_library(sph STATIC
   Params.cpp
+  Probes.cpp
   Scene.cpp
   ParticleSet.cpp
   HashGrid.cpp

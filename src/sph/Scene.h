@@ -10,6 +10,7 @@
 #include <glm/glm.hpp>
 
 #include "Params.h"
+#include "Probes.h"
 
 namespace sph {
 
@@ -98,6 +99,8 @@ struct SceneDesc {
     RenderOptions render;
     OutputOptions output;
     std::vector<SceneParam> sceneParams;
+    std::vector<ProbeDesc> probes;  // pressure, height and force probes (Probes.h)
+    double probeRate = 0.0;         // samples per simulated second; 0: every step
 };
 
 // Six inward-facing planes bounding the box [lo, hi].

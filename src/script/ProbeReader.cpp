@@ -1,0 +1,130 @@
+#include "ProbeReader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace sph::script {
+
+namespace {
+
+std::string fmtNumber(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
+
+bool validName(const std::string& s) {
+    if (s.empty()) return false;
+    for (char c : s)
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+              c == '.'))
+            return false;
+    return true;
+}
+
+// The first plane the point is outside of by more than tol, or -1.
+int outsidePlane(const glm::vec3& x, const std::vector<sph::Plane>& planes, float tol, bool verticalOnly) {
+    for (std::size_t k = 0; k < planes.size(); ++k) {
+        if (verticalOnly && std::abs(planes[k].normal.y) > 1e-6f) continue;
+        if (planes[k].signedDistance(x) < -tol) return static_cast<int>(k);
+    }
+    return -1;
+}
+
+}  // namespace
+
+void readProbes(const TableReader& s, sph::SceneDesc& d) {
+    if (s.has("probe_rate")) {
+        const auto rate = s.number("probe_rate");
+        if (!(*rate > 0.0))
+            s.fail("probe_rate", "'probe_rate' (samples per simulated second) must be greater than 0, got " +
+                                     fmtNumber(*rate) + " (leave it out to sample every step)");
+        d.probeRate = *rate;
+    }
+    const float h = static_cast<float>(d.params.smoothingRadius);
+    const float tol = 0.01f * h;
+    std::vector<int> lines;
+    for (const LuaValue* item : s.list("probes", "probe")) {
+        TableReader p(*item, "probe", {"name", "kind", "point", "normal", "at", "obstacle"});
+        sph::ProbeDesc probe;
+        probe.line = item->line;
+        const auto kind = p.string("kind");
+        if (!kind) p.failHere("a probe needs 'kind' = \"pressure\", \"height\" or \"force\"");
+        const std::vector<std::string_view> kinds{"pressure", "height", "force"};
+        if (*kind == "pressure") probe.kind = sph::ProbeKind::Pressure;
+        else if (*kind == "height") probe.kind = sph::ProbeKind::Height;
+        else if (*kind == "force") probe.kind = sph::ProbeKind::Force;
+        else p.fail("kind", "unknown probe kind '" + *kind + "' (kinds: pressure, height, force)" + didYouMean(*kind, kinds));
+
+        probe.name = p.string("name").value_or(*kind + std::to_string(d.probes.size() + 1));
+        if (!validName(probe.name))
+            p.fail("name", "the probe name '" + probe.name + "' must be letters, digits, '_', '-' or '.' (it names a CSV column)");
+        if (probe.name == "time") p.fail("name", "the probe name 'time' is taken by the time column");
+        for (std::size_t k = 0; k < d.probes.size(); ++k)
+            if (d.probes[k].name == probe.name)
+                p.fail("name", "probe name '" + probe.name + "' is used twice (first at line " + std::to_string(lines[k]) + ")");
+
+        // Keys of the other kinds are mistakes, not ignored.
+        const std::vector<std::string_view> own =
+            probe.kind == sph::ProbeKind::Pressure ? std::vector<std::string_view>{"point", "normal"}
+            : probe.kind == sph::ProbeKind::Height ? std::vector<std::string_view>{"at"}
+                                                   : std::vector<std::string_view>{"obstacle"};
+        for (std::string_view key : {"point", "normal", "at", "obstacle"})
+            if (p.has(key) && std::find(own.begin(), own.end(), key) == own.end())
+                p.fail(key, "'" + std::string(key) + "' is not used by a " + *kind + " probe");
+
+        switch (probe.kind) {
+        case sph::ProbeKind::Pressure: {
+            const auto x = p.vec3("point");
+            if (!x) p.failHere("a pressure probe needs 'point' = {x, y, z}");
+            probe.point = *x;
+            if (int k = outsidePlane(probe.point, d.planes, tol, false); k >= 0)
+                p.fail("point", "the pressure probe '" + probe.name + "' is outside the domain (beyond plane " +
+                                    std::to_string(k + 1) + ")");
+            for (const auto& o : d.obstacles) {
+                const glm::vec3 rel = glm::abs(probe.point - o.position);
+                if (rel.x < o.halfExtents.x - tol && rel.y < o.halfExtents.y - tol && rel.z < o.halfExtents.z - tol)
+                    p.fail("point", "the pressure probe '" + probe.name + "' is inside the obstacle '" + o.name +
+                                        "' (put it on a face)");
+            }
+            if (const auto n = p.vec3("normal")) {
+                if (glm::length(*n) < 1e-6f) p.fail("normal", "the probe's 'normal' must not be zero");
+                probe.normal = glm::normalize(*n);
+            } else {
+                probe.normal = sph::surfaceNormalAt(probe.point, d.planes, d.obstacles, 0.05f * h);
+            }
+            break;
+        }
+        case sph::ProbeKind::Height: {
+            const auto at = p.numbers("at", 2);
+            if (!at) p.failHere("a height probe needs 'at' = {x, z} (a vertical line)");
+            probe.point = glm::vec3(static_cast<float>((*at)[0]), 0.0f, static_cast<float>((*at)[1]));
+            if (int k = outsidePlane(probe.point, d.planes, tol, true); k >= 0)
+                p.fail("at", "the height probe '" + probe.name + "' is outside the domain (beyond plane " +
+                                 std::to_string(k + 1) + ")");
+            break;
+        }
+        case sph::ProbeKind::Force: {
+            const auto name = p.string("obstacle");
+            if (!name) p.failHere("a force probe needs 'obstacle' = the name of an obstacle box");
+            std::vector<std::string_view> names;
+            for (std::size_t o = 0; o < d.obstacles.size(); ++o) {
+                names.push_back(d.obstacles[o].name);
+                if (d.obstacles[o].name == *name) probe.obstacle = static_cast<int>(o);
+            }
+            if (probe.obstacle < 0) {
+                std::string list;
+                for (auto n : names) list += (list.empty() ? "" : ", ") + std::string(n);
+                p.fail("obstacle", "unknown obstacle '" + *name + "' (obstacles: " + (list.empty() ? "none" : list) + ")" +
+                                       didYouMean(*name, names));
+            }
+            break;
+        }
+        }
+        lines.push_back(item->line);
+        d.probes.push_back(std::move(probe));
+    }
+}
+
+}  // namespace sph::script

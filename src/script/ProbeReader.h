@@ -1,0 +1,24 @@
+// Reading the scene's probes (scene{ probes = {...}, probe_rate = ... }) into the SceneDesc.
+//
+//   probes = {
+//     probe { name = "P1", kind = "pressure", point = {x, y, z} [, normal = {nx, ny, nz}] },
+//     probe { name = "H1", kind = "height", at = {x, z} },
+//     probe { name = "F",  kind = "force", obstacle = "box" },
+//   },
+//   probe_rate = 1000,   -- samples per simulated second; absent: every step
+//
+// A pressure probe's normal points into the fluid; without one, the normal of the plane or
+// obstacle face the point lies on (within 5 % of h) is used, and a point on none is read where
+// it is. Names are unique, made of letters, digits, '_', '-' and '.', and become the CSV
+// columns (a force probe gives name_x, name_y, name_z).
+#pragma once
+
+#include "Scene.h"
+#include "TableReader.h"
+
+namespace sph::script {
+
+// Needs d's params, planes and obstacles read already. Throws ScriptError naming the key.
+void readProbes(const TableReader& scene, sph::SceneDesc& d);
+
+}  // namespace sph::script

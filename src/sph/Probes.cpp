@@ -1,0 +1,389 @@
+#include "Probes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+
+#include "Solver.h"
+
+namespace sph {
+
+namespace {
+
+// The fluid fraction that marks the free surface.
+constexpr double kSurfaceFraction = 0.5;
+
+struct Box {
+    glm::dvec3 lo, hi;
+    bool contains(const glm::dvec3& x) const {
+        return x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
+    }
+};
+
+double volumeOf(const ParticleSet& p, std::size_t j) {
+    return p.density[j] > 0.0f ? double(p.mass[j]) / p.density[j] : 0.0;
+}
+
+// The pressure at point from the fluid within h of centre (see Probes.h): the Shepard average
+// of the neighbours, moved from their weighted centroid to the point along the hydrostatic
+// gradient rho0 g.
+double pressureAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidates, const Kernels& k,
+                  const glm::dvec3& point, const glm::dvec3& centre, double rho0, const glm::dvec3& g) {
+    const double h2 = double(k.h) * k.h;
+    double wsum = 0.0, wpsum = 0.0;
+    glm::dvec3 wxsum(0.0);
+    for (std::uint32_t j : candidates) {
+        const glm::dvec3 x(p.position[j]);
+        const glm::dvec3 rc = x - centre;
+        const double r2 = glm::dot(rc, rc);
+        if (r2 >= h2) continue;
+        const double w = volumeOf(p, j) * k.poly6(static_cast<float>(r2));
+        if (!(w > 0.0)) continue;
+        wsum += w;
+        wpsum += w * p.pressure[j];
+        wxsum += w * x;
+    }
+    if (!(wsum > 0.0)) return 0.0;
+    const glm::dvec3 centroid = wxsum / wsum;
+    return wpsum / wsum + rho0 * glm::dot(g, point - centroid);
+}
+
+// The floor: the highest plane facing up (NaN when there is none).
+double floorOf(const std::vector<Plane>& planes) {
+    double y = std::numeric_limits<double>::quiet_NaN();
+    for (const Plane& pl : planes)
+        if (pl.normal.y > 0.999f) y = std::isnan(y) ? pl.offset / pl.normal.y : std::max(y, double(pl.offset / pl.normal.y));
+    return y;
+}
+
+// The free surface on the vertical line (x, z). The fluid fraction is summed over the
+// candidates and their mirror images in the floor and in the walls within h of the line, so
+// that the walls do not cut the kernel (a line in a corner sees a quarter of it otherwise).
+double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidates, const Kernels& k,
+                const std::vector<Plane>& planes, double x, double z, double floorY, double spacing) {
+    const bool hasFloor = !std::isnan(floorY);
+    if (candidates.empty()) return hasFloor ? floorY : 0.0;
+    std::vector<const Plane*> mirrors;
+    for (const Plane& pl : planes) {
+        const bool floor = pl.normal.y > 0.999f && pl.offset / pl.normal.y == floorY;
+        const bool wall = std::abs(pl.normal.y) < 1e-6f && pl.signedDistance({float(x), 0.0f, float(z)}) < k.h;
+        if (floor || wall) mirrors.push_back(&pl);
+    }
+    struct Image { glm::dvec3 x; double v; };
+    std::vector<Image> images;
+    double top = -std::numeric_limits<double>::infinity(), low = std::numeric_limits<double>::infinity();
+    for (std::uint32_t j : candidates) {
+        const glm::dvec3 xj(p.position[j]);
+        top = std::max(top, xj.y);
+        low = std::min(low, xj.y);
+        const double v = volumeOf(p, j);
+        for (std::size_t mask = 0; mask < (std::size_t(1) << mirrors.size()); ++mask) {
+            glm::dvec3 y = xj;
+            for (std::size_t m = 0; m < mirrors.size(); ++m)
+                if (mask & (std::size_t(1) << m)) {
+                    const glm::dvec3 n(mirrors[m]->normal);
+                    y -= 2.0 * (glm::dot(n, y) - mirrors[m]->offset) * n;
+                }
+            const double dx = y.x - x, dz = y.z - z;
+            if (dx * dx + dz * dz < double(k.h) * k.h) images.push_back({y, v});
+        }
+    }
+    auto frac = [&](double yy) {
+        double c = 0.0;
+        for (const Image& im : images) {
+            const glm::dvec3 d = im.x - glm::dvec3(x, yy, z);
+            c += im.v * k.poly6(static_cast<float>(glm::dot(d, d)));
+        }
+        return c;
+    };
+    const double bottom = hasFloor ? floorY : low - k.h;
+    const double step = 0.25 * spacing;
+    double y = top + k.h;
+    while (y > bottom && frac(y) < kSurfaceFraction) y -= step;
+    if (y <= bottom) return hasFloor ? floorY : 0.0;
+    // The surface lies in [y, y + step): frac(y) >= 0.5 > frac(y + step).
+    double lo = y, hi = y + step;
+    for (int it = 0; it < 12; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (frac(mid) >= kSurfaceFraction ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+const char* probeKindName(ProbeKind kind) {
+    switch (kind) {
+    case ProbeKind::Pressure: return "pressure";
+    case ProbeKind::Height: return "height";
+    case ProbeKind::Force: return "force";
+    }
+    return "?";
+}
+
+std::vector<std::string> probeColumns(const std::vector<ProbeDesc>& probes) {
+    std::vector<std::string> out;
+    for (const ProbeDesc& d : probes) {
+        if (d.kind == ProbeKind::Force) {
+            for (const char* axis : {"_x", "_y", "_z"}) out.push_back(d.name + axis);
+        } else {
+            out.push_back(d.name);
+        }
+    }
+    return out;
+}
+
+bool sameProbeColumns(const std::vector<ProbeDesc>& a, const std::vector<ProbeDesc>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t k = 0; k < a.size(); ++k)
+        if (a[k].name != b[k].name || a[k].kind != b[k].kind) return false;
+    return true;
+}
+
+std::string probeFileWithSuffix(const std::string& path, int n) {
+    namespace fs = std::filesystem;
+    const fs::path p(path);
+    fs::path out = p.parent_path() / (p.stem().string() + "." + std::to_string(n) + p.extension().string());
+    return out.string();
+}
+
+glm::vec3 surfaceNormalAt(const glm::vec3& point, const std::vector<Plane>& planes,
+                          const std::vector<ObstacleDesc>& obstacles, float tolerance) {
+    float best = tolerance;
+    glm::vec3 normal(0.0f);
+    for (const Plane& pl : planes) {
+        const float d = std::abs(pl.signedDistance(point));
+        if (d <= best) { best = d; normal = pl.normal; }
+    }
+    for (const ObstacleDesc& o : obstacles) {
+        const glm::vec3 rel = point - o.position;
+        for (int a = 0; a < 3; ++a) {
+            bool within = true;  // inside the face's extent on the other two axes
+            for (int b = 0; b < 3; ++b)
+                if (b != a && std::abs(rel[b]) > o.halfExtents[b] + tolerance) within = false;
+            if (!within) continue;
+            for (float side : {-1.0f, 1.0f}) {
+                const float d = std::abs(rel[a] - side * o.halfExtents[a]);
+                if (d <= best) {
+                    best = d;
+                    normal = glm::vec3(0.0f);
+                    normal[a] = side;
+                }
+            }
+        }
+    }
+    return normal;
+}
+
+// --- ProbeSampler -------------------------------------------------------------------------
+
+struct ProbeSampler::Scratch {
+    std::vector<Box> regions;                         // per probe: where its particles may be
+    std::vector<std::vector<std::uint32_t>> found;    // per probe: fluid particles in the region
+    // A 2D bucket grid over x and z (cell width h) listing the probes whose region meets a cell,
+    // so the pass over the particles skips most of them with one lookup.
+    glm::dvec2 origin{0.0};
+    int nx = 0, nz = 0;
+    double inv = 1.0;
+    std::vector<std::vector<int>> buckets;
+};
+
+ProbeSampler::ProbeSampler(std::vector<ProbeDesc> probes)
+    : probes_(std::move(probes)), columns_(probeColumns(probes_)), scratch_(std::make_unique<Scratch>()) {}
+ProbeSampler::~ProbeSampler() = default;
+ProbeSampler::ProbeSampler(ProbeSampler&&) noexcept = default;
+ProbeSampler& ProbeSampler::operator=(ProbeSampler&&) noexcept = default;
+
+namespace {
+
+// The force of the fluid on obstacle o: -sum over its faces of p n dA, with p from the pressure
+// probe's fit on a grid of points about one particle spacing apart.
+glm::dvec3 pressureForce(const Solver& s, int o, const std::vector<std::uint32_t>& candidates) {
+    const ObstacleDesc& d = s.obstacles()[o];
+    const glm::dvec3 c(s.obstaclePose(o).position);
+    const glm::dvec3 half(d.halfExtents);
+    const double spacing = s.particleSpacing();
+    const double h = s.kernels().h;
+    const double rho0 = s.params().restDensity;
+    const glm::dvec3 g(s.params().gravityX, s.params().gravityY, s.params().gravityZ);
+    glm::dvec3 force(0.0);
+    for (int a = 0; a < 3; ++a) {
+        const int u = (a + 1) % 3, v = (a + 2) % 3;
+        const int nu = std::max(1, static_cast<int>(std::ceil(2.0 * half[u] / spacing)));
+        const int nv = std::max(1, static_cast<int>(std::ceil(2.0 * half[v] / spacing)));
+        const double area = (2.0 * half[u] / nu) * (2.0 * half[v] / nv);
+        for (double side : {-1.0, 1.0}) {
+            glm::dvec3 n(0.0);
+            n[a] = side;
+            for (int i = 0; i < nu; ++i)
+                for (int j = 0; j < nv; ++j) {
+                    glm::dvec3 x = c;
+                    x[a] += side * half[a];
+                    x[u] += -half[u] + (i + 0.5) * 2.0 * half[u] / nu;
+                    x[v] += -half[v] + (j + 0.5) * 2.0 * half[v] / nv;
+                    const double pr = pressureAt(s.particles(), candidates, s.kernels(), x, x + 0.5 * h * n, rho0, g);
+                    force -= pr * area * n;
+                }
+        }
+    }
+    return force;
+}
+
+}  // namespace
+
+void ProbeSampler::sample(const Solver& s, std::vector<double>& values) {
+    values.clear();
+    if (probes_.empty()) return;
+    Scratch& sc = *scratch_;
+    const double h = s.kernels().h;
+    const double inf = std::numeric_limits<double>::infinity();
+    const std::size_t np = probes_.size();
+    sc.regions.resize(np);
+    sc.found.resize(np);
+    for (std::size_t k = 0; k < np; ++k) {
+        const ProbeDesc& d = probes_[k];
+        const glm::dvec3 x(d.point);
+        Box& b = sc.regions[k];
+        switch (d.kind) {
+        case ProbeKind::Pressure: {
+            const glm::dvec3 c = x + 0.5 * h * glm::dvec3(d.normal);
+            b = {c - glm::dvec3(h), c + glm::dvec3(h)};
+            break;
+        }
+        case ProbeKind::Height:
+            b = {{x.x - h, -inf, x.z - h}, {x.x + h, inf, x.z + h}};
+            break;
+        case ProbeKind::Force: {
+            const glm::dvec3 c(s.obstaclePose(d.obstacle).position);
+            const glm::dvec3 half = glm::dvec3(s.obstacles()[d.obstacle].halfExtents) + glm::dvec3(1.5 * h);
+            b = {c - half, c + half};
+            break;
+        }
+        }
+        sc.found[k].clear();
+    }
+    // Bucket grid over the probes' x-z extent.
+    glm::dvec2 lo(inf), hi(-inf);
+    for (const Box& b : sc.regions) {
+        lo = glm::min(lo, glm::dvec2(b.lo.x, b.lo.z));
+        hi = glm::max(hi, glm::dvec2(b.hi.x, b.hi.z));
+    }
+    sc.inv = 1.0 / h;
+    sc.origin = lo;
+    sc.nx = std::max(1, static_cast<int>(std::ceil((hi.x - lo.x) * sc.inv)));
+    sc.nz = std::max(1, static_cast<int>(std::ceil((hi.y - lo.y) * sc.inv)));
+    sc.buckets.assign(static_cast<std::size_t>(sc.nx) * sc.nz, {});
+    for (std::size_t k = 0; k < np; ++k) {
+        const Box& b = sc.regions[k];
+        const int i0 = std::clamp(static_cast<int>(std::floor((b.lo.x - lo.x) * sc.inv)), 0, sc.nx - 1);
+        const int i1 = std::clamp(static_cast<int>(std::floor((b.hi.x - lo.x) * sc.inv)), 0, sc.nx - 1);
+        const int j0 = std::clamp(static_cast<int>(std::floor((b.lo.z - lo.y) * sc.inv)), 0, sc.nz - 1);
+        const int j1 = std::clamp(static_cast<int>(std::floor((b.hi.z - lo.y) * sc.inv)), 0, sc.nz - 1);
+        for (int i = i0; i <= i1; ++i)
+            for (int j = j0; j <= j1; ++j) sc.buckets[static_cast<std::size_t>(i) * sc.nz + j].push_back(static_cast<int>(k));
+    }
+    const ParticleSet& p = s.particles();
+    const std::size_t n = p.size();
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!p.isFluid(i)) continue;
+        const glm::dvec3 x(p.position[i]);
+        const double fx = (x.x - lo.x) * sc.inv, fz = (x.z - lo.y) * sc.inv;
+        if (!(fx >= 0.0 && fz >= 0.0 && fx < sc.nx && fz < sc.nz)) continue;  // also skips NaN
+        const auto& bucket = sc.buckets[static_cast<std::size_t>(fx) * sc.nz + static_cast<std::size_t>(fz)];
+        for (int k : bucket)
+            if (sc.regions[k].contains(x)) sc.found[k].push_back(static_cast<std::uint32_t>(i));
+    }
+    const double floorY = floorOf(s.planes());
+    const glm::dvec3 gravity(s.params().gravityX, s.params().gravityY, s.params().gravityZ);
+    for (std::size_t k = 0; k < np; ++k) {
+        const ProbeDesc& d = probes_[k];
+        const glm::dvec3 x(d.point);
+        switch (d.kind) {
+        case ProbeKind::Pressure:
+            values.push_back(pressureAt(p, sc.found[k], s.kernels(), x, x + 0.5 * h * glm::dvec3(d.normal),
+                                        s.params().restDensity, gravity));
+            break;
+        case ProbeKind::Height:
+            values.push_back(heightAt(p, sc.found[k], s.kernels(), s.planes(), x.x, x.z, floorY, s.particleSpacing()));
+            break;
+        case ProbeKind::Force: {
+            const glm::dvec3 f = pressureForce(s, d.obstacle, sc.found[k]);
+            values.push_back(f.x);
+            values.push_back(f.y);
+            values.push_back(f.z);
+            break;
+        }
+        }
+    }
+}
+
+// --- ProbeRecorder ------------------------------------------------------------------------
+
+ProbeRecorder::ProbeRecorder(std::vector<ProbeDesc> probes, double rate, std::size_t history)
+    : sampler_(std::move(probes)), rate_(rate), history_(history) {
+    values_.resize(sampler_.columns().size());
+}
+
+ProbeRecorder::~ProbeRecorder() {
+    if (file_) std::fclose(file_);
+}
+
+void ProbeRecorder::openFile(const std::string& path) {
+    namespace fs = std::filesystem;
+    const fs::path parent = fs::path(path).parent_path();
+    std::error_code ec;
+    if (!parent.empty()) fs::create_directories(parent, ec);
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    if (!f) throw std::runtime_error("cannot write the probe file '" + path + "'");
+    if (file_) std::fclose(file_);
+    file_ = f;
+    path_ = path;
+    std::fputs("time", file_);
+    for (const auto& c : sampler_.columns()) std::fprintf(file_, ",%s", c.c_str());
+    std::fputc('\n', file_);
+    std::fflush(file_);
+}
+
+void ProbeRecorder::update(std::vector<ProbeDesc> probes, double rate) {
+    if (!sameProbeColumns(probes, sampler_.probes()))
+        throw std::logic_error("ProbeRecorder::update: the probe columns differ");
+    sampler_ = ProbeSampler(std::move(probes));
+    if (rate != rate_) {
+        rate_ = rate;
+        if (any_) nextTime_ = rate_ > 0 ? (std::floor(lastTime_ * rate_ + 1e-6) + 1.0) / rate_ : 0.0;
+    }
+}
+
+bool ProbeRecorder::poll(const Solver& s) {
+    const double t = s.time();
+    if (any_ && t <= lastTime_) return false;
+    // A small tolerance: step ends that land on k / rate up to rounding count as on time.
+    if (rate_ > 0 && t < nextTime_ - 1e-6 / rate_) return false;
+    sampler_.sample(s, row_);
+    any_ = true;
+    lastTime_ = t;
+    if (rate_ > 0) nextTime_ = (std::floor(t * rate_ + 1e-6) + 1.0) / rate_;
+    ++samples_;
+    times_.push_back(t);
+    for (std::size_t c = 0; c < row_.size(); ++c) values_[c].push_back(row_[c]);
+    trim();
+    if (file_) {
+        std::fprintf(file_, "%.9g", t);
+        for (double v : row_) std::fprintf(file_, ",%.9g", v);
+        std::fputc('\n', file_);
+        std::fflush(file_);
+    }
+    return true;
+}
+
+void ProbeRecorder::trim() {
+    if (history_ == 0 || times_.size() <= history_ + history_ / 4) return;
+    // Drop a quarter at once, so trimming costs O(1) per sample on average.
+    const std::size_t drop = times_.size() - history_;
+    times_.erase(times_.begin(), times_.begin() + static_cast<std::ptrdiff_t>(drop));
+    for (auto& v : values_) v.erase(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(drop));
+}
+
+}  // namespace sph

@@ -1,0 +1,130 @@
+// Probes: what an engineer measures in a flow, sampled from the solver's state between steps.
+//
+//   pressure  the fluid pressure at a point (a sensor on a wall or an obstacle face), Pa: the
+//             Shepard-normalised kernel average sum_j V_j W_poly6 p_j / sum_j V_j W_poly6 of
+//             the fluid within h of a centre half a smoothing radius into the fluid along the
+//             face's normal (the point itself when it has no normal), moved from the
+//             neighbours' weighted centroid to the point along the hydrostatic gradient:
+//             p = <p> + rho0 g.(point - <x>). Without that step a probe on a wall reads the
+//             pressure of the neighbours' centroid, more than half a smoothing radius inside
+//             (5-10 % low at the floor of a tank 20 spacings deep); a fitted gradient instead amplifies the
+//             particles' pressure noise at walls. The dynamic part of an impact is not
+//             extrapolated. With no fluid within h the probe reads 0.
+//   height    the free-surface elevation on a vertical line at (x, z), m: the highest point of
+//             the line where the fluid fraction sum_j V_j W_poly6 is at least 0.5. The fluid
+//             is mirrored in the floor (the highest upward-facing plane) and in vertical walls
+//             within h of the line, so a thin layer reads its thickness and a line at a wall
+//             or in a corner reads the surface there; a dry line reads the floor's elevation
+//             (0 without a floor). Obstacles are not mirrored.
+//   force     the force of the fluid on an obstacle, N (three columns, name_x, name_y, name_z).
+//
+// Probe positions are fixed in space. Sampling reads the particles only; the solver is not
+// changed, and a scene without probes never builds a sampler.
+#pragma once
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace sph {
+
+class Solver;
+struct Plane;
+struct ObstacleDesc;
+
+enum class ProbeKind : int { Pressure = 0, Height = 1, Force = 2 };
+
+const char* probeKindName(ProbeKind kind);
+
+struct ProbeDesc {
+    std::string name;
+    ProbeKind kind = ProbeKind::Pressure;
+    glm::vec3 point{0.0f};   // pressure: the sensor; height: x and z of the line (y unused)
+    glm::vec3 normal{0.0f};  // pressure: unit normal into the fluid, zero for a point in the fluid
+    int obstacle = -1;       // force: the obstacle's index
+    int line = 0;            // scene file line, for messages
+};
+
+// The CSV columns after `time`: one per probe, three (name_x, _y, _z) for a force probe.
+std::vector<std::string> probeColumns(const std::vector<ProbeDesc>& probes);
+
+// The outward unit normal of the plane or obstacle face that point lies on (within tolerance),
+// or zero when it lies on none. Planes' normals point into the fluid already.
+glm::vec3 surfaceNormalAt(const glm::vec3& point, const std::vector<Plane>& planes,
+                          const std::vector<ObstacleDesc>& obstacles, float tolerance);
+
+// Measures the probes; scratch storage is kept between calls.
+class ProbeSampler {
+public:
+    explicit ProbeSampler(std::vector<ProbeDesc> probes);
+    ~ProbeSampler();
+    ProbeSampler(ProbeSampler&&) noexcept;
+    ProbeSampler& operator=(ProbeSampler&&) noexcept;
+
+    const std::vector<ProbeDesc>& probes() const { return probes_; }
+    const std::vector<std::string>& columns() const { return columns_; }
+    // One value per column, in column order.
+    void sample(const Solver& solver, std::vector<double>& values);
+
+private:
+    struct Scratch;
+    std::vector<ProbeDesc> probes_;
+    std::vector<std::string> columns_;
+    std::unique_ptr<Scratch> scratch_;
+};
+
+// Samples at step ends: every step (rate 0), or at the first step end at or after each
+// multiple of 1/rate. Keeps the recent samples for plots and writes each one to a CSV file
+// when one is open (a header `time,<columns>`, then one row per sample, flushed per row).
+class ProbeRecorder {
+public:
+    // history: samples kept in memory (the oldest are dropped beyond it; 0 keeps all).
+    ProbeRecorder(std::vector<ProbeDesc> probes, double rate, std::size_t history = 0);
+    ~ProbeRecorder();
+    ProbeRecorder(const ProbeRecorder&) = delete;
+    ProbeRecorder& operator=(const ProbeRecorder&) = delete;
+
+    // Opens (truncates) the CSV file and writes its header; throws std::runtime_error.
+    void openFile(const std::string& path);
+    const std::string& filePath() const { return path_; }
+
+    // Takes a sample if one is due at the solver's current time (at most one per time).
+    bool poll(const Solver& solver);
+
+    // New positions, rate or obstacle indices for the same columns (a reload that keeps the set).
+    void update(std::vector<ProbeDesc> probes, double rate);
+
+    const std::vector<ProbeDesc>& probes() const { return sampler_.probes(); }
+    const std::vector<std::string>& columns() const { return sampler_.columns(); }
+    double rate() const { return rate_; }
+    std::size_t samples() const { return samples_; }  // taken so far, including dropped ones
+    // Kept samples, oldest first: times() and values(c) for column c.
+    const std::vector<double>& times() const { return times_; }
+    const std::vector<double>& values(std::size_t column) const { return values_[column]; }
+
+private:
+    void trim();
+
+    ProbeSampler sampler_;
+    double rate_ = 0.0;
+    std::size_t history_ = 0;
+    double lastTime_ = -1.0, nextTime_ = 0.0;
+    bool any_ = false;
+    std::size_t samples_ = 0;
+    std::vector<double> times_;
+    std::vector<std::vector<double>> values_;
+    std::vector<double> row_;
+    std::string path_;
+    std::FILE* file_ = nullptr;
+};
+
+// True when two probe lists have the same columns (names and kinds in the same order).
+bool sameProbeColumns(const std::vector<ProbeDesc>& a, const std::vector<ProbeDesc>& b);
+
+// "probes.csv" -> "probes.1.csv" for n = 1: the file a changed probe set continues in.
+std::string probeFileWithSuffix(const std::string& path, int n);
+
+}  // namespace sph

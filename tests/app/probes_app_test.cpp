@@ -1,0 +1,124 @@
+// Probes in a running scene: --probes writes one row per sample, and a reload that changes the
+// probe set continues in a new file with a suffix instead of writing a second header.
+#include <doctest/doctest.h>
+
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include "AppTestUtil.h"
+#include "Simulation.h"
+
+using namespace sph::app;
+using apptest::Clock;
+using apptest::TempDir;
+using apptest::replaced;
+using std::chrono::milliseconds;
+
+namespace {
+
+const char* kProbes = R"(probes = { probe { name = "P_gate", kind = "pressure", point = {0.62, 0.05, 0.3} },
+             probe { name = "H_mid", kind = "height", at = {0.3, 0.3} },
+             probe { name = "gate", kind = "force", obstacle = "gate" } },
+  output = )";
+
+std::string probeScene() {
+    return replaced(apptest::readFile(apptest::testScene("small_tank.lua")), "output = ", kProbes);
+}
+
+bool stepUntilReloadHandled(Simulation& sim, milliseconds timeout = milliseconds(4000)) {
+    const ReloadStatus before = sim.reloadStatus();
+    const auto end = Clock::now() + timeout;
+    while (Clock::now() < end) {
+        sim.advanceFrame();
+        const ReloadStatus& now = sim.reloadStatus();
+        if (now.reloads != before.reloads || now.failures != before.failures) return true;
+        std::this_thread::sleep_for(milliseconds(2));
+    }
+    return false;
+}
+
+// Rows of a probe file: the header is checked, every row has a value per column, and the
+// times increase.
+std::size_t checkedRows(const apptest::fs::path& file, const std::string& header) {
+    const auto rows = apptest::readCsv(file.string());
+    REQUIRE(!rows.empty());
+    std::string h;
+    for (const auto& c : rows[0]) h += (h.empty() ? "" : ",") + c;
+    CHECK(h == header);
+    double last = -1.0;
+    for (std::size_t r = 1; r < rows.size(); ++r) {
+        REQUIRE(rows[r].size() == rows[0].size());
+        const double t = std::stod(rows[r][0]);
+        CHECK(t > last);
+        last = t;
+    }
+    return rows.size() - 1;
+}
+
+}  // namespace
+
+TEST_CASE("--probes writes a row per step end, and a reload that changes the probes starts a new file") {
+    TempDir dir("probes");
+    const auto scene = dir / "tank.lua";
+    const auto file = dir / "out" / "probes.csv";
+    const std::string text = probeScene();
+    apptest::writeFile(scene, text);
+    Simulation sim(scene.string(), {{"particles", "300"}, {"threads", "1"}});
+    sim.setProbeFile(file.string());
+    sim.enableHotReload();
+    long long steps = 0;
+    for (int f = 0; f < 4; ++f) steps += sim.advanceFrame().steps;
+    REQUIRE(sim.probes());
+    CHECK(sim.probes()->samples() == static_cast<std::size_t>(steps + 1));  // and t = 0
+    const std::string header = "time,P_gate,H_mid,gate_x,gate_y,gate_z";
+    CHECK(checkedRows(file, header) == sim.probes()->samples());
+
+    // Moving a probe keeps the columns and the file.
+    std::string moved = replaced(text, "at = {0.3, 0.3}", "at = {0.2, 0.3}");
+    apptest::renameSave(scene, moved);
+    REQUIRE(stepUntilReloadHandled(sim));
+    REQUIRE(sim.reloadStatus().lastError.empty());
+    CHECK(sim.probes()->probes()[1].point.x == doctest::Approx(0.2));
+    const std::size_t before = sim.probes()->samples();
+    CHECK(checkedRows(file, header) == before);
+
+    // Adding one starts probes.1.csv; the first file keeps what it had.
+    std::string added = replaced(moved, "probes = { ", "probes = { probe { name = \"H_far\", kind = \"height\", at = {1.5, 0.3} }, ");
+    apptest::renameSave(scene, added);
+    REQUIRE(stepUntilReloadHandled(sim));
+    REQUIRE(sim.reloadStatus().lastError.empty());
+    sim.advanceFrame();
+    CHECK(checkedRows(file, header) >= before);
+    const auto second = dir / "out" / "probes.1.csv";
+    CHECK(checkedRows(second, "time,H_far,P_gate,H_mid,gate_x,gate_y,gate_z") == sim.probes()->samples());
+
+    // Removing all of them stops the samples; putting one back starts probes.2.csv.
+    apptest::renameSave(scene, replaced(text, kProbes, "output = "));
+    REQUIRE(stepUntilReloadHandled(sim));
+    CHECK(sim.probes() == nullptr);
+    apptest::renameSave(scene, replaced(text, kProbes, "probes = probe { name = \"H\", kind = \"height\", at = {0.3, 0.3} }, output = "));
+    REQUIRE(stepUntilReloadHandled(sim));
+    sim.advanceFrame();
+    CHECK(checkedRows(dir / "out" / "probes.2.csv", "time,H") == sim.probes()->samples());
+}
+
+TEST_CASE("a reset starts a new probe file, and a scene without probes writes none") {
+    TempDir dir("probes-reset");
+    const auto scene = dir / "tank.lua";
+    apptest::writeFile(scene, probeScene());
+    Simulation sim(scene.string(), {{"particles", "300"}, {"threads", "1"}});
+    sim.setProbeFile((dir / "p.csv").string());
+    sim.advanceFrame();
+    sim.reset();
+    sim.advanceFrame();
+    CHECK(apptest::fs::exists(dir / "p.csv"));
+    CHECK(apptest::fs::exists(dir / "p.1.csv"));
+
+    apptest::writeFile(dir / "none.lua", apptest::readFile(apptest::testScene("small_tank.lua")));
+    Simulation plain((dir / "none.lua").string(), {{"particles", "300"}, {"threads", "1"}});
+    plain.setProbeFile((dir / "q.csv").string());
+    plain.advanceFrame();
+    CHECK(plain.probes() == nullptr);
+    CHECK_FALSE(apptest::fs::exists(dir / "q.csv"));
+}

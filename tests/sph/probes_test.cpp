@@ -1,0 +1,184 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "Probes.h"
+#include "Solver.h"
+#include "TestScenes.h"
+
+using namespace sph;
+
+namespace {
+
+constexpr double kG = 9.81;
+
+// Water at rest in a tank: a block of depth H on the floor of a box, in the water preset.
+SceneDesc tank(double spacing, glm::vec3 size, float depth) {
+    SceneDesc sc = test::blockInBox({0, 0, 0}, {size.x, depth + 1e-4f, size.z}, spacing, size + glm::vec3(0, 0.2f, 0),
+                                    "water", 2.0);
+    return sc;
+}
+
+// Puts the exact resting state on the particles: rest density, no motion, hydrostatic pressure
+// rho0 g (H - y) below the free surface H of the block.
+void hydrostatic(Solver& s, double surface) {
+    ParticleSet& p = s.mutableParticles();
+    const double rho0 = s.params().restDensity;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (!p.isFluid(i)) continue;
+        p.density[i] = static_cast<float>(rho0);
+        p.velocity[i] = glm::vec3(0.0f);
+        p.pressure[i] = static_cast<float>(rho0 * kG * (surface - p.position[i].y));
+    }
+}
+
+ProbeDesc pressureProbe(std::string name, glm::vec3 point, glm::vec3 normal) {
+    ProbeDesc d;
+    d.name = std::move(name);
+    d.kind = ProbeKind::Pressure;
+    d.point = point;
+    d.normal = normal;
+    return d;
+}
+
+ProbeDesc heightProbe(std::string name, float x, float z) {
+    ProbeDesc d;
+    d.name = std::move(name);
+    d.kind = ProbeKind::Height;
+    d.point = {x, 0.0f, z};
+    return d;
+}
+
+std::vector<std::string> lines(const std::string& path) {
+    std::ifstream f(path);
+    std::vector<std::string> out;
+    for (std::string l; std::getline(f, l);) out.push_back(l);
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("probe columns: one per probe, three for a force probe") {
+    ProbeDesc f;
+    f.name = "load";
+    f.kind = ProbeKind::Force;
+    f.obstacle = 0;
+    const auto c = probeColumns({pressureProbe("P1", {}, {}), f, heightProbe("H1", 0, 0)});
+    CHECK(c == std::vector<std::string>{"P1", "load_x", "load_y", "load_z", "H1"});
+    CHECK(probeFileWithSuffix("out/probes.csv", 2) == "out/probes.2.csv");
+}
+
+TEST_CASE("a surface normal is found on planes and obstacle faces") {
+    const auto planes = boxPlanes({0, 0, 0}, {1, 1, 1});
+    ObstacleDesc o;
+    o.position = {0.5f, 0.1f, 0.5f};
+    o.halfExtents = {0.1f, 0.1f, 0.2f};
+    CHECK(surfaceNormalAt({0.3f, 0.0f, 0.4f}, planes, {o}, 1e-3f) == glm::vec3(0, 1, 0));
+    CHECK(surfaceNormalAt({1.0f, 0.5f, 0.4f}, planes, {o}, 1e-3f) == glm::vec3(-1, 0, 0));
+    CHECK(surfaceNormalAt({0.6f, 0.05f, 0.45f}, planes, {o}, 1e-3f) == glm::vec3(1, 0, 0));
+    CHECK(surfaceNormalAt({0.5f, 0.2f, 0.45f}, planes, {o}, 1e-3f) == glm::vec3(0, 1, 0));
+    CHECK(surfaceNormalAt({0.5f, 0.5f, 0.5f}, planes, {o}, 1e-3f) == glm::vec3(0.0f));
+}
+
+TEST_CASE("pressure and height probes read the hydrostatic state exactly placed on the particles") {
+    const double s = 0.02;
+    const float H = 0.3f;
+    Solver solver(tank(s, {0.4f, 0.5f, 0.2f}, H));
+    hydrostatic(solver, H);
+    const double rho0 = solver.params().restDensity;
+    ProbeSampler probes({pressureProbe("floor", {0.2f, 0.0f, 0.1f}, {0, 1, 0}),
+                         pressureProbe("corner", {0.0f, 0.0f, 0.1f}, {1, 0, 0}),
+                         pressureProbe("wall", {0.4f, 0.1f, 0.1f}, {-1, 0, 0}),
+                         pressureProbe("inside", {0.2f, 0.15f, 0.1f}, {0, 0, 0}),
+                         pressureProbe("air", {0.2f, 0.45f, 0.1f}, {0, 0, 0}), heightProbe("H", 0.2f, 0.1f),
+                         heightProbe("H_corner", 0.0f, 0.0f)});
+    std::vector<double> v;
+    probes.sample(solver, v);
+    REQUIRE(v.size() == 7);
+    CHECK(v[0] == doctest::Approx(rho0 * kG * H).epsilon(0.02));
+    CHECK(v[1] == doctest::Approx(rho0 * kG * H).epsilon(0.02));
+    CHECK(v[2] == doctest::Approx(rho0 * kG * (H - 0.1)).epsilon(0.02));
+    CHECK(v[3] == doctest::Approx(rho0 * kG * (H - 0.15)).epsilon(0.02));
+    CHECK(v[4] == 0.0);
+    CHECK(std::abs(v[5] - H) <= 0.5 * s);
+    CHECK(std::abs(v[6] - H) <= 0.5 * s);
+}
+
+TEST_CASE("a height probe reads a thin layer's thickness and a dry floor as 0") {
+    const double s = 0.02;
+    Solver solver(tank(s, {0.4f, 0.5f, 0.2f}, 2 * s));
+    hydrostatic(solver, 2 * s);
+    ProbeSampler probes({heightProbe("H", 0.2f, 0.1f)});
+    std::vector<double> v;
+    probes.sample(solver, v);
+    CHECK(std::abs(v[0] - 2 * s) <= 0.5 * s);
+    // Move the water away from the line.
+    for (auto& x : solver.mutableParticles().position) x.x *= 0.25f;
+    probes.sample(solver, v);
+    CHECK(v[0] == 0.0);
+}
+
+TEST_CASE("a recorder samples every step by default, or at its rate, and writes one row per sample") {
+    const double s = 0.04;
+    Solver solver(tank(s, {0.4f, 0.5f, 0.2f}, 0.2f));
+    const auto path = (std::filesystem::temp_directory_path() / "sphsim_probe_rows.csv").string();
+    ProbeRecorder every({pressureProbe("P", {0.2f, 0.0f, 0.1f}, {0, 1, 0}), heightProbe("H", 0.2f, 0.1f)}, 0.0);
+    ProbeRecorder rated({heightProbe("H", 0.2f, 0.1f)}, 200.0);
+    every.openFile(path);
+    int steps = 0;
+    every.poll(solver);
+    rated.poll(solver);
+    CHECK_FALSE(every.poll(solver));  // the same time is not sampled twice
+    while (solver.time() < 0.05) {
+        solver.step();
+        ++steps;
+        every.poll(solver);
+        rated.poll(solver);
+    }
+    CHECK(every.samples() == static_cast<std::size_t>(steps + 1));
+    // One sample at t = 0 and one at or after each multiple of 5 ms up to the end.
+    const auto expected = static_cast<std::size_t>(std::floor(solver.time() * 200.0 + 1e-6)) + 1;
+    CHECK(rated.samples() == expected);
+    for (std::size_t k = 1; k < rated.times().size(); ++k) CHECK(rated.times()[k] >= k / 200.0 - 1e-9);
+    const auto rows = lines(path);
+    REQUIRE(rows.size() == every.samples() + 1);
+    CHECK(rows[0] == "time,P,H");
+    CHECK(rows[1].rfind("0,", 0) == 0);
+    std::filesystem::remove(path);
+}
+
+TEST_CASE("the force on a submerged box at rest is its buoyancy") {
+    const double s = 0.02;
+    const float H = 0.3f;
+    SceneDesc sc = tank(s, {0.4f, 0.5f, 0.2f}, H);
+    ObstacleDesc box;
+    box.name = "box";
+    box.position = {0.2f, 0.15f, 0.1f};
+    box.halfExtents = {0.05f, 0.05f, 0.04f};
+    sc.obstacles.push_back(box);
+    Solver solver(sc);
+    // The fluid of the block that lies in the box is taken far away from it.
+    ParticleSet& p = solver.mutableParticles();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const glm::vec3 r = glm::abs(p.position[i] - box.position);
+        if (p.isFluid(i) && r.x < box.halfExtents.x && r.y < box.halfExtents.y && r.z < box.halfExtents.z)
+            p.position[i].y += 100.0f;
+    }
+    hydrostatic(solver, H);
+    ProbeDesc f;
+    f.name = "F";
+    f.kind = ProbeKind::Force;
+    f.obstacle = 0;
+    ProbeSampler probes({f});
+    std::vector<double> v;
+    probes.sample(solver, v);
+    REQUIRE(v.size() == 3);
+    const double buoyancy = solver.params().restDensity * kG * 8.0 * box.halfExtents.x * box.halfExtents.y * box.halfExtents.z;
+    CHECK(v[1] == doctest::Approx(buoyancy).epsilon(0.02));
+    CHECK(std::abs(v[0]) < 0.02 * buoyancy);
+    CHECK(std::abs(v[2]) < 0.02 * buoyancy);
+}
