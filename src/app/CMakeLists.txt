@@ -2,14 +2,16 @@
 add_library(sph_app STATIC
   Options.cpp
   Simulation.cpp
+  AutoRange.cpp
   FrameRecord.cpp
   Progress.cpp
   HeadlessRun.cpp
-  Validation.cpp ValidationRuns.cpp SvgPlot.cpp Report.cpp
+  Validation.cpp ValidationRuns.cpp SvgPlot.cpp Report.cpp MarinValidation.cpp
   Bench.cpp
   SimulationThread.cpp
   Recorder.cpp
   Panels.cpp
+  ProbesPanel.cpp
   WindowRun.cpp
 )
 target_include_directories(sph_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

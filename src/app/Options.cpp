@@ -62,6 +62,7 @@ CommandLine parseCommandLine(int argc, char** argv) {
     CLI::App* report = app.add_subcommand("report", "Run the validation scenes and write the speed-against-error report");
     report->add_flag("--quick", cl.report.quick, "A small sweep that finishes in a few minutes");
     report->add_option("--out", cl.report.outDir, "Report folder")->capture_default_str();
+    report->add_flag("--marin-only", cl.report.marinOnly, "Run only the MARIN dam break over a box (SPHERIC Test 2)");
 
     try {
         app.parse(argc, argv);

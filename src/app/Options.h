@@ -36,6 +36,7 @@ struct BenchOptions {
 
 struct ReportOptions {
     bool quick = false;
+    bool marinOnly = false;  // only the MARIN dam break
     std::string outDir = "out/report";
 };
 

@@ -7,6 +7,7 @@
 
 #include <fmt/core.h>
 
+#include "MarinValidation.h"
 #include "SvgPlot.h"
 #include "Validation.h"
 
@@ -58,6 +59,26 @@ std::string targetLine(const char* what, double value, double target, const char
 }
 
 }  // namespace
+
+// The MARIN case at the resolution its targets are stated for, on 2 threads; --quick: coarse,
+// and only the first impact.
+script::Overrides marinSettings(bool quick) {
+    if (quick) return {{"threads", "2"}, {"particle_spacing", "0.05"}, {"duration", "1"}};
+    return {{"threads", "2"}, {"particle_spacing", "0.02"}, {"duration", "6"}};
+}
+
+// Only the MARIN case (report --marin-only).
+int runMarinReport(const std::string& scriptsDir, const script::Overrides& sets, const std::string& outDir) {
+    std::error_code ec;
+    fs::create_directories(outDir, ec);
+    try {
+        writeMarinReport((fs::path(scriptsDir) / "marin_dam_break.lua").string(), sets, outDir, stdout);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sphsim report: %s\n", e.what());
+        return 2;
+    }
+    return 0;
+}
 
 std::vector<SweepSetting> quickSweep() { return around("12", {"8", "16"}); }
 std::vector<SweepSetting> fullSweep() { return around("20", {"10", "15", "30", "40"}); }
@@ -228,6 +249,7 @@ int writeReport(const ReportConfig& cfg) {
         summary += "\n## Pareto front (cost against front error)\n\n";
         for (auto i : front) summary += fmt::format("- {}: {:.3g} wall s / sim s, front RMS {:.3f}\n", rows[i].setting.label, cost[i], err[i]);
         summary += "\n## Table\n\n" + md;
+        if (cfg.marin) summary += "\n" + writeMarinReport((scripts / "marin_dam_break.lua").string(), cfg.marinSets, cfg.outDir, log);
         write("table.md", md);
         write("summary.md", summary);
 
@@ -249,12 +271,15 @@ int runReport(const ReportOptions& options) {
     ReportConfig cfg;
     cfg.outDir = options.outDir;
     cfg.scriptsDir = (fs::path(dataDir()) / "scripts" / "validation").string();
+    if (options.marinOnly) return runMarinReport(cfg.scriptsDir, marinSettings(options.quick), cfg.outDir);
     cfg.sweep = options.quick ? quickSweep() : fullSweep();
     fmt::print("sphsim report: {} settings ({} sweep), dam break and hydrostatic tank each, solver on 1 thread\n",
                cfg.sweep.size(), options.quick ? "quick" : "full");
     // One thread: on a shared machine the timings of a multi-threaded solver depend on the
     // other load more than on the settings; one thread keeps the rows comparable.
     for (auto& s : cfg.sweep) s.sets.insert(s.sets.begin(), {"threads", "1"});
+    cfg.marin = true;
+    cfg.marinSets = marinSettings(options.quick);
     return writeReport(cfg);
 }
 

@@ -24,6 +24,10 @@ struct SweepSetting {
 
 // The sweeps: the first setting is the baseline (the water preset as the scenes declare it).
 std::vector<SweepSetting> quickSweep();
+// The overrides of the MARIN case (coarse and 1 s with quick).
+script::Overrides marinSettings(bool quick);
+// Runs only the MARIN case into outDir; the exit code (2 if it cannot run or write).
+int runMarinReport(const std::string& scriptsDir, const script::Overrides& sets, const std::string& outDir);
 std::vector<SweepSetting> fullSweep();
 
 struct ReportRow {
@@ -38,6 +42,8 @@ struct ReportConfig {
     std::string scriptsDir;  // where dam_break_martin_moyce.lua etc. are
     std::vector<SweepSetting> sweep;
     bool checks = true;      // also run still water and free fall once
+    bool marin = false;      // also run the MARIN dam break (MarinValidation.h) with marinSets
+    script::Overrides marinSets;
     std::FILE* log = stdout;
 };
 

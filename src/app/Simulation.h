@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "AutoRange.h"
 #include "FileWatcher.h"
 #include "Probes.h"
 #include "SceneLoader.h"
@@ -134,6 +135,9 @@ private:
     std::string probePath_;
     int probeFiles_ = 0;  // probe files opened so far
     mutable std::uint64_t serial_ = 0;  // a count of snapshots, not part of the scene's state
+    // Automatic colour ranges follow the frames the snapshots show.
+    mutable AutoRange autoRange_;
+    mutable std::vector<float> fluidValues_;
 };
 
 // The bounding box of the axis-aligned planes (for drawing); unbounded axes take fallback's.

@@ -141,6 +141,7 @@ void SimulationThread::publish(bool newFrame) {
     s.scenePath = sim_->scenePath();
     s.sceneParams = sim_->scene().sceneParams;
     s.particleSpacing = sim_->solver().particleSpacing();
+    sim_->fillProbeView(s.probes);
     frames_.publish();
 }
 

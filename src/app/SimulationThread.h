@@ -46,6 +46,7 @@ struct SimStatus {
     std::string sceneName, scenePath;
     std::vector<SceneParam> sceneParams;  // as declared, values as in use
     double particleSpacing = 0.0;
+    ProbeView probes;  // the scene's probes and their recent samples
 };
 
 struct SimFrame {

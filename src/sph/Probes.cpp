@@ -32,7 +32,7 @@ double volumeOf(const ParticleSet& p, std::size_t j) {
 double pressureAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidates, const Kernels& k,
                   const glm::dvec3& point, const glm::dvec3& centre, double rho0, const glm::dvec3& g) {
     const double h2 = double(k.h) * k.h;
-    double wsum = 0.0, wpsum = 0.0;
+    double wsum = 0.0, wpsum = 0.0, pmin = std::numeric_limits<double>::infinity();
     glm::dvec3 wxsum(0.0);
     for (std::uint32_t j : candidates) {
         const glm::dvec3 x(p.position[j]);
@@ -44,10 +44,13 @@ double pressureAt(const ParticleSet& p, const std::vector<std::uint32_t>& candid
         wsum += w;
         wpsum += w * p.pressure[j];
         wxsum += w * x;
+        pmin = std::min(pmin, double(p.pressure[j]));
     }
     if (!(wsum > 0.0)) return 0.0;
     const glm::dvec3 centroid = wxsum / wsum;
-    return wpsum / wsum + rho0 * glm::dot(g, point - centroid);
+    // Never below the lowest neighbour: a thin splash whose centroid lies above the point must
+    // not read a suction.
+    return std::max(wpsum / wsum + rho0 * glm::dot(g, point - centroid), pmin);
 }
 
 // The floor: the highest plane facing up (NaN when there is none).
@@ -184,9 +187,7 @@ struct ProbeSampler::Scratch {
     std::vector<std::vector<std::uint32_t>> found;    // per probe: fluid particles in the region
     // A 2D bucket grid over x and z (cell width h) listing the probes whose region meets a cell,
     // so the pass over the particles skips most of them with one lookup.
-    glm::dvec2 origin{0.0};
     int nx = 0, nz = 0;
-    double inv = 1.0;
     std::vector<std::vector<int>> buckets;
 };
 
@@ -195,43 +196,6 @@ ProbeSampler::ProbeSampler(std::vector<ProbeDesc> probes)
 ProbeSampler::~ProbeSampler() = default;
 ProbeSampler::ProbeSampler(ProbeSampler&&) noexcept = default;
 ProbeSampler& ProbeSampler::operator=(ProbeSampler&&) noexcept = default;
-
-namespace {
-
-// The force of the fluid on obstacle o: -sum over its faces of p n dA, with p from the pressure
-// probe's fit on a grid of points about one particle spacing apart.
-glm::dvec3 pressureForce(const Solver& s, int o, const std::vector<std::uint32_t>& candidates) {
-    const ObstacleDesc& d = s.obstacles()[o];
-    const glm::dvec3 c(s.obstaclePose(o).position);
-    const glm::dvec3 half(d.halfExtents);
-    const double spacing = s.particleSpacing();
-    const double h = s.kernels().h;
-    const double rho0 = s.params().restDensity;
-    const glm::dvec3 g(s.params().gravityX, s.params().gravityY, s.params().gravityZ);
-    glm::dvec3 force(0.0);
-    for (int a = 0; a < 3; ++a) {
-        const int u = (a + 1) % 3, v = (a + 2) % 3;
-        const int nu = std::max(1, static_cast<int>(std::ceil(2.0 * half[u] / spacing)));
-        const int nv = std::max(1, static_cast<int>(std::ceil(2.0 * half[v] / spacing)));
-        const double area = (2.0 * half[u] / nu) * (2.0 * half[v] / nv);
-        for (double side : {-1.0, 1.0}) {
-            glm::dvec3 n(0.0);
-            n[a] = side;
-            for (int i = 0; i < nu; ++i)
-                for (int j = 0; j < nv; ++j) {
-                    glm::dvec3 x = c;
-                    x[a] += side * half[a];
-                    x[u] += -half[u] + (i + 0.5) * 2.0 * half[u] / nu;
-                    x[v] += -half[v] + (j + 0.5) * 2.0 * half[v] / nv;
-                    const double pr = pressureAt(s.particles(), candidates, s.kernels(), x, x + 0.5 * h * n, rho0, g);
-                    force -= pr * area * n;
-                }
-        }
-    }
-    return force;
-}
-
-}  // namespace
 
 void ProbeSampler::sample(const Solver& s, std::vector<double>& values) {
     values.clear();
@@ -255,46 +219,52 @@ void ProbeSampler::sample(const Solver& s, std::vector<double>& values) {
         case ProbeKind::Height:
             b = {{x.x - h, -inf, x.z - h}, {x.x + h, inf, x.z + h}};
             break;
-        case ProbeKind::Force: {
-            const glm::dvec3 c(s.obstaclePose(d.obstacle).position);
-            const glm::dvec3 half = glm::dvec3(s.obstacles()[d.obstacle].halfExtents) + glm::dvec3(1.5 * h);
-            b = {c - half, c + half};
+        case ProbeKind::Force:  // the solver's own sum: no particles to find
+            b = {glm::dvec3(inf), glm::dvec3(-inf)};
             break;
-        }
         }
         sc.found[k].clear();
     }
-    // Bucket grid over the probes' x-z extent.
+    // Bucket grid over the probes' x-z extent, cells of width h (wider for probes spread far
+    // apart, so that it never has more than 512 x 512 cells).
     glm::dvec2 lo(inf), hi(-inf);
+    bool search = false;
     for (const Box& b : sc.regions) {
+        if (!(b.lo.x <= b.hi.x)) continue;
+        search = true;
         lo = glm::min(lo, glm::dvec2(b.lo.x, b.lo.z));
         hi = glm::max(hi, glm::dvec2(b.hi.x, b.hi.z));
     }
-    sc.inv = 1.0 / h;
-    sc.origin = lo;
-    sc.nx = std::max(1, static_cast<int>(std::ceil((hi.x - lo.x) * sc.inv)));
-    sc.nz = std::max(1, static_cast<int>(std::ceil((hi.y - lo.y) * sc.inv)));
-    sc.buckets.assign(static_cast<std::size_t>(sc.nx) * sc.nz, {});
-    for (std::size_t k = 0; k < np; ++k) {
-        const Box& b = sc.regions[k];
-        const int i0 = std::clamp(static_cast<int>(std::floor((b.lo.x - lo.x) * sc.inv)), 0, sc.nx - 1);
-        const int i1 = std::clamp(static_cast<int>(std::floor((b.hi.x - lo.x) * sc.inv)), 0, sc.nx - 1);
-        const int j0 = std::clamp(static_cast<int>(std::floor((b.lo.z - lo.y) * sc.inv)), 0, sc.nz - 1);
-        const int j1 = std::clamp(static_cast<int>(std::floor((b.hi.z - lo.y) * sc.inv)), 0, sc.nz - 1);
-        for (int i = i0; i <= i1; ++i)
-            for (int j = j0; j <= j1; ++j) sc.buckets[static_cast<std::size_t>(i) * sc.nz + j].push_back(static_cast<int>(k));
+    if (search) {
+        constexpr double kMaxCells = 512;
+        const glm::dvec2 width(std::max(h, (hi.x - lo.x) / kMaxCells), std::max(h, (hi.y - lo.y) / kMaxCells));
+        const glm::dvec2 inv = 1.0 / width;
+        sc.nx = std::max(1, static_cast<int>(std::ceil((hi.x - lo.x) * inv.x)));
+        sc.nz = std::max(1, static_cast<int>(std::ceil((hi.y - lo.y) * inv.y)));
+        sc.buckets.assign(static_cast<std::size_t>(sc.nx) * sc.nz, {});
+        auto cell = [](double v, int n) { return std::clamp(static_cast<int>(std::floor(v)), 0, n - 1); };
+        for (std::size_t k = 0; k < np; ++k) {
+            const Box& b = sc.regions[k];
+            if (!(b.lo.x <= b.hi.x)) continue;
+            const int i0 = cell((b.lo.x - lo.x) * inv.x, sc.nx), i1 = cell((b.hi.x - lo.x) * inv.x, sc.nx);
+            const int j0 = cell((b.lo.z - lo.y) * inv.y, sc.nz), j1 = cell((b.hi.z - lo.y) * inv.y, sc.nz);
+            for (int i = i0; i <= i1; ++i)
+                for (int j = j0; j <= j1; ++j)
+                    sc.buckets[static_cast<std::size_t>(i) * sc.nz + j].push_back(static_cast<int>(k));
+        }
+        const ParticleSet& p = s.particles();
+        const std::size_t n = p.size();
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!p.isFluid(i)) continue;
+            const glm::dvec3 x(p.position[i]);
+            const double fx = (x.x - lo.x) * inv.x, fz = (x.z - lo.y) * inv.y;
+            if (!(fx >= 0.0 && fz >= 0.0 && fx < sc.nx && fz < sc.nz)) continue;  // also skips NaN
+            const auto& bucket = sc.buckets[static_cast<std::size_t>(fx) * sc.nz + static_cast<std::size_t>(fz)];
+            for (int k : bucket)
+                if (sc.regions[k].contains(x)) sc.found[k].push_back(static_cast<std::uint32_t>(i));
+        }
     }
     const ParticleSet& p = s.particles();
-    const std::size_t n = p.size();
-    for (std::size_t i = 0; i < n; ++i) {
-        if (!p.isFluid(i)) continue;
-        const glm::dvec3 x(p.position[i]);
-        const double fx = (x.x - lo.x) * sc.inv, fz = (x.z - lo.y) * sc.inv;
-        if (!(fx >= 0.0 && fz >= 0.0 && fx < sc.nx && fz < sc.nz)) continue;  // also skips NaN
-        const auto& bucket = sc.buckets[static_cast<std::size_t>(fx) * sc.nz + static_cast<std::size_t>(fz)];
-        for (int k : bucket)
-            if (sc.regions[k].contains(x)) sc.found[k].push_back(static_cast<std::uint32_t>(i));
-    }
     const double floorY = floorOf(s.planes());
     const glm::dvec3 gravity(s.params().gravityX, s.params().gravityY, s.params().gravityZ);
     for (std::size_t k = 0; k < np; ++k) {
@@ -309,7 +279,9 @@ void ProbeSampler::sample(const Solver& s, std::vector<double>& values) {
             values.push_back(heightAt(p, sc.found[k], s.kernels(), s.planes(), x.x, x.z, floorY, s.particleSpacing()));
             break;
         case ProbeKind::Force: {
-            const glm::dvec3 f = pressureForce(s, d.obstacle, sc.found[k]);
+            const glm::dvec3 f = d.obstacle < static_cast<int>(s.obstacleForces().size())
+                                     ? s.obstacleForces()[d.obstacle]
+                                     : glm::dvec3(0.0);
             values.push_back(f.x);
             values.push_back(f.y);
             values.push_back(f.z);

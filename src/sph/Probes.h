@@ -9,14 +9,18 @@
 //             pressure of the neighbours' centroid, more than half a smoothing radius inside
 //             (5-10 % low at the floor of a tank 20 spacings deep); a fitted gradient instead amplifies the
 //             particles' pressure noise at walls. The dynamic part of an impact is not
-//             extrapolated. With no fluid within h the probe reads 0.
+//             extrapolated, and the result is never below the lowest neighbour's pressure (a
+//             splash whose centroid is above the point reads no suction). With no fluid within
+//             h the probe reads 0.
 //   height    the free-surface elevation on a vertical line at (x, z), m: the highest point of
 //             the line where the fluid fraction sum_j V_j W_poly6 is at least 0.5. The fluid
 //             is mirrored in the floor (the highest upward-facing plane) and in vertical walls
 //             within h of the line, so a thin layer reads its thickness and a line at a wall
 //             or in a corner reads the surface there; a dry line reads the floor's elevation
 //             (0 without a floor). Obstacles are not mirrored.
-//   force     the force of the fluid on an obstacle, N (three columns, name_x, name_y, name_z).
+//   force     the force of the fluid on an obstacle, N (three columns, name_x, name_y, name_z):
+//             the solver's own sum at the last step (Solver::obstacleForces), the reaction of
+//             the pressure and viscosity forces the obstacle's particles exert on the fluid.
 //
 // Probe positions are fixed in space. Sampling reads the particles only; the solver is not
 // changed, and a scene without probes never builds a sampler.
