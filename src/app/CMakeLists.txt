@@ -2,16 +2,20 @@
 add_library(sph_app STATIC
   Options.cpp
   Simulation.cpp
+  FrameLoop.cpp
   AutoRange.cpp
   FrameRecord.cpp
   Progress.cpp
   HeadlessRun.cpp
+  OutputPaths.cpp
   Validation.cpp ValidationRuns.cpp SvgPlot.cpp Report.cpp MarinValidation.cpp
   Bench.cpp
   SimulationThread.cpp
   Recorder.cpp
   Panels.cpp
   ProbesPanel.cpp
+  KeyBindings.cpp
+  WindowInput.cpp
   WindowRun.cpp
 )
 target_include_directories(sph_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

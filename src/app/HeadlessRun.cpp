@@ -1,18 +1,28 @@
 #include "HeadlessRun.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <regex>
 
 #include <fmt/core.h>
 
 #include "Export.h"
+#include "OutputPaths.h"
+#include "FrameLoop.h"
 #include "FrameRecord.h"
 #include "HeadlessRenderer.h"
 #include "ImageWriter.h"
 #include "OffscreenContext.h"
 #include "Progress.h"
+#include "Recorder.h"
 #include "Stopwatch.h"
 #include "Simulation.h"
 
@@ -27,30 +37,97 @@ render::Image renderFrame(const Simulation& sim, render::HeadlessRenderer& rende
     render::Image image = renderer.render(snapshot, sim.renderOptions(), &timings);
     rec.graphicsUpdateMs = fillMs + 1000.0 * timings.uploadSeconds;
     rec.drawMs = 1000.0 * timings.drawSeconds;
+    rec.drawn = true;
+    rec.surfacePasses = timings.surfacePasses;
     return image;
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// A PNG written whole or not at all: to a temporary name beside it, then renamed.
+void writePngAtomic(const fs::path& path, const render::Image& image) {
+    const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".part-" + std::to_string(::getpid()));
+    try {
+        render::writePng(tmp, image.width, image.height, image.rgba);
+    } catch (const std::exception& e) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw WriteError("cannot write " + path.string() + " (" + e.what() + ")");
+    }
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw WriteError("cannot write " + path.string() + ": " + ec.message());
+    }
+}
+
+int badOutput(const std::string& option, const std::string& value, const std::string& why) {
+    std::fprintf(stderr, "sphsim: %s %s: %s\n", option.c_str(), value.c_str(), why.c_str());
+    return kExitBadInput;
+}
+
+}  // namespace
+
 int runHeadless(const RunOptions& opt) {
+    const bool render = !opt.noRender;
+    if (!render && !opt.screenshot.empty())
+        std::fprintf(stderr, "sphsim: --screenshot is ignored with --no-render (nothing is drawn)\n");
+    if (!render && opt.pngEvery > 0)
+        std::fprintf(stderr, "sphsim: --png-every is ignored with --no-render (nothing is drawn)\n");
     std::unique_ptr<Simulation> sim = Simulation::open(opt.scene, opt.sets, opt.watch, opt.probesFile);
     if (!sim) return kExitBadInput;
     const int frames = opt.frames >= 0 ? opt.frames : sim->scene().output.frames;
     const auto format = parseExportFormat(opt.exportFormat);
-    const bool render = !opt.noRender;
-    if (opt.pngEvery > 0 || opt.exportEvery > 0) std::filesystem::create_directories(opt.outDir);
+
+    // Every output path is checked before the run: exit 2 naming it.
+    const std::vector<std::string>& sceneFiles = sim->sceneFiles();
+    const bool images = render && opt.pngEvery > 0, exports = opt.exportEvery > 0;
+    if (images || exports) {
+        if (auto why = writableFolder(opt.outDir)) return badOutput("--out", opt.outDir, *why);
+        static const std::regex ours(R"((frame_\d{6}\.png)|(particles_\d{6}\.(csv|vtk|ply)))");
+        for (const std::string& f : sceneFiles) {
+            std::error_code ec;
+            const fs::path p(f);
+            if (fs::equivalent(p.parent_path().empty() ? "." : p.parent_path(), opt.outDir, ec) &&
+                std::regex_match(p.filename().string(), ours))
+                return badOutput("--out", opt.outDir, "the run would overwrite the scene's file " + f);
+        }
+    }
+    if (!opt.statsFile.empty())
+        if (auto why = outputFileProblem(opt.statsFile, sceneFiles)) return badOutput("--stats", opt.statsFile, *why);
+    if (render && !opt.screenshot.empty())
+        if (auto why = outputFileProblem(opt.screenshot, sceneFiles))
+            return badOutput("--screenshot", opt.screenshot, *why);
+    if (!opt.video.empty())
+        if (auto why = outputFileProblem(opt.video, sceneFiles)) return badOutput("--video", opt.video, *why);
 
     std::unique_ptr<StatsCsv> csv;
     std::unique_ptr<render::OffscreenContext> context;
     std::unique_ptr<render::HeadlessRenderer> renderer;
+    Recorder video;
     try {
-        if (!opt.statsFile.empty()) {
-            const auto parent = std::filesystem::path(opt.statsFile).parent_path();
-            if (!parent.empty()) std::filesystem::create_directories(parent);
-            csv = std::make_unique<StatsCsv>(opt.statsFile);
-        }
+        if (!opt.video.empty() && !render) throw std::runtime_error("--video needs rendering: drop --no-render");
+        if (!opt.statsFile.empty()) csv = std::make_unique<StatsCsv>(opt.statsFile);
+    } catch (const WriteError& e) {
+        std::fprintf(stderr, "sphsim: %s\n", e.what());
+        return kExitDiverged;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sphsim: %s\n", e.what());
+        return kExitBadInput;
+    }
+    try {
         if (render) {
             const RenderOptions& ro = sim->renderOptions();
             context = std::make_unique<render::OffscreenContext>(ro.width, ro.height);
             renderer = std::make_unique<render::HeadlessRenderer>(*context, std::filesystem::path(dataDir()) / "shaders");
+            if (!opt.video.empty()) {
+                const auto parent = std::filesystem::path(opt.video).parent_path();
+                if (!parent.empty()) std::filesystem::create_directories(parent);
+                video.startVideo(opt.video, ro.width & ~1, ro.height & ~1, sim->fps());  // even sizes for the encoder
+            }
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sphsim: %s\n", e.what());
@@ -58,57 +135,88 @@ int runHeadless(const RunOptions& opt) {
     }
 
     const Solver& solver = sim->solver();
+    Progress progress(frames, sim->fps(), opt.progress);
     fmt::print(stderr, "sphsim: {} - {} fluid + {} obstacle particles, h = {:g}, spacing = {:.4g}, {} frames at {:g} fps, grid {}\n",
                sim->scene().name, solver.fluidCount(), solver.obstacleCount(), solver.params().smoothingRadius,
                solver.particleSpacing(), frames, sim->fps(), findParam("grid")->format(solver.params()));
+    fmt::print(stderr, "sphsim: plan: neighbours per particle about {:.0f}, solver steps per frame about {:.0f} at the start\n",
+               sim->plan().neighborsPerParticle, sim->plan().stepsPerFrame);
+    // A write that fails during the run: exit 3 naming the file (what was written is whole).
+    auto writeFailed = [&](int f, const std::exception& e) {
+        progress.finish();
+        std::fprintf(stderr, "sphsim: frame %d: %s\n", f, e.what());
+        return kExitDiverged;
+    };
 
-    Progress progress(frames, sim->fps(), opt.progress);
     RunTotals totals;
     Snapshot snapshot;
     render::Image image;
     for (int f = 1; f <= frames; ++f) {
         const auto t0 = Clock::now();
-        FrameRecord rec;
+        FrameStep step;
         try {
-            rec.stats = sim->advanceFrame();
+            step = stepFrame(*sim);
+        } catch (const StepLimitError& e) {  // the run got too fast for its resolution
+            progress.finish();
+            std::fprintf(stderr, "sphsim: the simulation failed: %s\n", e.what());
+            return kExitDiverged;
         } catch (const std::exception& e) {  // a motion function failed at run time
             progress.finish();
             std::fprintf(stderr, "sphsim: frame %d: %s\n", f, e.what());
             return kExitBadInput;
         }
-        rec.fluidParticles = solver.fluidCount();
-        rec.obstacleParticles = solver.obstacleCount();
-        rec.reloads = sim->reloadStatus().reloads;
-        if (auto why = sim->divergence(rec.stats)) {
+        FrameRecord& rec = step.record;
+        if (const auto& why = step.divergence) {
             progress.finish();
             std::fprintf(stderr, "sphsim: the simulation failed at frame %d (t = %.4f s): %s\n", f, rec.stats.time,
                          why->c_str());
-            if (csv) csv->write(rec);
-            return kExitDiverged;
-        }
-        if (render) {
-            image = renderFrame(*sim, *renderer, snapshot, rec);
+            rec.totalMs = msSince(t0);
             try {
-                if (opt.pngEvery > 0 && f % opt.pngEvery == 0)
-                    render::writePng(std::filesystem::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image.width,
-                                     image.height, image.rgba);
-                if (f == frames && !opt.screenshot.empty())
-                    render::writePng(opt.screenshot, image.width, image.height, image.rgba);
+                if (csv) csv->write(rec);
             } catch (const std::exception& e) {
                 std::fprintf(stderr, "sphsim: %s\n", e.what());
-                return kExitBadInput;
+            }
+            return kExitDiverged;
+        }
+        // Only frames that are written (images, the video) are drawn.
+        const bool png = opt.pngEvery > 0 && f % opt.pngEvery == 0;
+        const bool screenshot = f == frames && !opt.screenshot.empty();
+        if (render && (png || screenshot || video.active())) {
+            image = renderFrame(*sim, *renderer, snapshot, rec);
+            try {
+                if (png) writePngAtomic(fs::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image);
+                if (screenshot) writePngAtomic(opt.screenshot, image);
+                if (video.active()) {
+                    if (image.width != video.width() || image.height != video.height())
+                        image = render::crop(image, video.width(), video.height());
+                    video.add(f, image.rgba);
+                }
+            } catch (const std::exception& e) {
+                return writeFailed(f, e);
             }
         }
-        if (opt.exportEvery > 0 && f % opt.exportEvery == 0) {
-            const auto path = std::filesystem::path(opt.outDir) / fmt::format("particles_{:06d}.{}", f, extension(*format));
-            exportParticles(path.string(), *format, solver.particles(), solver.time());
+        try {
+            if (opt.exportEvery > 0 && f % opt.exportEvery == 0) {
+                const auto path = fs::path(opt.outDir) / fmt::format("particles_{:06d}.{}", f, extension(*format));
+                exportParticles(path.string(), *format, solver.particles(), solver.time());
+            }
+            rec.totalMs = msSince(t0);
+            if (csv) csv->write(rec);
+        } catch (const std::exception& e) {
+            return writeFailed(f, e);
         }
-        rec.totalMs = msSince(t0);
-        if (csv) csv->write(rec);
         totals.add(rec, 1.0 / sim->fps());
         progress.update(f, rec.stats.time);
     }
     progress.finish();
+    if (video.active()) {
+        const int n = video.stop();
+        if (video.failed()) {
+            std::fprintf(stderr, "sphsim: ffmpeg failed writing %s\n", opt.video.c_str());
+            return kExitDiverged;
+        }
+        std::fprintf(stderr, "sphsim: wrote %s (%d frames)\n", opt.video.c_str(), n);
+    }
     if (frames > 0) printPaperTables(stdout, totals);
     if (sim->reloadStatus().reloads || sim->reloadStatus().failures)
         fmt::print("\nscene reloads applied: {}, rejected: {}\n", sim->reloadStatus().reloads, sim->reloadStatus().failures);
