@@ -293,10 +293,10 @@ void WindowApp::frameCamera(const SimFrame& f, const render::PixelRect& view) {
     const float aspect = aspectOf(view);
     const glm::vec3 lo = f.snapshot.domainMin, hi = f.snapshot.domainMax;
     if (applySceneCamera_) {
-        camera_ = render::reframed(render::Camera(sceneCamera_), sceneAspect_, aspect, lo, hi);
+        camera_ = render::reframed(render::Camera(sceneCamera_), sceneAspect_, sceneAspect_, aspect, lo, hi);
         applySceneCamera_ = false;
     } else if (viewAspect_ > 0.0f && aspect != viewAspect_) {
-        camera_ = render::reframed(camera_, viewAspect_, aspect, lo, hi);
+        camera_ = render::reframed(camera_, sceneAspect_, viewAspect_, aspect, lo, hi);
     }
     viewAspect_ = aspect;
     viewHeight_ = view.height;

@@ -86,7 +86,10 @@ void Camera::setDistance(float distance) { distance_ = std::max(distance, kMinDi
 
 void Camera::setFovDegrees(float fov) { fovDegrees_ = std::clamp(fov, 1.0f, 170.0f); }
 
-float fitDistance(const Camera& camera, const glm::vec3& lo, const glm::vec3& hi, float aspect) {
+namespace {
+
+// The distance at which the box fits the view horizontally (horizontal) or vertically.
+float fitAlong(const Camera& camera, const glm::vec3& lo, const glm::vec3& hi, float aspect, bool horizontal) {
     const glm::vec3 back = glm::normalize(camera.eye() - camera.target());
     const glm::vec3 right = glm::normalize(glm::cross(camera.up(), back));
     const glm::vec3 up = glm::cross(back, right);
@@ -99,15 +102,27 @@ float fitDistance(const Camera& camera, const glm::vec3& lo, const glm::vec3& hi
         const glm::vec3 corner((k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z);
         const glm::vec3 r = corner - camera.target();
         const float along = glm::dot(r, back);
-        d = std::max({d, along + std::abs(glm::dot(r, right)) / tanH, along + std::abs(glm::dot(r, up)) / tanV});
+        d = std::max(d, horizontal ? along + std::abs(glm::dot(r, right)) / tanH : along + std::abs(glm::dot(r, up)) / tanV);
     }
     return d;
 }
 
-Camera reframed(const Camera& camera, float from, float to, const glm::vec3& lo, const glm::vec3& hi) {
+}  // namespace
+
+float fitDistance(const Camera& camera, const glm::vec3& lo, const glm::vec3& hi, float aspect) {
+    return std::max(fitAlong(camera, lo, hi, aspect, true), fitAlong(camera, lo, hi, aspect, false));
+}
+
+Camera reframed(const Camera& camera, float sceneAspect, float from, float to, const glm::vec3& lo, const glm::vec3& hi) {
+    // How much farther than the scene's camera a view of this aspect needs to be: the ratio of
+    // the horizontal fits, never below 1 (the vertical fit does not depend on the aspect).
+    const float scene = fitAlong(camera, lo, hi, sceneAspect, true);
+    auto factor = [&](float aspect) {
+        const float f = fitAlong(camera, lo, hi, aspect, true);
+        return scene > 0.0f && std::isfinite(f / scene) ? std::max(1.0f, f / scene) : 1.0f;
+    };
     Camera c = camera;
-    const float a = fitDistance(camera, lo, hi, from), b = fitDistance(camera, lo, hi, to);
-    if (a > 0.0f && b > 0.0f && std::isfinite(a) && std::isfinite(b)) c.setDistance(camera.distance() * b / a);
+    c.setDistance(camera.distance() * factor(to) / factor(from));
     return c;
 }
 

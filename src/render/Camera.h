@@ -59,10 +59,11 @@ private:
 // aspect (width / height), with the camera's direction and field of view.
 float fitDistance(const Camera& camera, const glm::vec3& lo, const glm::vec3& hi, float aspect);
 
-// A camera framed for a viewport of aspect `from` (the scene's image), moved along its line of
-// sight so that the box [lo, hi] fills a viewport of aspect `to` as it filled the first: a
-// narrower view moves back until what the scene shows fits again, a wider one moves closer
-// only as far as the height allows.
-Camera reframed(const Camera& camera, float from, float to, const glm::vec3& lo, const glm::vec3& hi);
+// The scene's camera is framed for an image of aspect sceneAspect. For a view of aspect `to`
+// (the camera now framed for one of aspect `from`) it moves along its line of sight so that
+// the box [lo, hi] is cut off left and right no more than in the scene's image, and top and
+// bottom no more either: a view narrower than the scene's image moves the camera back, one
+// wider keeps the scene's distance.
+Camera reframed(const Camera& camera, float sceneAspect, float from, float to, const glm::vec3& lo, const glm::vec3& hi);
 
 }  // namespace sph::render

@@ -39,16 +39,22 @@ TEST_CASE("reframed: a narrower view moves the camera back so what the scene's i
     sph::CameraDesc d;
     d.eye = {3, 3, 8};
     d.target = {3, 0.5f, 1};
-    const glm::vec3 lo(0, 0, 0), hi(6, 2, 3);
+    // A long, tall box: at 16:9 its height decides the fit, so a narrower view needs more
+    // distance for its width although the overall fit hardly changes.
+    const glm::vec3 lo(0, 0, 0), hi(6, 3.6f, 3);
     const float scene = 16.0f / 9.0f;
     Camera framed(d);
     framed.setDistance(sph::render::fitDistance(framed, lo, hi, scene));  // the box just fits the scene's image
-    const Camera narrow = sph::render::reframed(framed, scene, 1.2f, lo, hi);
+    const Camera narrow = sph::render::reframed(framed, scene, scene, 1.2f, lo, hi);
     CHECK(narrow.distance() > framed.distance());
     const glm::vec2 e = extent(narrow, 1.2f, lo, hi);
-    CHECK(std::max(e.x, e.y) == doctest::Approx(1.0).epsilon(0.01));  // still all in, and no smaller than needed
+    CHECK(e.x <= 1.0f + 1e-3f);  // the whole width still shows
+    CHECK(e.y <= 1.0f + 1e-3f);
+    // The width takes the same share of the view as in the scene's image: no farther than needed.
+    CHECK(e.x == doctest::Approx(extent(framed, scene, lo, hi).x).epsilon(0.02));
     CHECK(narrow.target() == framed.target());
     CHECK(narrow.yaw() == framed.yaw());
-    // The same shape changes nothing.
-    CHECK(sph::render::reframed(framed, scene, scene, lo, hi).distance() == doctest::Approx(framed.distance()));
+    // Back to the scene's shape: the scene's distance again; wider still: no closer than that.
+    CHECK(sph::render::reframed(narrow, scene, 1.2f, scene, lo, hi).distance() == doctest::Approx(framed.distance()));
+    CHECK(sph::render::reframed(framed, scene, scene, 3.0f, lo, hi).distance() == doctest::Approx(framed.distance()));
 }
