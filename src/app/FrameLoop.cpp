@@ -13,6 +13,16 @@ FrameStep stepFrame(Simulation& sim, const std::function<void()>& betweenSteps) 
     rec.fluidParticles = sim.solver().fluidCount();
     rec.obstacleParticles = sim.solver().obstacleCount();
     rec.reloads = sim.reloadStatus().reloads;
+    const Solver& solver = sim.solver();
+    for (std::size_t o = 0; o < solver.obstacles().size(); ++o) {  // the stats' force and torque columns
+        ObstacleLoad load;
+        load.name = solver.obstacles()[o].name;
+        for (int a = 0; a < 3; ++a) {
+            load.force[a] = o < solver.obstacleForces().size() ? solver.obstacleForces()[o][a] : 0.0;
+            load.torque[a] = o < solver.obstacleTorques().size() ? solver.obstacleTorques()[o][a] : 0.0;
+        }
+        rec.obstacles.push_back(std::move(load));
+    }
     step.divergence = sim.divergence(rec.stats);
     return step;
 }

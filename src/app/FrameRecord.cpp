@@ -10,12 +10,16 @@
 
 namespace sph::app {
 
-StatsCsv::StatsCsv(const std::string& path) : path_(path) {
+StatsCsv::StatsCsv(const std::string& path, std::vector<std::string> obstacles)
+    : path_(path), obstacles_(std::move(obstacles)) {
     file_ = std::fopen(path.c_str(), "w");
     if (!file_) throw std::runtime_error("cannot write the stats file " + path + ": " + std::strerror(errno));
     // Unbuffered: each row goes out in one write, and nothing of a failed row stays behind.
     std::setvbuf(file_, nullptr, _IONBF, 0);
-    append(std::string(header()) + "\n");
+    std::string head = header();
+    for (const std::string& name : obstacles_)
+        for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) head += fmt::format(",obstacle_{}_{}", name, c);
+    append(head + "\n");
 }
 
 void StatsCsv::append(const std::string& text) {
@@ -45,11 +49,20 @@ const char* StatsCsv::header() {
 void StatsCsv::write(const FrameRecord& r) {
     const FrameStats& f = r.stats;
     const StepStats& s = f.last;
-    append(fmt::format("{},{:.9g},{},{:.6g},{:.6g},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.4g},{}\n",
+    std::string row = fmt::format("{},{:.9g},{},{:.6g},{:.6g},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.4g},{}",
                f.frame, f.time, f.steps, f.dtMin, f.dtMax, r.fluidParticles, r.obstacleParticles, r.totalMs,
                f.neighborMs, f.simulateMs, r.graphicsUpdateMs, r.drawMs, f.densityErrorMaxOverFrame,
                s.densityErrorMean, s.maxSpeed, s.kineticEnergy, s.nanCount, s.escaped, s.maxAcceleration,
-               s.neighborsPerParticle, r.reloads));
+               s.neighborsPerParticle, r.reloads);
+    for (const std::string& name : obstacles_) {
+        const ObstacleLoad* load = nullptr;
+        for (const ObstacleLoad& o : r.obstacles)
+            if (o.name == name) load = &o;
+        if (!load) { row += ",,,,,,"; continue; }
+        for (double v : load->force) row += fmt::format(",{:.6g}", v);
+        for (double v : load->torque) row += fmt::format(",{:.6g}", v);
+    }
+    append(row + "\n");
 }
 
 void RunTotals::add(const FrameRecord& r, double frameSeconds) {

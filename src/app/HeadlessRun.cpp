@@ -110,7 +110,11 @@ int runHeadless(const RunOptions& opt) {
     Recorder video;
     try {
         if (!opt.video.empty() && !render) throw std::runtime_error("--video needs rendering: drop --no-render");
-        if (!opt.statsFile.empty()) csv = std::make_unique<StatsCsv>(opt.statsFile);
+        if (!opt.statsFile.empty()) {
+            std::vector<std::string> names;  // a force and torque column group per obstacle
+            for (const ObstacleDesc& o : sim->solver().obstacles()) names.push_back(o.name);
+            csv = std::make_unique<StatsCsv>(opt.statsFile, names);
+        }
     } catch (const WriteError& e) {
         std::fprintf(stderr, "sphsim: %s\n", e.what());
         return kExitDiverged;

@@ -1,11 +1,13 @@
 #include "Simulation.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
 #include "Vorticity.h"
+#include "shapes/Shape.h"
 
 namespace sph::app {
 
@@ -107,16 +109,21 @@ bool Simulation::finishReload() {
 
 void Simulation::startReload() {
     const double t = solver_->time(), fps = fps_;
-    const std::size_t obstacles = solver_->obstacles().size();
+    // Shaped obstacles may come and go; boxes of particles need a reset to be rebuilt.
+    auto boxCount = [](const std::vector<ObstacleDesc>& list) {
+        return static_cast<std::size_t>(
+            std::count_if(list.begin(), list.end(), [](const ObstacleDesc& d) { return !d.shape; }));
+    };
+    const std::size_t boxes = boxCount(solver_->obstacles());
     const double spacing = solver_->particleSpacing();
-    pending_ = std::async(std::launch::async, [path = path_, overrides = overrides_, t, fps, obstacles, spacing] {
+    pending_ = std::async(std::launch::async, [path = path_, overrides = overrides_, t, fps, boxes, boxCount, spacing] {
         Loaded out;
         try {
             script::LoadedScene next = script::loadScene(path, overrides);
             out.files = next.files;
-            if (next.desc.obstacles.size() != obstacles)
-                throw SceneError("the edit changes the number of obstacles (" + std::to_string(obstacles) + " -> " +
-                                 std::to_string(next.desc.obstacles.size()) + "): reset to rebuild the scene");
+            if (boxCount(next.desc.obstacles) != boxes)
+                throw SceneError("the edit changes the number of box obstacles (" + std::to_string(boxes) + " -> " +
+                                 std::to_string(boxCount(next.desc.obstacles)) + "): reset to rebuild the scene");
             // The particles stay, so the neighbours follow from the running spacing.
             ScenePlan plan = planScene(next.desc, fps, planSeconds(next.desc));
             plan.spacing = spacing;
@@ -156,7 +163,10 @@ bool Simulation::applyReload(Loaded loaded) {
             std::vector<ObstacleDesc> obstacles = next.desc.obstacles;
             for (std::size_t o = 0; o < obstacles.size(); ++o) {
                 MotionGuard& g = *guards[o];
-                g.fallback = guards_[o]->effective();
+                // The fallback is the running motion of the obstacle of the same name (shaped
+                // obstacles may have been added or removed); a new one has none but standing still.
+                for (std::size_t k = 0; k < guards_.size() && k < solver_->obstacles().size(); ++k)
+                    if (solver_->obstacles()[k].name == obstacles[o].name) g.fallback = guards_[k]->effective();
                 g.hasFallback = true;
                 if (!g.primary) continue;  // stands still
                 obstacles[o].motion = [guard = guards[o], log = fallbackLog_](double t) -> ObstaclePose {
@@ -355,8 +365,13 @@ void Simulation::fillSnapshot(Snapshot& s) const {
     s.planes = solver_->planes();
     planeBounds(s.planes, s.domainMin, s.domainMax, plo, phi);
     s.obstacles.clear();
-    for (std::size_t o = 0; o < solver_->obstacles().size(); ++o)
-        s.obstacles.push_back({solver_->obstaclePose(o).position, solver_->obstacles()[o].halfExtents});
+    s.solids.clear();
+    for (std::size_t o = 0; o < solver_->obstacles().size(); ++o) {
+        const ObstacleDesc& d = solver_->obstacles()[o];
+        const ObstaclePose& pose = solver_->obstaclePose(o);
+        if (d.shape) s.solids.push_back({d.shape->drawSurface(), pose.position, pose.rotation});
+        else s.obstacles.push_back({pose.position, d.halfExtents});
+    }
     s.fluidCount = solver_->fluidCount();
     s.obstacleCount = solver_->obstacleCount();
     s.serial = ++serial_;
