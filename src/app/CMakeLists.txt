@@ -8,11 +8,12 @@ add_library(sph_app STATIC
   Progress.cpp
   HeadlessRun.cpp
   OutputPaths.cpp
-  Validation.cpp ValidationRuns.cpp SvgPlot.cpp Report.cpp
+  Validation.cpp ValidationRuns.cpp SvgPlot.cpp Report.cpp MarinValidation.cpp
   Bench.cpp
   SimulationThread.cpp
   Recorder.cpp
   Panels.cpp
+  ProbesPanel.cpp
   KeyBindings.cpp
   WindowInput.cpp
   WindowRun.cpp

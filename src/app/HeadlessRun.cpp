@@ -77,7 +77,7 @@ int runHeadless(const RunOptions& opt) {
         std::fprintf(stderr, "sphsim: --screenshot is ignored with --no-render (nothing is drawn)\n");
     if (!render && opt.pngEvery > 0)
         std::fprintf(stderr, "sphsim: --png-every is ignored with --no-render (nothing is drawn)\n");
-    std::unique_ptr<Simulation> sim = Simulation::open(opt.scene, opt.sets, opt.watch);
+    std::unique_ptr<Simulation> sim = Simulation::open(opt.scene, opt.sets, opt.watch, opt.probesFile);
     if (!sim) return kExitBadInput;
     const int frames = opt.frames >= 0 ? opt.frames : sim->scene().output.frames;
     const auto format = parseExportFormat(opt.exportFormat);

@@ -55,6 +55,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
     app.add_option("--out", r.outDir, "Output folder for images and exported particles")->capture_default_str();
     app.add_option("--png-every", r.pngEvery, "Write a PNG every K frames (0 = none)")->check(kCount);
     app.add_option("--stats", r.statsFile, "Write per-frame statistics and timings to this CSV file");
+    app.add_option("--probes", r.probesFile,
+                   "Write the scene's probe samples to this CSV file (time, one column per probe)");
     app.add_option("--export-every", r.exportEvery, "Write the particles every K frames (0 = never)")
         ->check(kCount);
     app.add_option("--export-format", r.exportFormat, "Particle file format")
@@ -84,6 +86,7 @@ CommandLine parseCommandLine(int argc, char** argv) {
     CLI::App* report = app.add_subcommand("report", "Run the validation scenes and write the speed-against-error report");
     report->add_flag("--quick", cl.report.quick, "A small sweep that finishes in a few minutes");
     report->add_option("--out", cl.report.outDir, "Report folder")->capture_default_str();
+    report->add_flag("--marin-only", cl.report.marinOnly, "Run only the MARIN dam break over a box (SPHERIC Test 2)");
 
     try {
         app.parse(argc, argv);

@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include "KeyBindings.h"
+#include "ProbesPanel.h"
 
 namespace sph::app {
 
@@ -145,6 +146,7 @@ const std::vector<Panels::Tab>& Panels::tabs() {
         {"Timings", &Panels::drawTimings},
         {"Diagnostics", &Panels::drawDiagnostics},
         {"Script", &Panels::drawScript},
+        {"Probes", &Panels::drawProbes},
     };
     return list;
 }
@@ -608,5 +610,7 @@ void Panels::drawHelp() {
     }
     ImGui::End();
 }
+
+void Panels::drawProbes(const Context& c) { drawProbesPanel(c.frame.status.probes); }
 
 }  // namespace sph::app

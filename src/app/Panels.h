@@ -122,6 +122,7 @@ private:
     void drawTimings(const Context& c);
     void drawDiagnostics(const Context& c);
     void drawScript(const Context& c);
+    void drawProbes(const Context& c);  // ProbesPanel.h
     void drawHelp();
     static const std::vector<Tab>& tabs();
 

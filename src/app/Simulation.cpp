@@ -39,6 +39,7 @@ Simulation::Simulation(std::string scenePath, script::Overrides overrides)
     render_ = scene_.render;
     fps_ = scene_.desc.output.fps;
     guards_ = guardsOf(scene_.desc);
+    probes_ = makeProbes(scene_.desc);
 }
 
 Simulation::~Simulation() {
@@ -71,11 +72,57 @@ void Simulation::setParams(const SolverParams& p) {
     plan_ = plan;
 }
 
+// Samples kept in memory for the window's plots.
+constexpr std::size_t kProbeHistory = 20000;
+
+std::unique_ptr<ProbeRecorder> Simulation::makeProbes(const SceneDesc& desc) {
+    if (desc.probes.empty()) return nullptr;
+    auto r = std::make_unique<ProbeRecorder>(desc.probes, desc.probeRate, kProbeHistory);
+    if (!probePath_.empty()) {
+        const std::string path = probeFiles_ == 0 ? probePath_ : probeFileWithSuffix(probePath_, probeFiles_);
+        r->openFile(path);
+        ++probeFiles_;
+        if (probeFiles_ > 1) std::fprintf(stderr, "sphsim: a new probe set: its samples go to %s\n", path.c_str());
+    }
+    return r;
+}
+
+void Simulation::setProbeFile(const std::string& path) {
+    probePath_ = path;
+    probeFiles_ = 0;
+    if (scene_.desc.probes.empty()) {
+        std::fprintf(stderr, "sphsim: the scene declares no probes; %s is written once it does\n", path.c_str());
+        probes_.reset();
+        return;
+    }
+    probes_ = makeProbes(scene_.desc);
+}
+
+void Simulation::fillProbeView(ProbeView& out, std::size_t maxSamples) const {
+    if (!probes_) {
+        out = ProbeView{};
+        return;
+    }
+    out.probes = probes_->probes();
+    out.columns = probes_->columns();
+    out.samples = probes_->samples();
+    out.file = probes_->filePath();
+    const auto& t = probes_->times();
+    const std::size_t first = t.size() > maxSamples ? t.size() - maxSamples : 0;
+    out.times.assign(t.begin() + static_cast<std::ptrdiff_t>(first), t.end());
+    out.values.resize(out.columns.size());
+    for (std::size_t c = 0; c < out.columns.size(); ++c) {
+        const auto& v = probes_->values(c);
+        out.values[c].assign(v.begin() + static_cast<std::ptrdiff_t>(first), v.end());
+    }
+}
+
 std::unique_ptr<Simulation> Simulation::open(const std::string& scenePath, const script::Overrides& overrides,
-                                             bool watch) {
+                                             bool watch, const std::string& probeFile) {
     std::unique_ptr<Simulation> sim;
     try {
         sim = std::make_unique<Simulation>(scenePath, overrides);
+        if (!probeFile.empty()) sim->setProbeFile(probeFile);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "sphsim: %s\n", e.what());
         return nullptr;
@@ -191,6 +238,17 @@ bool Simulation::applyReload(Loaded loaded) {
             }
             solver_->setObstacleMotions(obstacles);
             solver_->setPlanes(next.desc.planes);
+            // The same probe columns keep their file; a changed set starts the next one.
+            if (probes_ && sameProbeColumns(probes_->probes(), next.desc.probes)) {
+                probes_->update(next.desc.probes, next.desc.probeRate);
+            } else {
+                try {
+                    probes_ = makeProbes(next.desc);
+                } catch (const std::exception& e) {
+                    probes_.reset();
+                    std::fprintf(stderr, "sphsim: %s: the probes are not recorded\n", e.what());
+                }
+            }
             guards_ = std::move(guards);
             render_ = next.render;
             if (watcher_) watcher_->setFiles(next.files);
@@ -266,7 +324,15 @@ void Simulation::reset(const script::Overrides& sceneParams) {
         recordError(path_ + ": " + e.what(), path_, 0);
         throw;
     }
+    std::unique_ptr<ProbeRecorder> probes;
+    try {
+        probes = makeProbes(next.desc);
+    } catch (const std::exception& e) {
+        recordError(path_ + ": " + e.what(), path_, 0);
+        throw;
+    }
     solver_ = std::move(solver);
+    probes_ = std::move(probes);
     guards_ = guardsOf(next.desc);
     render_ = next.render;
     fps_ = next.desc.output.fps;
@@ -284,7 +350,10 @@ void Simulation::reset(const script::Overrides& sceneParams) {
 FrameStats Simulation::advanceFrame(const std::function<void()>& betweenSteps) {
     const double frameEnd = (frame_ + 1) / fps_;
     long long steps = 0;
+    // Probes sample at step ends: before each step (the end of the previous one) and at the end
+    // of the frame; a time already sampled is not sampled again.
     FrameStats f = solver_->advanceTo(frameEnd, [&] {
+        sampleProbes();
         if (++steps > kMaxStepsPerFrame) {
             const StepStats& s = solver_->lastStep();
             char msg[512];
@@ -298,6 +367,7 @@ FrameStats Simulation::advanceFrame(const std::function<void()>& betweenSteps) {
         pollReload();
         if (betweenSteps) betweenSteps();
     });
+    sampleProbes();
     reportFallbacks();
     f.frame = ++frame_;
     return f;

@@ -293,10 +293,10 @@ void WindowApp::frameCamera(const SimFrame& f, const render::PixelRect& view) {
     const float aspect = aspectOf(view);
     const glm::vec3 lo = f.snapshot.domainMin, hi = f.snapshot.domainMax;
     if (applySceneCamera_) {
-        camera_ = render::reframed(render::Camera(sceneCamera_), sceneAspect_, aspect, lo, hi);
+        camera_ = render::reframed(render::Camera(sceneCamera_), sceneAspect_, sceneAspect_, aspect, lo, hi);
         applySceneCamera_ = false;
     } else if (viewAspect_ > 0.0f && aspect != viewAspect_) {
-        camera_ = render::reframed(camera_, viewAspect_, aspect, lo, hi);
+        camera_ = render::reframed(camera_, sceneAspect_, viewAspect_, aspect, lo, hi);
     }
     viewAspect_ = aspect;
     viewHeight_ = view.height;
@@ -549,7 +549,7 @@ int WindowApp::run() {
 }  // namespace
 
 int runWindow(const RunOptions& options) {
-    std::unique_ptr<Simulation> sim = Simulation::open(options.scene, options.sets, options.watch);
+    std::unique_ptr<Simulation> sim = Simulation::open(options.scene, options.sets, options.watch, options.probesFile);
     if (!sim) return kExitBadInput;
 
     std::unique_ptr<StatsCsv> csv;

@@ -7,6 +7,7 @@ add_library(sph_script STATIC
   LuaMotion.cpp
   ShapeObjects.cpp
   SceneBuilder.cpp
+  ProbeReader.cpp
   SceneLoader.cpp
   FileWatcher.cpp
 )

@@ -5,6 +5,7 @@
 
 #include "LuaMotion.h"
 #include "LuaState.h"
+#include "ProbeReader.h"
 #include "ShapeObjects.h"
 #include "TableReader.h"
 
@@ -290,7 +291,7 @@ sph::SceneDesc buildScene(const LuaValue& scene, const std::shared_ptr<LuaState>
                           const std::string& defaultName, sph::RenderOptions& render) {
     const TableReader s(scene, "scene",
                         {"name", "preset", "spacing", "expected_speed", "params", "domain", "planes",
-                         "fluid", "obstacles", "render", "output"});
+                         "fluid", "obstacles", "render", "output", "probes", "probe_rate"});
     sph::SceneDesc d;
     d.name = s.string("name").value_or(defaultName);
     if (d.name.empty()) s.fail("name", "the scene's 'name' must not be empty");
@@ -301,6 +302,7 @@ sph::SceneDesc buildScene(const LuaValue& scene, const std::shared_ptr<LuaState>
     d.obstacles = readObstacles(s, state, static_cast<float>(d.params.smoothingRadius));
     render = readRender(s);
     d.output = readOutput(s);
+    readProbes(s, d);
     return d;
 }
 

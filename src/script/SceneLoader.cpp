@@ -191,6 +191,7 @@ int constructor(lua_State* L) {
 constexpr char kBlock[] = "block";
 constexpr char kBox[] = "box";
 constexpr char kPlane[] = "plane";
+constexpr char kProbe[] = "probe";
 constexpr char kSphere[] = "sphere";
 constexpr char kCapsule[] = "capsule";
 constexpr char kCylinder[] = "cylinder";
@@ -211,6 +212,8 @@ void registerFunctions(lua_State* L, LoaderContext* ctx) {
     lua_setglobal(L, "box");
     lua_pushcfunction(L, &constructor<kPlane>);
     lua_setglobal(L, "plane");
+    lua_pushcfunction(L, &constructor<kProbe>);
+    lua_setglobal(L, "probe");
     // Shaped obstacles (ShapeObjects.h).
     const std::pair<const char*, lua_CFunction> shapes[] = {
         {kSphere, &constructor<kSphere>}, {kCapsule, &constructor<kCapsule>}, {kCylinder, &constructor<kCylinder>},

@@ -12,6 +12,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "Params.h"
+#include "Probes.h"
 
 namespace sph {
 
@@ -95,6 +96,8 @@ struct SceneDesc {
     std::vector<ObstacleDesc> obstacles;
     OutputOptions output;
     std::vector<SceneParam> sceneParams;
+    std::vector<ProbeDesc> probes;  // pressure, height and force probes (Probes.h)
+    double probeRate = 0.0;         // samples per simulated second; 0: every step
 };
 
 // Six inward-facing planes bounding the box [lo, hi].

@@ -1,0 +1,74 @@
+-- MARIN dam break over a box (Kleefsman et al. 2005, J. Comput. Phys. 206, 363-393; SPHERIC
+-- Test 2). A water column 1.228 m long and 0.55 m high stands at the far end of a tank
+-- 3.22 x 1 x 1 m and is released at t = 0; it runs across the floor and hits a box of
+-- 0.161 x 0.403 x 0.161 m. `sphsim report` compares the water heights H1-H4 and the pressures
+-- P1-P8 on the box with the experiment (assets/reference/marin_kleefsman2005_spheric_test2.csv).
+--
+-- The experiment is z-up; this project is y-up, so its (x, y, z) is our (x, z, y). x runs from
+-- the wall the water hits (x = 0) to the wall behind the column (x = 3.22).
+--
+-- The pressure solver is the solver parameter: --set solver=wcsph or --set solver=dfsph.
+
+local spacing = param("particle_spacing", 0.02, { min = 0.004, max = 0.1,
+  description = "particle spacing, m (0.02: 82,350 water particles)" })
+local duration = param("duration", 6.0, { min = 0.01, max = 7.3, description = "simulated time, s" })
+local alpha = param("viscosity_alpha", 0.1, { min = 0, max = 1,
+  description = "artificial viscosity nu = alpha h c0 / 8, the water preset's rule" })
+local probe_rate = param("probe_rate", 1000, { min = 1, max = 1e6,
+  description = "probe samples per simulated second (the experiment: about 1 kHz)" })
+
+local g = 9.81
+local column_height = 0.55
+-- The surge front is bounded by Ritter's shallow-water speed 2 sqrt(g H0).
+local vmax = 2 * math.sqrt(g * column_height)
+local c0 = 10 * vmax
+-- A block holds floor(size / spacing) particles per axis: the pad keeps rounding from
+-- dropping a layer.
+local pad = 1e-3 * spacing
+
+-- Sensor positions in the experiment's coordinates (x, y across, z up).
+local sensor_y = 0.471   -- 0.176 m from one side edge of the box
+local pressure = {
+  P1 = { 0.8245, 0.021 }, P2 = { 0.8245, 0.061 }, P3 = { 0.8245, 0.101 }, P4 = { 0.8245, 0.141 },  -- front face (x, z)
+  P5 = { 0.8035, 0.161 }, P6 = { 0.7635, 0.161 }, P7 = { 0.7235, 0.161 }, P8 = { 0.6835, 0.161 },  -- top (x, z)
+}
+local heights = { H1 = 0.496, H2 = 0.992, H3 = 1.488, H4 = 2.638 }  -- x, on the centre line y = 0.5
+
+local probes = {}
+for _, name in ipairs({ "H1", "H2", "H3", "H4" }) do
+  probes[#probes + 1] = probe { name = name, kind = "height", at = { heights[name], 0.5 } }
+end
+for k = 1, 8 do
+  local name = "P" .. k
+  local p = pressure[name]
+  -- The normal is the face's: +x for P1-P4 (towards the water), +y (up) for P5-P8.
+  probes[#probes + 1] = probe { name = name, kind = "pressure", point = { p[1], p[2], sensor_y } }
+end
+probes[#probes + 1] = probe { name = "box_load", kind = "force", obstacle = "box" }
+
+scene {
+  name = "marin_dam_break",
+  preset = "water",
+  spacing = spacing,
+  expected_speed = vmax,
+  params = {
+    solver = "dfsph",
+    sound_speed = c0,
+    viscosity = alpha * 2 * spacing * c0 / 8,
+    stiffness = c0 * c0,
+    gravity = { 0, -g, 0 },
+    use_boundary_repulsion = false,
+  },
+  domain = { min = { 0, 0, 0 }, max = { 3.22, 1.0, 1.0 } },
+  fluid = { block { min = { 1.992, 0, 0 }, max = { 3.22, column_height + pad, 1.0 }, spacing = spacing } },
+  obstacles = { box { name = "box", min = { 0.6635, 0, 0.2985 }, max = { 0.8245, 0.161, 0.7015 } } },
+  probes = probes,
+  probe_rate = probe_rate,
+  render = {
+    camera = { eye = { 1.6, 2.2, 3.6 }, target = { 1.5, 0.1, 0.5 }, fov = 45 },
+    color_by = "speed",
+    color_range = { 0, vmax },
+    point_radius = spacing / 2,
+  },
+  output = { fps = 50, frames = math.ceil(duration * 50 - 1e-9) },
+}
