@@ -16,6 +16,7 @@ scene {
   params = {
     solver = solver == 1 and "dfsph" or "wcsph",
     viscosity = 0.01,
+    -- WCSPH at this viscosity needs its stabilisation (DFSPH ignores both).
     density = "continuity",
     artificial_viscosity = 0.1,
     courant_factor = solver == 1 and 0.3 or 0.4,

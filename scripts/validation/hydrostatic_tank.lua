@@ -11,13 +11,13 @@ local c0_factor = param("sound_speed_factor", 10, { min = 1, max = 200,
   description = "speed of sound as a multiple of 2 sqrt(g H0)" })
 local seconds = param("duration", 3.0, { min = 0.05, max = 100, description = "simulated time, s (the tank oscillates after its release; averages need a few periods)" })
 
-local solver = param("pressure_solver", 0, { min = 0, max = 1, description = "0: wcsph (stabilised), 1: dfsph" })
-local nu = param("kinematic_viscosity", 1e-6, { min = 0, max = 1, description = "kinematic viscosity, m^2/s (water: 1e-6)" })
-local monaghan = param("monaghan_alpha", 0.1, { min = 0, max = 1,
+local solver = param("pressure_solver", 0, { min = 0, max = 1, description = "0: wcsph, 1: dfsph" })
+local nu = param("kinematic_viscosity", 0, { min = 0, max = 1, description = "kinematic viscosity added to the artificial one, m^2/s (water: 1e-6)" })
+local monaghan = param("monaghan_alpha", 0, { min = 0, max = 1,
   description = "alpha of Monaghan's artificial viscosity on approaching pairs (wcsph)" })
-local alpha = param("viscosity_alpha", 0, { min = 0, max = 1,
-  description = "extra laminar artificial viscosity nu = alpha h c0 / 8 (the earlier water preset used 0.1)" })
-local summation = param("summation_density", 0, { min = 0, max = 1,
+local alpha = param("viscosity_alpha", 0.1, { min = 0, max = 1,
+  description = "laminar artificial viscosity nu = alpha h c0 / 8 added to nu (the water preset's rule)" })
+local summation = param("summation_density", 1, { min = 0, max = 1,
   description = "1: the paper's summation density instead of the continuity equation (wcsph)" })
 
 local g = 9.81

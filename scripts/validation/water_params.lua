@@ -3,10 +3,10 @@
 -- P = K (rho - rho0) through K = c0^2. Only what these flows need: no obstacles and no extra
 -- wall repulsion (the planes' mirrored pressure holds the fluid).
 --
--- The fluid is water: kinematic viscosity nu (water's 1e-6 m^2/s by default). The weakly
--- compressible solver is stabilised by its density diffusion and Monaghan's artificial viscosity
--- on approaching pairs (the water preset's); DFSPH needs neither. alpha > 0 adds the older laminar
--- artificial viscosity nu = alpha h c0 / 8 (h = 2 spacings) for comparison.
+-- The viscosity is nu plus the water preset's laminar artificial one, alpha h c0 / 8 (h = 2
+-- spacings). At water's viscosity (alpha = 0, nu = 1e-6) the weakly compressible solver needs
+-- its stabilisation (summation = false: the continuity density with density diffusion, and
+-- Monaghan's artificial viscosity on approaching pairs); DFSPH needs neither.
 return function(spacing, c0, g, opts)
   local dfsph = opts.solver == 1
   return {

@@ -34,25 +34,31 @@ std::vector<SweepSetting> around(const std::string& res, const std::vector<std::
         for (const auto& m : more) o.emplace_back(m.first, m.second);
         return o;
     };
-    // The stabilised WCSPH at water's viscosity (the water preset), and its knobs.
-    s.push_back(setting("wcsph res " + res, base));
-    for (const auto& r : resolutions) s.push_back(setting("wcsph res " + r, {{"resolution", r}}));
-    s.push_back(setting("wcsph res " + res + " courant 0.2", with({{"courant_factor", "0.2"}})));
-    s.push_back(setting("wcsph res " + res + " courant 0.8", with({{"courant_factor", "0.8"}})));
-    s.push_back(setting("wcsph res " + res + " c0 x5", with({{"sound_speed_factor", "5"}})));
-    s.push_back(setting("wcsph res " + res + " c0 x20", with({{"sound_speed_factor", "20"}})));
-    s.push_back(setting("wcsph res " + res + " ideal gas", with({{"eos", "ideal_gas"}})));
-    s.push_back(setting("wcsph res " + res + " hash grid", with({{"grid", "hash"}})));
-    s.push_back(setting("wcsph res " + res + " no stabilisation", with({{"summation_density", "1"}, {"monaghan_alpha", "0"}})));
-    // The earlier water preset: summation density and a laminar artificial viscosity.
-    s.push_back(setting("wcsph res " + res + " summation, visc alpha 0.1",
-                        with({{"summation_density", "1"}, {"monaghan_alpha", "0"}, {"viscosity_alpha", "0.1"}})));
-    // DFSPH at water's viscosity, and its tolerances.
-    s.push_back(setting("dfsph res " + res, with({{"pressure_solver", "1"}})));
-    for (const auto& r : resolutions) s.push_back(setting("dfsph res " + r, {{"resolution", r}, {"pressure_solver", "1"}}));
-    s.push_back(setting("dfsph res " + res + " tol 0.01 %", with({{"pressure_solver", "1"}, {"dfsph_density_tolerance", "0.01"}})));
-    s.push_back(setting("dfsph res " + res + " tol 0.5 %", with({{"pressure_solver", "1"}, {"dfsph_density_tolerance", "0.5"}})));
-    s.push_back(setting("dfsph res " + res + " courant 0.8", with({{"pressure_solver", "1"}, {"courant_factor", "0.8"}})));
+    // The water preset's WCSPH (summation density, laminar artificial viscosity), and its knobs.
+    s.push_back(setting("water res " + res, base));
+    for (const auto& r : resolutions) s.push_back(setting("water res " + r, {{"resolution", r}}));
+    s.push_back(setting("res " + res + " courant 0.2", with({{"courant_factor", "0.2"}})));
+    s.push_back(setting("res " + res + " courant 0.8", with({{"courant_factor", "0.8"}})));
+    s.push_back(setting("res " + res + " c0 x5", with({{"sound_speed_factor", "5"}})));
+    s.push_back(setting("res " + res + " c0 x20", with({{"sound_speed_factor", "20"}})));
+    s.push_back(setting("res " + res + " ideal gas", with({{"eos", "ideal_gas"}})));
+    s.push_back(setting("res " + res + " hash grid", with({{"grid", "hash"}})));
+    s.push_back(setting("res " + res + " visc alpha 0.02", with({{"viscosity_alpha", "0.02"}})));
+    // At water's viscosity: the stabilised WCSPH and DFSPH, with DFSPH's tolerances.
+    const std::initializer_list<std::pair<std::string, std::string>> water{
+        {"viscosity_alpha", "0"}, {"kinematic_viscosity", "1e-6"}};
+    auto waterWith = [&](std::initializer_list<std::pair<std::string, std::string>> more) {
+        script::Overrides o = base;
+        for (const auto& m : water) o.emplace_back(m.first, m.second);
+        for (const auto& m : more) o.emplace_back(m.first, m.second);
+        return o;
+    };
+    s.push_back(setting("res " + res + " stabilised wcsph, water nu",
+                        waterWith({{"summation_density", "0"}, {"monaghan_alpha", "0.1"}})));
+    s.push_back(setting("res " + res + " dfsph, water nu", waterWith({{"pressure_solver", "1"}})));
+    s.push_back(setting("res " + res + " dfsph tol 0.01 %", waterWith({{"pressure_solver", "1"}, {"dfsph_density_tolerance", "0.01"}})));
+    s.push_back(setting("res " + res + " dfsph tol 0.5 %", waterWith({{"pressure_solver", "1"}, {"dfsph_density_tolerance", "0.5"}})));
+    s.push_back(setting("res " + res + " dfsph courant 0.8", waterWith({{"pressure_solver", "1"}, {"courant_factor", "0.8"}})));
     return s;
 }
 

@@ -240,15 +240,16 @@ std::optional<SolverParams> preset(std::string_view name, double spacing, double
         p.taitExponent = 7.0;
         p.soundSpeed = c0;
         p.stiffness = c0 * c0;  // B = rho0 c0^2 / 7 is formed from c0 in the EOS
-        // Water's own kinematic viscosity. The weakly compressible solver is stabilised instead of
-        // thickened: the density follows the continuity equation with delta-SPH diffusion
-        // (which removes the pressure noise a summation density and a Tait law produce), and
-        // Monaghan's artificial viscosity acts only on approaching pairs (it damps the
-        // compressions, not the shear). DFSPH ignores both: it needs neither.
-        p.viscosity = 1e-6;
-        p.density = static_cast<int>(DensityMode::Continuity);
-        p.densityDiffusion = 0.1;
-        p.artificialViscosity = 0.1;
+        // Water's kinematic viscosity, 1e-6 m^2/s, damps nothing at these resolutions: the
+        // particle noise of a weakly compressible fluid with a summation density is damped by an
+        // artificial viscosity, here Monaghan's alpha form nu = alpha h c0 / 8 with alpha =
+        // kWaterViscosityAlpha. For a 0.1 m column at 20 particles across this is ~7e-4 m^2/s,
+        // a Reynolds number U a / nu of ~150 instead of water's ~1e5. The stabilised alternative
+        // (density = continuity with density_diffusion, artificial_viscosity on approaching
+        // pairs, viscosity = 1e-6) and DFSPH (solver = dfsph) let the shear viscosity be water's
+        // own; see the README's Accuracy section for what each costs and where each falls short.
+        constexpr double kWaterViscosityAlpha = 0.1;   // scripts/validation/ use the same default
+        p.viscosity = kWaterViscosityAlpha * p.smoothingRadius * c0 / 8.0;
         p.gravityY = -9.81;
         p.courantFactor = 0.4;
         p.maxTimeStep = 1e-3;

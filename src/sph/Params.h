@@ -48,7 +48,7 @@ struct SolverParams {
 
     // Time step (section 4.2)
     double courantFactor = 1.0;
-    double viscousFactor = 0.125;   // C_nu of dt <= C_nu h^2 / nu (every solver)
+    double viscousFactor = 0.03;    // C_nu of dt <= C_nu h^2 / nu (every solver)
     double maxTimeStep = 1.0 / 120.0;
     double minTimeStep = 1e-7;      // a step below this is treated as divergence
 

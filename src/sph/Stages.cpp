@@ -110,7 +110,7 @@ float insideFraction(const Model& m, const BoundaryContacts& c, std::size_t i) {
 
 double DtCriteria::min() const { return std::min({velocity, acceleration, soundSpeed, viscous}); }
 
-DtCriteria timeStepCriteria(const SolverParams& p, double vmax, double amax, double cmax) {
+DtCriteria timeStepCriteria(const SolverParams& p, double vmax, double amax, double cmax, double wallLaplacian) {
     // Paper section 4.2, with the minimum instead of the paper's max(...): each criterion is an
     // upper bound for a stable step, so the step must satisfy all of them. The viscous limit
     // of explicit diffusion (Morris et al. 1997) keeps a thick fluid from exploding.
@@ -122,6 +122,7 @@ DtCriteria timeStepCriteria(const SolverParams& p, double vmax, double amax, dou
     c.soundSpeed = cmax > 0.0 ? C * h / cmax : inf;
     const double nu = p.useViscosity ? p.viscosity : 0.0;
     c.viscous = nu > 0.0 ? p.viscousFactor * h * h / nu : inf;
+    if (nu > 0.0 && wallLaplacian > 0.0) c.viscous = std::min(c.viscous, 0.25 / (nu * wallLaplacian));
     return c;
 }
 

@@ -36,12 +36,15 @@ float insideFraction(const Model& m, const BoundaryContacts& c, std::size_t i);
 
 
 // The time-step criteria (paper section 4.2, with the minimum instead of the paper's max),
-// plus the viscous limit C_nu h^2 / nu of explicit diffusion.
+// plus the viscous limit C_nu h^2 / nu of explicit diffusion (Morris et al. 1997 give 0.125
+// (h_s)^2 / nu for a smoothing length h_s; the support h here is 2 h_s, hence C_nu = 0.03).
 struct DtCriteria {
     double velocity, acceleration, soundSpeed, viscous;
     double min() const;
 };
-DtCriteria timeStepCriteria(const SolverParams& p, double vmax, double amax, double cmax);
+// wallLaplacian: the planes' largest viscosity integral L(0) (1/m^2), whose damping
+// 2 nu L dt of the normal velocity must stay below 1/2 too.
+DtCriteria timeStepCriteria(const SolverParams& p, double vmax, double amax, double cmax, double wallLaplacian = 0.0);
 // The step from the criteria: capped at max_time_step, shortened to land exactly on maxDt
 // (the frame time), or split in two equal steps rather than leave a sliver. Fills s.
 double chooseTimeStep(const SolverParams& p, const DtCriteria& c, double maxDt, StepStats& s);

@@ -29,16 +29,16 @@ void checkCoherentSurge(const DamBreakResult& r, const char* solver, double spra
 
 TEST_CASE("the Martin & Moyce surge at water's viscosity stays coherent with the stabilised WCSPH") {
     const DamBreakResult r = runDamBreak(validationScene("dam_break_martin_moyce.lua"),
-                                         {{"resolution", "16"}, {"kinematic_viscosity", "1e-6"}});
+                                         {{"resolution", "16"}, {"kinematic_viscosity", "1e-6"}, {"viscosity_alpha", "0"},
+                                          {"summation_density", "0"}, {"monaghan_alpha", "0.1"}});
     checkCoherentSurge(r, "wcsph", 0.01);
 }
 
 TEST_CASE("the Martin & Moyce surge at water's viscosity stays coherent with DFSPH") {
     const DamBreakResult r = runDamBreak(validationScene("dam_break_martin_moyce.lua"),
-                                         {{"resolution", "16"}, {"kinematic_viscosity", "1e-6"}, {"pressure_solver", "1"}});
-    // DFSPH sheds more spray at the front than the 1 % the stabilised WCSPH keeps (measured
-    // 1.9 % at this resolution): its surface particles feel no pressure at all.
-    checkCoherentSurge(r, "dfsph", 0.03);
+                                         {{"resolution", "16"}, {"kinematic_viscosity", "1e-6"}, {"viscosity_alpha", "0"},
+                                          {"pressure_solver", "1"}});
+    checkCoherentSurge(r, "dfsph", 0.01);
     CHECK(r.cost.iterationsPerStep() >= 2.0);  // the solves ran
     CHECK(r.densityErrorMean < 0.002);
 }
@@ -47,7 +47,8 @@ TEST_CASE("DFSPH holds a hydrostatic column at its density tolerance") {
     // The floor pressure is not asserted: DFSPH's resting tank is not yet quiet next to the walls
     // (its bottom layers read 15-30 % over rho0 g H0), see the README's Accuracy section.
     const TankResult r = runTank(validationScene("hydrostatic_tank.lua"),
-                                 {{"pressure_solver", "1"}, {"resolution", "16"}, {"duration", "1.0"}});
+                                 {{"pressure_solver", "1"}, {"resolution", "16"}, {"duration", "1.0"}, {"viscosity_alpha", "0"},
+                                  {"kinematic_viscosity", "1e-6"}});
     INFO("floor pressure error ", 100.0 * r.pressureError(), " %, mean density error ", 100.0 * r.densityErrorMean,
          " %, ", r.cost.failure);
     REQUIRE(r.cost.failure.empty());
