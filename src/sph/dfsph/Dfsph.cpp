@@ -35,6 +35,12 @@ struct ParticleI {
     vf x, y, z, vx, vy, vz, k;
 };
 
+// The constants of every pair pass: support, its square, the coincidence threshold and the
+// gradient coefficient, as vectors.
+struct PassConstants {
+    vf H, H2, E2, coef;
+};
+
 // One pair's gradient weight: grad W_ij = coef (h - r)^2 / r r_ij, 0 for r = 0 and r >= h.
 struct PairGeom {
     vf dx, dy, dz, g;  // r_ij and coef (h - r)^2 / r
@@ -42,8 +48,9 @@ struct PairGeom {
 };
 
 template <class S>
-inline bool pairGeometry(const PairArrays& a, const ParticleI& p, vf H, vf H2, vf E2, vf coef, const S& s,
+inline bool pairGeometry(const PairArrays& a, const ParticleI& p, const PassConstants& c, const S& s,
                          std::uint32_t k, PairGeom& out) {
+    const vf H = c.H, H2 = c.H2, E2 = c.E2, coef = c.coef;
     using namespace simd;
     out.dx = p.x - load(a.x, s, k);
     out.dy = p.y - load(a.y, s, k);
@@ -66,12 +73,12 @@ struct FactorSums8 {
 
 // pweight holds the fluid mass (0 for obstacle particles), mass the effective mass of both.
 template <class S>
-inline void factorSpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, vf E2, vf coef, const S& s,
+inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConstants& pc, const S& s,
                        FactorSums8& acc) {
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
         PairGeom q;
-        if (!pairGeometry(a, p, H, H2, E2, coef, s, k, q)) continue;
+        if (!pairGeometry(a, p, pc, s, k, q)) continue;
         const vf mf = load(a.pweight, s, k), mb = load(a.mass, s, k) - mf;
         const vf gx = q.g * q.dx, gy = q.g * q.dy, gz = q.g * q.dz;
         acc.sx += mf * gx; acc.sy += mf * gy; acc.sz += mf * gz;
@@ -82,12 +89,12 @@ inline void factorSpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, vf 
 
 // sum_j m_j (v_i - v_j) . grad W_ij: the rate of density change of i (obstacle particles move).
 template <class S>
-inline void densityRateSpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, vf E2, vf coef, const S& s,
+inline void densityRateSpan(const PairArrays& a, const ParticleI& p, const PassConstants& pc, const S& s,
                             vf& acc) {
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
         PairGeom q;
-        if (!pairGeometry(a, p, H, H2, E2, coef, s, k, q)) continue;
+        if (!pairGeometry(a, p, pc, s, k, q)) continue;
         const vf vr = (p.vx - load(a.vx, s, k)) * q.dx + (p.vy - load(a.vy, s, k)) * q.dy +
                       (p.vz - load(a.vz, s, k)) * q.dz;
         acc += load(a.mass, s, k) * q.g * vr;
@@ -96,12 +103,12 @@ inline void densityRateSpan(const PairArrays& a, const ParticleI& p, vf H, vf H2
 
 // sum_j m_j (k_i + k_j) grad W_ij (pterm holds k: 0 for obstacle particles).
 template <class S>
-inline void pressureSpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, vf E2, vf coef, const S& s,
+inline void pressureSpan(const PairArrays& a, const ParticleI& p, const PassConstants& pc, const S& s,
                          vf& ax, vf& ay, vf& az) {
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
         PairGeom q;
-        if (!pairGeometry(a, p, H, H2, E2, coef, s, k, q)) continue;
+        if (!pairGeometry(a, p, pc, s, k, q)) continue;
         const vf w = load(a.mass, s, k) * (p.k + load(a.pterm, s, k)) * q.g;
         ax += w * q.dx; ay += w * q.dy; az += w * q.dz;
     }
@@ -131,6 +138,11 @@ inline void viscositySpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, 
 // Poly6 kernel (consistent with the density sum) left a resting tank no quieter.
 float gradientCoef(const Model& m) { return m.kernels.spikyGradCoef * m.gradientCorrection; }
 
+PassConstants passConstants(const Model& m) {
+    const Kernels& K = m.kernels;
+    return {simd::splat(K.h), simd::splat(K.h2), simd::splat(1e-12f * K.h2), simd::splat(gradientCoef(m))};
+}
+
 class Dfsph final : public PressureSolver {
 public:
     SolverKind kind() const override { return SolverKind::Dfsph; }
@@ -143,7 +155,7 @@ private:
     void computeDensityAndFactor(const StepContext& c);
     // D rho / Dt of every fluid particle from the current (flat) velocities, into rate_.
     void computeDensityRate(const StepContext& c);
-    // v_i -= dt (sum_j m_j (k_i + k_j) grad W_ij + k_i extra_i) with k in data.pterm.
+    // v_i -= dt (sum_j m_j (k_i + k_j) grad W_ij + k_i b_walls_i) with k in data.pterm.
     void applyPressure(const StepContext& c, double dt);
     int divergenceSolve(const StepContext& c, double dt);
     int densitySolve(const StepContext& c, double dt, double& residual);
@@ -158,9 +170,9 @@ private:
 
     // Per particle, this step:
     std::vector<float> invDenominator_;  // alpha_i / rho_i of BK17 (1 / the denominator)
-    std::vector<glm::vec3> extra_;       // b_walls: the planes' part of k_i's push (obstacle
-                                         // particles are in the spans, with k = 0)
-    std::vector<glm::vec3> wallGradient_;  // b_walls = -rho0 sum_c G(d_c) n_c
+    // b_walls = -rho0 sum_c G(d_c) n_c: the planes' density gradient, and their part of k_i's
+    // push (obstacle particles are in the spans, with k = 0)
+    std::vector<glm::vec3> wallGradient_;
     std::vector<float> wallFlux_;        // sum_c v_c . b_wall_c (moving solids)
     std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
     std::vector<float> total_;           // k accumulated over a solve
@@ -180,7 +192,6 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     densitySumAll(m, d, c.neighbors);
     const std::size_t n = d.particles.size();
     invDenominator_.assign(n, 0.0f);
-    extra_.assign(n, glm::vec3(0.0f));
     wallGradient_.assign(n, glm::vec3(0.0f));
     wallFlux_.assign(n, 0.0f);
     rate_.assign(n, 0.0f);
@@ -199,15 +210,14 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     }
     const PairArrays a = d.pairArrays();
     const Kernels& K = m.kernels;
-    const vf H = simd::splat(K.h), H2 = simd::splat(K.h2), E2 = simd::splat(1e-12f * K.h2);
-    const vf coef = simd::splat(gradientCoef(m));
+    const PassConstants pc = passConstants(m);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (d.particles.kind[i]) continue;
         const ParticleI p = particle(a, i);
         FactorSums8 acc;
         c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
-                                [&](const auto& s) { factorSpan(a, p, H, H2, E2, coef, s, acc); });
+                                [&](const auto& s) { factorSpan(a, p, pc, s, acc); });
         const glm::vec3 S{simd::sum(acc.sx), simd::sum(acc.sy), simd::sum(acc.sz)};
         const glm::vec3 bObstacles{simd::sum(acc.bx), simd::sum(acc.by), simd::sum(acc.bz)};
         // The solids' density share rho0 (1 - inside) has the gradient -rho0 G(d) n per contact
@@ -222,7 +232,6 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
         const glm::vec3 b = bObstacles + bWalls;
         const float denominator = glm::dot(S + b, S + b) + simd::sum(acc.sq);
         invDenominator_[i] = denominator > 1e-9f * rho0 * rho0 / (K.h2) ? 1.0f / denominator : 0.0f;
-        extra_[i] = bWalls;
         wallGradient_[i] = bWalls;
         wallFlux_[i] = flux;
     }
@@ -234,15 +243,14 @@ void Dfsph::computeDensityRate(const StepContext& c) {
     const std::size_t n = d.particles.size();
     const PairArrays a = d.pairArrays();
     const Kernels& K = m.kernels;
-    const vf H = simd::splat(K.h), H2 = simd::splat(K.h2), E2 = simd::splat(1e-12f * K.h2);
-    const vf coef = simd::splat(gradientCoef(m));
+    const PassConstants pc = passConstants(m);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (d.particles.kind[i]) continue;
         const ParticleI p = particle(a, i);
         vf acc = simd::splat(0.0f);
         c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
-                                [&](const auto& s) { densityRateSpan(a, p, H, H2, E2, coef, s, acc); });
+                                [&](const auto& s) { densityRateSpan(a, p, pc, s, acc); });
         const glm::vec3 v{a.vx[i], a.vy[i], a.vz[i]};
         rate_[i] = simd::sum(acc) + glm::dot(v, wallGradient_[i]) - wallFlux_[i];
     }
@@ -254,8 +262,7 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
     const std::size_t n = d.particles.size();
     const PairArrays a = d.pairArrays();
     const Kernels& K = m.kernels;
-    const vf H = simd::splat(K.h), H2 = simd::splat(K.h2), E2 = simd::splat(1e-12f * K.h2);
-    const vf coef = simd::splat(gradientCoef(m));
+    const PassConstants pc = passConstants(m);
     const float fdt = static_cast<float>(dt);
     // Jacobi: every k is fixed during the pass, and each particle writes only its own velocity
     // (no pass reads velocities), so the update is race-free and thread-count independent.
@@ -265,8 +272,8 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
         const ParticleI p = particle(a, i);
         vf ax = simd::splat(0.0f), ay = ax, az = ax;
         c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
-                                [&](const auto& s) { pressureSpan(a, p, H, H2, E2, coef, s, ax, ay, az); });
-        const glm::vec3 push = glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + a.pterm[i] * extra_[i];
+                                [&](const auto& s) { pressureSpan(a, p, pc, s, ax, ay, az); });
+        const glm::vec3 push = glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + a.pterm[i] * wallGradient_[i];
         d.vx[i] -= fdt * push.x;
         d.vy[i] -= fdt * push.y;
         d.vz[i] -= fdt * push.z;
