@@ -191,7 +191,7 @@ TEST_CASE("hot reload adds, reshapes and removes shapes and keeps the fluid; a n
     CHECK(minDistance(solver, 1) >= -1e-6f);
     const FrameStats st = solver.advanceTo(0.3);
     CHECK(!solver.divergence(st.last));
-    CHECK(minDistance(solver, 1) >= 0.0f);
+    CHECK(minDistance(solver, 1) >= -1e-6f);  // float rounding of the projection onto the surface
     // Reshape: a bigger ball.
     next[1].shape = std::make_shared<shapes::Sphere>(0.2f);
     solver.setObstacleMotions(next);
