@@ -79,7 +79,7 @@ TEST_CASE("a motion may turn a shape, with or without its angular velocity") {
 
 TEST_CASE("shape objects: bad values are errors at their key") {
     auto error = [](const std::string& obstacles) {
-        return test::loadError(scene(obstacles)).what();
+        return std::string(test::loadError(scene(obstacles)).what());  // not a pointer into the temporary
     };
     CHECK(std::string(error("sphere { position = {0.5, 0.5, 0.5} }")).find("sphere{} needs 'radius'") != std::string::npos);
     CHECK(std::string(error("sphere { position = {0.5, 0.5, 0.5}, radius = -1 }")).find("'radius' must be") != std::string::npos);
