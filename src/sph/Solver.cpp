@@ -1,23 +1,14 @@
 #include "Solver.h"
 
+#include "Stopwatch.h"
+
 #include <omp.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
 namespace sph {
-
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-}  // namespace
 
 Solver::Solver(const SceneDesc& scene) {
     if (auto err = validate(scene.params)) throw SceneError(*err);

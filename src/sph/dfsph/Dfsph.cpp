@@ -162,6 +162,23 @@ private:
     void nonPressureForces(const StepContext& c);
     double meanOverFluid(const SimData& d, const std::vector<float>& v) const;
 
+    // Calls f(i, spans) for every fluid particle i, in parallel (one thread per particle, so
+    // thread-count independent); spans(g) calls g(span) for each of i's neighbour spans and
+    // the lanes of i itself.
+    template <class F>
+    void forEachFluid(const StepContext& c, const PairArrays& a, F&& f) const {
+        const SimData& d = c.data;
+        const std::size_t n = d.particles.size();
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i) {
+            if (d.particles.kind[i]) continue;
+            const ParticleI p = particle(a, i);
+            f(i, p, [&](auto&& g) {
+                c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i], g);
+            });
+        }
+    }
+
     ParticleI particle(const PairArrays& a, std::size_t i) const {
         using simd::splat;
         return {splat(a.x[i]), splat(a.y[i]), splat(a.z[i]), splat(a.vx[i]), splat(a.vy[i]), splat(a.vz[i]),
@@ -211,13 +228,9 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     const PairArrays a = d.pairArrays();
     const Kernels& K = m.kernels;
     const PassConstants pc = passConstants(m);
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-        if (d.particles.kind[i]) continue;
-        const ParticleI p = particle(a, i);
+    forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         FactorSums8 acc;
-        c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
-                                [&](const auto& s) { factorSpan(a, p, pc, s, acc); });
+        spans([&](const auto& s) { factorSpan(a, p, pc, s, acc); });
         const glm::vec3 S{simd::sum(acc.sx), simd::sum(acc.sy), simd::sum(acc.sz)};
         const glm::vec3 bObstacles{simd::sum(acc.bx), simd::sum(acc.by), simd::sum(acc.bz)};
         // The solids' density share rho0 (1 - inside) has the gradient -rho0 G(d) n per contact
@@ -234,50 +247,36 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
         invDenominator_[i] = denominator > 1e-9f * rho0 * rho0 / (K.h2) ? 1.0f / denominator : 0.0f;
         wallGradient_[i] = bWalls;
         wallFlux_[i] = flux;
-    }
+    });
 }
 
 void Dfsph::computeDensityRate(const StepContext& c) {
-    const Model& m = c.model;
-    SimData& d = c.data;
-    const std::size_t n = d.particles.size();
-    const PairArrays a = d.pairArrays();
-    const Kernels& K = m.kernels;
-    const PassConstants pc = passConstants(m);
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-        if (d.particles.kind[i]) continue;
-        const ParticleI p = particle(a, i);
+    const PairArrays a = c.data.pairArrays();
+    const PassConstants pc = passConstants(c.model);
+    forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         vf acc = simd::splat(0.0f);
-        c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
-                                [&](const auto& s) { densityRateSpan(a, p, pc, s, acc); });
+        spans([&](const auto& s) { densityRateSpan(a, p, pc, s, acc); });
         const glm::vec3 v{a.vx[i], a.vy[i], a.vz[i]};
         rate_[i] = simd::sum(acc) + glm::dot(v, wallGradient_[i]) - wallFlux_[i];
-    }
+    });
 }
 
 void Dfsph::applyPressure(const StepContext& c, double dt) {
     const Model& m = c.model;
     SimData& d = c.data;
-    const std::size_t n = d.particles.size();
     const PairArrays a = d.pairArrays();
-    const Kernels& K = m.kernels;
     const PassConstants pc = passConstants(m);
     const float fdt = static_cast<float>(dt);
     // Jacobi: every k is fixed during the pass, and each particle writes only its own velocity
     // (no pass reads velocities), so the update is race-free and thread-count independent.
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-        if (d.particles.kind[i]) continue;
-        const ParticleI p = particle(a, i);
+    forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         vf ax = simd::splat(0.0f), ay = ax, az = ax;
-        c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
-                                [&](const auto& s) { pressureSpan(a, p, pc, s, ax, ay, az); });
+        spans([&](const auto& s) { pressureSpan(a, p, pc, s, ax, ay, az); });
         const glm::vec3 push = glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + a.pterm[i] * wallGradient_[i];
         d.vx[i] -= fdt * push.x;
         d.vy[i] -= fdt * push.y;
         d.vz[i] -= fdt * push.z;
-    }
+    });
 }
 
 int Dfsph::divergenceSolve(const StepContext& c, double dt) {
