@@ -471,6 +471,12 @@ void Panels::drawRenderOptions(const SimFrame& frame) {
         pending("render:show_planes", planes, sim_.post([planes](Simulation& sim) {
             sim.renderOptions().showPlanes = planes;
         }));
+    ImGui::SameLine();
+    bool probes = shown("render:show_probes", s.render.showProbes, applied) != 0.0;
+    if (ImGui::Checkbox("probes", &probes))
+        pending("render:show_probes", probes, sim_.post([probes](Simulation& sim) {
+            sim.renderOptions().showProbes = probes;
+        }));
 
     float bg[3];
     for (int k = 0; k < 3; ++k)

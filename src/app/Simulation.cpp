@@ -98,6 +98,48 @@ void Simulation::setProbeFile(const std::string& path) {
     probes_ = makeProbes(scene_.desc);
 }
 
+void Simulation::fillProbeMarkers(std::vector<glm::vec3>& lines, float floorY, float topY) const {
+    lines.clear();
+    if (!probes_) return;
+    const float size = static_cast<float>(solver_->particleSpacing());  // the cross's half size
+    auto cross = [&](const glm::vec3& c) {
+        for (int a = 0; a < 3; ++a) {
+            glm::vec3 d(0.0f);
+            d[a] = size;
+            lines.push_back(c - d);
+            lines.push_back(c + d);
+        }
+    };
+    const auto& probes = probes_->probes();
+    const auto& columns = probes_->columns();
+    for (const ProbeDesc& p : probes) {
+        switch (p.kind) {
+        case ProbeKind::Pressure:
+            cross(p.point);
+            if (p.normal != glm::vec3(0.0f)) {
+                lines.push_back(p.point);
+                lines.push_back(p.point + 3.0f * size * p.normal);
+            }
+            break;
+        case ProbeKind::Height: {
+            lines.push_back({p.point.x, floorY, p.point.z});
+            lines.push_back({p.point.x, topY, p.point.z});
+            // The last sample of this probe's column (named after it).
+            const auto col = std::find(columns.begin(), columns.end(), p.name);
+            if (col != columns.end()) {
+                const auto& v = probes_->values(static_cast<std::size_t>(col - columns.begin()));
+                if (!v.empty()) cross({p.point.x, static_cast<float>(v.back()), p.point.z});
+            }
+            break;
+        }
+        case ProbeKind::Force:
+            if (p.obstacle >= 0 && static_cast<std::size_t>(p.obstacle) < solver_->obstacles().size())
+                cross(solver_->obstaclePose(static_cast<std::size_t>(p.obstacle)).position);
+            break;
+        }
+    }
+}
+
 void Simulation::fillProbeView(ProbeView& out, std::size_t maxSamples) const {
     if (!probes_) {
         out = ProbeView{};
@@ -442,6 +484,7 @@ void Simulation::fillSnapshot(Snapshot& s) const {
         if (d.shape) s.solids.push_back({d.shape->drawSurface(), pose.position, pose.rotation});
         else s.obstacles.push_back({pose.position, d.halfExtents});
     }
+    fillProbeMarkers(s.probeLines, s.domainMin.y, s.domainMax.y);
     s.fluidCount = solver_->fluidCount();
     s.obstacleCount = solver_->obstacleCount();
     s.serial = ++serial_;

@@ -103,6 +103,8 @@ public:
     const ProbeRecorder* probes() const { return probes_.get(); }
     // Copies the probes and their last maxSamples samples.
     void fillProbeView(ProbeView& out, std::size_t maxSamples = 2000) const;
+    // The probes' markers for the view (Snapshot::probeLines), between heights floorY and topY.
+    void fillProbeMarkers(std::vector<glm::vec3>& lines, float floorY, float topY) const;
 
     // Copies what the renderer needs; out.serial becomes this simulation's next serial, so
     // serials increase across all the buffers a caller fills in turn.

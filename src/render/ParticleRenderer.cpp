@@ -14,6 +14,7 @@ namespace {
 constexpr int kColorMapSize = 256;
 constexpr glm::vec4 kDomainColor{0.75f, 0.78f, 0.82f, 1.0f};
 constexpr glm::vec4 kObstacleEdgeColor{0.85f, 0.80f, 0.70f, 1.0f};
+constexpr glm::vec4 kProbeColor{1.0f, 0.25f, 0.85f, 1.0f};  // magenta: in no colour map
 constexpr glm::vec4 kObstacleFaceColor{0.85f, 0.80f, 0.70f, 0.18f};
 
 // Corner i of a box has bit 0 -> x, bit 1 -> y, bit 2 -> z at the maximum.
@@ -132,6 +133,7 @@ void ParticleRenderer::upload(const Snapshot& snapshot) {
     domainMin_ = snapshot.domainMin;
     domainMax_ = snapshot.domainMax;
     obstacles_ = snapshot.obstacles;
+    probeLines_ = snapshot.probeLines;
     solids_->upload(snapshot.solids);
 }
 
@@ -139,13 +141,14 @@ float ParticleRenderer::radius(const RenderOptions& options) const {
     return options.pointRadius > 0.0f ? options.pointRadius : snapshotRadius_;
 }
 
-void ParticleRenderer::uploadBoxes(bool domain, bool obstacles) {
+void ParticleRenderer::uploadBoxes(bool domain, bool obstacles, bool probes) {
     boxVertices_.clear();
     if (domain) addEdges(boxVertices_, domainMin_, domainMax_);
     if (obstacles) {
         for (const auto& o : obstacles_) addEdges(boxVertices_, o.center - o.halfExtents, o.center + o.halfExtents);
         for (const auto& o : obstacles_) addFaces(boxVertices_, o.center - o.halfExtents, o.center + o.halfExtents);
     }
+    if (probes) boxVertices_.insert(boxVertices_.end(), probeLines_.begin(), probeLines_.end());
     const std::size_t bytes = boxVertices_.size() * sizeof(glm::vec3);
     streamBuffer(boxVbo_, boxVertices_.data(), bytes, bytes);
 }
@@ -203,8 +206,9 @@ void ParticleRenderer::draw(const Camera& camera, const RenderOptions& options, 
 
     const bool domain = options.showPlanes;
     const bool obstacles = options.showObstacles && !obstacles_.empty();
-    if (domain || obstacles) {
-        uploadBoxes(domain, obstacles);
+    const bool probes = options.showProbes && !probeLines_.empty();
+    if (domain || obstacles || probes) {
+        uploadBoxes(domain, obstacles, probes);
         const auto& s = *boxShader_;
         s.use();
         s.set("uViewProjection", projection * view);
@@ -228,6 +232,14 @@ void ParticleRenderer::draw(const Camera& camera, const RenderOptions& options, 
             glDrawArrays(GL_TRIANGLES, first, static_cast<GLsizei>(36 * obstacles_.size()));
             glDepthMask(GL_TRUE);
             glDisable(GL_BLEND);
+            first += static_cast<GLint>(36 * obstacles_.size());
+        }
+        if (probes) {
+            // On top of everything: a probe inside the fluid stays visible.
+            glDisable(GL_DEPTH_TEST);
+            s.set("uColor", kProbeColor);
+            glDrawArrays(GL_LINES, first, static_cast<GLsizei>(probeLines_.size()));
+            glEnable(GL_DEPTH_TEST);
         }
     }
     glBindVertexArray(0);

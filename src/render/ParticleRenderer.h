@@ -39,7 +39,8 @@ public:
     // Clears the framebuffer to options.background and draws the last upload into the viewport
     // (x, y, width, height), GL pixels from the bottom-left corner. options.pointRadius > 0
     // overrides the snapshot's radius; showPlanes draws the domain box; showObstacles draws
-    // obstacle boxes and obstacle particles. drawFluid = false leaves the fluid particles out
+    // obstacle boxes and obstacle particles; showProbes draws the probe markers, on top of
+    // everything. drawFluid = false leaves the fluid particles out
     // (the surface renderer's background).
     void draw(const Camera& camera, const RenderOptions& options, int viewportWidth, int viewportHeight,
               bool drawFluid = true, int viewportX = 0, int viewportY = 0);
@@ -53,7 +54,7 @@ public:
     float radius(const RenderOptions& options) const;
 
 private:
-    void uploadBoxes(bool domain, bool obstacles);
+    void uploadBoxes(bool domain, bool obstacles, bool probes);
 
     std::unique_ptr<ShaderProgram> particleShader_, boxShader_;
     std::unique_ptr<SolidRenderer> solids_;  // shaped obstacles (snapshot.solids)
@@ -65,6 +66,7 @@ private:
     float scalarMin_ = 0.0f, scalarMax_ = 1.0f, snapshotRadius_ = 0.05f;
     glm::vec3 domainMin_{0.0f}, domainMax_{1.0f};
     std::vector<ObstacleBox> obstacles_;
+    std::vector<glm::vec3> probeLines_;
     std::vector<glm::vec3> boxVertices_;  // scratch, reused every frame
 };
 

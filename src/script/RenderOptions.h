@@ -66,6 +66,7 @@ struct RenderOptions {
     glm::vec3 background{0.12f, 0.13f, 0.15f};
     bool showObstacles = true;
     bool showPlanes = true;
+    bool showProbes = true;  // the scene's probes as markers (Snapshot::probeLines)
 
     ColorRange& range(ColorBy by) { return ranges[static_cast<int>(by)]; }
     const ColorRange& range(ColorBy by) const { return ranges[static_cast<int>(by)]; }

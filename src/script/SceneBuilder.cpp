@@ -203,7 +203,7 @@ std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::sh
 sph::RenderOptions readRender(const TableReader& s) {
     sph::RenderOptions r;
     const auto t = s.sub("render", {"mode", "camera", "color_by", "color_range", "color_ranges", "point_radius", "width",
-                                    "height", "background", "show_obstacles", "show_planes"},
+                                    "height", "background", "show_obstacles", "show_planes", "show_probes"},
                          "render");
     if (!t) return r;
     if (const auto c = t->sub("camera", {"eye", "target", "up", "fov"})) {
@@ -269,6 +269,7 @@ sph::RenderOptions readRender(const TableReader& s) {
     }
     r.showObstacles = t->boolean("show_obstacles").value_or(r.showObstacles);
     r.showPlanes = t->boolean("show_planes").value_or(r.showPlanes);
+    r.showProbes = t->boolean("show_probes").value_or(r.showProbes);
     return r;
 }
 

@@ -22,7 +22,7 @@
 //                color_by = "speed", color_range = {0, 5}, point_radius = 0.04,
 //                color_ranges = { density = {20, 30} },
 //                width = 1280, height = 720, background = {0.1, 0.1, 0.1},
-//                show_obstacles = true, show_planes = true },
+//                show_obstacles = true, show_planes = true, show_probes = true },
 //     output = { fps = 120, frames = 600 },
 //   }
 //
@@ -48,7 +48,7 @@
 //              of the color_by mode; color_ranges = {speed = {lo, hi}, density = ...}, fixed
 //              ranges per mode (a mode without one is automatic);
 //              point_radius > 0; width, height 16..16384; background {r, g, b} in 0..1;
-//              show_obstacles, show_planes booleans.
+//              show_obstacles, show_planes, show_probes booleans.
 //   output     fps > 0, frames >= 0 (whole number).
 // A list key also accepts a single constructor: fluid = block{...}.
 // include("file.lua") runs another file (relative to the including file) and returns its

@@ -42,6 +42,10 @@ struct Snapshot {
     glm::vec3 domainMin{0.0f}, domainMax{1.0f};  // bounding box of the planes (for drawing)
     std::vector<ObstacleBox> obstacles;  // boxes of particles
     std::vector<SolidView> solids;       // shaped obstacles
+    // The probes as line segments (pairs of end points): a pressure probe is a small cross with
+    // a tick along its normal, a height probe its vertical line with a cross at the last
+    // measured height, a force probe a cross at its obstacle.
+    std::vector<glm::vec3> probeLines;
     FrameStats stats;
     std::size_t fluidCount = 0, obstacleCount = 0;
 };

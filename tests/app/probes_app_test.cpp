@@ -122,3 +122,34 @@ TEST_CASE("a reset starts a new probe file, and a scene without probes writes no
     CHECK(plain.probes() == nullptr);
     CHECK_FALSE(apptest::fs::exists(dir / "q.csv"));
 }
+
+TEST_CASE("the snapshot carries a marker for every probe, the height probe's at its last sample") {
+    TempDir dir("probe-markers");
+    const auto scene = dir / "tank.lua";
+    apptest::writeFile(scene, probeScene());
+    Simulation sim(scene.string(), {{"particles", "300"}, {"threads", "1"}});
+    sim.advanceFrame();
+    sph::Snapshot s;
+    sim.fillSnapshot(s);
+    // Pressure: a cross (3 segments) and a tick along the normal of the gate face it lies on;
+    // height: its line and a cross; force: a cross at the gate.
+    REQUIRE(sim.probes());
+    REQUIRE(s.probeLines.size() % 2 == 0);
+    int vertical = 0;
+    bool atHeight = false;
+    const double height = sim.probes()->values(1).back();  // H_mid's column
+    for (std::size_t k = 0; k + 1 < s.probeLines.size(); k += 2) {
+        const glm::vec3 a = s.probeLines[k], b = s.probeLines[k + 1];
+        if (a.x == 0.3f && b.x == 0.3f && a.z == 0.3f && b.z == 0.3f && a.y == s.domainMin.y && b.y == s.domainMax.y)
+            ++vertical;
+        if (std::abs(0.5f * (a.y + b.y) - static_cast<float>(height)) < 1e-5f && std::abs(0.5f * (a.x + b.x) - 0.3f) < 1e-5f)
+            atHeight = true;
+    }
+    CHECK(vertical == 1);
+    CHECK(atHeight);
+    CHECK(s.probeLines.size() >= 2 * (3 + 1 + 1 + 3 + 3));
+    sph::Snapshot none;
+    Simulation plain(apptest::testScene("small_tank.lua"), {{"particles", "300"}, {"threads", "1"}});
+    plain.fillSnapshot(none);
+    CHECK(none.probeLines.empty());
+}

@@ -171,6 +171,33 @@ TEST_CASE("domain and obstacle boxes are drawn when enabled") {
     CHECK_FALSE(rtest::matches(pixel(img, W, W / 2, H / 2), o.background));
 }
 
+TEST_CASE("probe markers are drawn on top of the particles, and hidden with showProbes off") {
+    OffscreenContext ctx(W, H);
+    ParticleRenderer renderer(rtest::shaderDir());
+    // A vertical marker line through a particle in the middle of the view.
+    auto s = rtest::snapshot({{0.0f, 0.0f, 0.0f}}, {0.0f}, 0.4f);
+    s.probeLines = {{0.0f, -1.5f, 0.0f}, {0.0f, 1.5f, 0.0f}};
+    auto o = rtest::plainOptions(W, H);
+    o.showPlanes = false;
+    const Camera camera(o.camera);
+    const glm::vec3 magenta(1.0f, 0.25f, 0.85f);
+    auto markerPixels = [&](const std::vector<std::uint8_t>& img, int y) {
+        int n = 0;
+        for (int x = 0; x < W; ++x) n += rtest::matches(pixel(img, W, x, y), magenta, 12);
+        return n;
+    };
+    const glm::vec2 centre = rtest::project(camera, {0.0f, 0.0f, 0.0f}, W, H);
+    const glm::vec2 above = rtest::project(camera, {0.0f, 1.2f, 0.0f}, W, H);
+    o.showProbes = true;
+    const auto shown = renderOnce(ctx, renderer, s, o);
+    CHECK(markerPixels(shown, int(above.y)) > 0);   // the line over the background
+    CHECK(markerPixels(shown, int(centre.y)) > 0);  // and in front of the particle it crosses
+    o.showProbes = false;
+    const auto hidden = renderOnce(ctx, renderer, s, o);
+    CHECK(markerPixels(hidden, int(above.y)) == 0);
+    CHECK(markerPixels(hidden, int(centre.y)) == 0);
+}
+
 TEST_CASE("headless renderer returns the image, a legend and timings") {
     OffscreenContext ctx(W, H);
     HeadlessRenderer headless(ctx, rtest::shaderDir());
