@@ -102,6 +102,7 @@ private:
     bool listsBuilt_ = false;
     std::vector<std::uint32_t> start_, list_;  // CSR lists of the sorted grid, padded
     std::vector<std::uint32_t> count_;
+    std::vector<std::vector<std::uint32_t>> buffers_;  // per thread, while building lists
 };
 
 }  // namespace sph

@@ -153,14 +153,19 @@ public:
 
 private:
     void computeDensityAndFactor(const StepContext& c);
-    // D rho / Dt of every fluid particle from the current (flat) velocities, into rate_.
-    void computeDensityRate(const StepContext& c);
-    // v_i -= dt (sum_j m_j (k_i + k_j) grad W_ij + k_i b_walls_i) with k in data.pterm.
+    // D rho / Dt of every fluid particle from the current (flat) velocities: finish(i, rate)
+    // turns it into the solve's source in rate_ and the next k in pterm (no pass reads pterm
+    // while this one runs, so both are written in the same pass).
+    template <class Finish>
+    void computeDensityRate(const StepContext& c, Finish&& finish);
+    // v_i -= dt (sum_j m_j (k_i + k_j) grad W_ij + k_i b_walls_i) with k in data.pterm, and
+    // total_ += k.
     void applyPressure(const StepContext& c, double dt);
     int divergenceSolve(const StepContext& c, double dt);
     int densitySolve(const StepContext& c, double dt, double& residual);
     void nonPressureForces(const StepContext& c);
-    double meanOverFluid(const SimData& d, const std::vector<float>& v) const;
+    double meanOverFluid(const SimData& d, const std::vector<float>& v);
+    std::vector<double> blockSums_;
 
     // Calls f(i, spans) for every fluid particle i, in parallel (one thread per particle, so
     // thread-count independent); spans(g) calls g(span) for each of i's neighbour spans and
@@ -196,10 +201,22 @@ private:
     float minNeighbors_ = 20.0f;
 };
 
-double Dfsph::meanOverFluid(const SimData& d, const std::vector<float>& v) const {
-    double s = 0.0;  // in index order: thread-count independent
-    for (std::size_t i = 0; i < d.particles.size(); ++i)
-        if (!d.particles.kind[i]) s += v[i];
+double Dfsph::meanOverFluid(const SimData& d, const std::vector<float>& v) {
+    // Sums of fixed blocks in parallel, then the blocks in order: the same sum for any thread
+    // count.
+    constexpr std::size_t kBlock = 4096;
+    const std::size_t n = d.particles.size(), blocks = (n + kBlock - 1) / kBlock;
+    blockSums_.resize(blocks);
+#pragma omp parallel for schedule(static)
+    for (std::size_t b = 0; b < blocks; ++b) {
+        double s = 0.0;
+        const std::size_t end = std::min(n, (b + 1) * kBlock);
+        for (std::size_t i = b * kBlock; i < end; ++i)
+            if (!d.particles.kind[i]) s += v[i];
+        blockSums_[b] = s;
+    }
+    double s = 0.0;
+    for (double b : blockSums_) s += b;
     return s / static_cast<double>(std::max<std::size_t>(1, d.fluidCount));
 }
 
@@ -250,14 +267,15 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     });
 }
 
-void Dfsph::computeDensityRate(const StepContext& c) {
+template <class Finish>
+void Dfsph::computeDensityRate(const StepContext& c, Finish&& finish) {
     const PairArrays a = c.data.pairArrays();
     const PassConstants pc = passConstants(c.model);
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         vf acc = simd::splat(0.0f);
         spans([&](const auto& s) { densityRateSpan(a, p, pc, s, acc); });
         const glm::vec3 v{a.vx[i], a.vy[i], a.vz[i]};
-        rate_[i] = simd::sum(acc) + glm::dot(v, wallGradient_[i]) - wallFlux_[i];
+        finish(i, simd::sum(acc) + glm::dot(v, wallGradient_[i]) - wallFlux_[i]);
     });
 }
 
@@ -276,6 +294,7 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
         d.vx[i] -= fdt * push.x;
         d.vy[i] -= fdt * push.y;
         d.vz[i] -= fdt * push.z;
+        total_[i] += a.pterm[i];
     });
 }
 
@@ -286,43 +305,41 @@ int Dfsph::divergenceSolve(const StepContext& c, double dt) {
     const Model& m = c.model;
     SimData& d = c.data;
     const std::size_t n = d.particles.size();
-    auto clampRates = [&] {
-#pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < n; ++i)
-            rate_[i] = (d.particles.kind[i] || d.neighborCount[i] < minNeighbors_) ? 0.0f : std::max(rate_[i], 0.0f);
+    const float invDt = static_cast<float>(1.0 / dt);
+    auto rates = [&] {
+        computeDensityRate(c, [&](std::size_t i, float r) {
+            r = d.neighborCount[i] < minNeighbors_ ? 0.0f : std::max(r, 0.0f);
+            rate_[i] = r;
+            d.pterm[i] = r * invDt * invDenominator_[i];
+        });
     };
-    computeDensityRate(c);
-    clampRates();
+    rates();
     // Warm start: half of the last step's k^v, where the fluid is compressing (as SPlisHSPlasH).
     auto& kv = d.particles.kappaV;
-    bool any = false;
+    int warm = 0;
+#pragma omp parallel for schedule(static) reduction(| : warm)
     for (std::size_t i = 0; i < n; ++i) {
-        const float k = (!d.particles.kind[i] && rate_[i] > 0.0f) ? 0.5f * kv[i] : 0.0f;
-        d.pterm[i] = k;
-        total_[i] = k;
-        any = any || k != 0.0f;
+        total_[i] = 0.0f;
+        if (d.particles.kind[i] || !(rate_[i] > 0.0f) || kv[i] == 0.0f) continue;
+        d.pterm[i] = 0.5f * kv[i];  // replaces this particle's first k: the rates follow it
+        warm = 1;
     }
-    if (any) {
+    if (warm) {
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i)
+            if (!(rate_[i] > 0.0f) || kv[i] == 0.0f) d.pterm[i] = 0.0f;  // only the warm start
         applyPressure(c, dt);
-        computeDensityRate(c);
-        clampRates();
+        rates();
     }
     const double tolerance = m.params.dfsphDivergenceTolerance * 0.01 * m.rho0() / dt;
     int it = 0;
-    const float invDt = static_cast<float>(1.0 / dt);
     while (it < m.params.dfsphMaxIterations) {
         if (it >= 1 && meanOverFluid(d, rate_) <= tolerance) break;
-#pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < n; ++i) {
-            const float k = rate_[i] * invDt * invDenominator_[i];
-            d.pterm[i] = k;
-            total_[i] += k;
-        }
         applyPressure(c, dt);
-        computeDensityRate(c);
-        clampRates();
+        rates();
         ++it;
     }
+#pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) kv[i] = total_[i];
     return it;
 }
@@ -333,42 +350,41 @@ int Dfsph::densitySolve(const StepContext& c, double dt, double& residual) {
     SimData& d = c.data;
     const std::size_t n = d.particles.size();
     const float rho0 = m.rho0(), fdt = static_cast<float>(dt);
+    const float invDt2 = static_cast<float>(1.0 / (dt * dt));
     // rate_ becomes the density excess rho* - rho0, clamped at 0 (no tension at the surface).
     auto excess = [&] {
-        computeDensityRate(c);
-#pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < n; ++i)
-            rate_[i] = d.particles.kind[i] ? 0.0f : std::max(d.particles.density[i] + fdt * rate_[i] - rho0, 0.0f);
+        computeDensityRate(c, [&](std::size_t i, float r) {
+            const float e = std::max(d.particles.density[i] + fdt * r - rho0, 0.0f);
+            rate_[i] = e;
+            d.pterm[i] = e * invDt2 * invDenominator_[i];
+        });
     };
     excess();
     auto& kappa = d.particles.kappa;
-    bool any = false;
+    int warm = 0;
+#pragma omp parallel for schedule(static) reduction(| : warm)
     for (std::size_t i = 0; i < n; ++i) {
-        const float k = (!d.particles.kind[i] && rate_[i] > 0.0f) ? kappa[i] : 0.0f;
-        d.pterm[i] = k;
-        total_[i] = k;
-        any = any || k != 0.0f;
+        total_[i] = 0.0f;
+        if (!d.particles.kind[i] && rate_[i] > 0.0f && kappa[i] != 0.0f) warm = 1;
     }
-    if (any) {
+    if (warm) {
+        // Warm start: the last step's k where the fluid is compressed.
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < n; ++i)
+            d.pterm[i] = (!d.particles.kind[i] && rate_[i] > 0.0f) ? kappa[i] : 0.0f;
         applyPressure(c, dt);
         excess();
     }
     const double tolerance = m.params.dfsphDensityTolerance * 0.01 * rho0;
-    const float invDt2 = static_cast<float>(1.0 / (dt * dt));
     int it = 0;
     double err = meanOverFluid(d, rate_);
     while (it < m.params.dfsphMaxIterations && (it < m.params.dfsphMinIterations || err > tolerance)) {
-#pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < n; ++i) {
-            const float k = rate_[i] * invDt2 * invDenominator_[i];
-            d.pterm[i] = k;
-            total_[i] += k;
-        }
         applyPressure(c, dt);
         excess();
         err = meanOverFluid(d, rate_);
         ++it;
     }
+#pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) kappa[i] = total_[i];
     residual = err / rho0;
     return it;
