@@ -25,14 +25,26 @@ void NeighborSearch::finishBuild(const std::vector<glm::vec3>& position, bool wi
     if (kind_ == GridKind::Hash || !withLists) return;
     // Lists from the sorted grid's ranges in one pass: each thread takes a contiguous block of
     // particles in index order and appends their lists to a buffer of its own; the buffers are
-    // then copied end to end. Every particle's list is the same for any thread count, and the
-    // candidates are tested once (a count pass and a fill pass cost twice the distance tests:
-    // 18 % of a DFSPH step on the water dam break).
+    // then copied end to end. Every particle's list is the same for any thread count (in index
+    // order, as before), and the candidates are tested once and kLanes at a time (the scalar
+    // count-then-fill passes were 18 % of a DFSPH step on the water dam break).
     const std::size_t n = position.size();
     const float h2 = h_ * h_;
-    const glm::vec3* pos = position.data();
     count_.resize(n);
     start_.resize(n + 1);
+    // The candidates are tested kLanes at a time from coordinate arrays padded past the end
+    // (a candidate group may run beyond the last particle).
+    const std::size_t padded = n + simd::kLanes;
+    xs_.resize(padded);
+    ys_.resize(padded);
+    zs_.resize(padded);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < padded; ++i) {
+        const bool real = i < n;
+        xs_[i] = real ? position[i].x : 1e18f;
+        ys_[i] = real ? position[i].y : 1e18f;
+        zs_[i] = real ? position[i].z : 1e18f;
+    }
     const int threads = std::max(1, omp_get_max_threads());
     if (buffers_.size() < static_cast<std::size_t>(threads)) buffers_.resize(threads);
 #pragma omp parallel num_threads(threads)
@@ -41,13 +53,22 @@ void NeighborSearch::finishBuild(const std::vector<glm::vec3>& position, bool wi
         const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
         std::vector<std::uint32_t>& out = buffers_[t];
         out.clear();
+        using simd::vf;
+        const vf H2 = simd::splat(h2);
         for (std::size_t i = b; i < e; ++i) {
             const std::size_t before = out.size();
-            const glm::vec3 xi = pos[i];
-            sorted_.forEachRange(xi, [&](std::uint32_t rb, std::uint32_t re) {
-                for (std::uint32_t j = rb; j < re; ++j) {
-                    const glm::vec3 d = xi - pos[j];
-                    if (glm::dot(d, d) < h2 && j != i) out.push_back(j);
+            const vf x = simd::splat(xs_[i]), y = simd::splat(ys_[i]), z = simd::splat(zs_[i]);
+            const auto self = static_cast<std::uint32_t>(i);
+            sorted_.forEachRange(position[i], [&](std::uint32_t rb, std::uint32_t re) {
+                for (std::uint32_t k = rb; k < re; k += simd::kLanes) {
+                    const vf dx = x - simd::load(&xs_[k]), dy = y - simd::load(&ys_[k]), dz = z - simd::load(&zs_[k]);
+                    unsigned m = simd::bits((dx * dx + dy * dy + dz * dz) < H2) &
+                                 simd::bits(simd::firstLanes(static_cast<std::ptrdiff_t>(re - k)));
+                    if (self >= k && self < k + simd::kLanes) m &= ~(1u << (self - k));
+                    while (m) {
+                        out.push_back(k + static_cast<std::uint32_t>(__builtin_ctz(m)));
+                        m &= m - 1;
+                    }
                 }
             });
             count_[i] = static_cast<std::uint32_t>(out.size() - before);
@@ -68,6 +89,7 @@ void NeighborSearch::finishBuild(const std::vector<glm::vec3>& position, bool wi
 std::size_t NeighborSearch::memoryBytes() const {
     std::size_t bytes = (start_.capacity() + list_.capacity() + count_.capacity()) * sizeof(std::uint32_t);
     for (const auto& b : buffers_) bytes += b.capacity() * sizeof(std::uint32_t);
+    bytes += (xs_.capacity() + ys_.capacity() + zs_.capacity()) * sizeof(float);
     return bytes + (kind_ == GridKind::Hash ? hash_.memoryBytes() : sorted_.memoryBytes());
 }
 

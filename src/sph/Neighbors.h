@@ -103,6 +103,7 @@ private:
     std::vector<std::uint32_t> start_, list_;  // CSR lists of the sorted grid, padded
     std::vector<std::uint32_t> count_;
     std::vector<std::vector<std::uint32_t>> buffers_;  // per thread, while building lists
+    std::vector<float> xs_, ys_, zs_;                  // the positions, padded, while building lists
 };
 
 }  // namespace sph

@@ -55,6 +55,19 @@ inline vf gather(const float* p, const std::uint32_t* index) {
     return v;
 #endif
 }
+// Bit k set where lane k of the mask is.
+inline unsigned bits(vi mask) {
+#if defined(__AVX__)
+    return static_cast<unsigned>(_mm256_movemask_ps(reinterpret_cast<__m256&>(mask)));
+#elif defined(__SSE__)
+    return static_cast<unsigned>(_mm_movemask_ps(reinterpret_cast<__m128&>(mask)));
+#else
+    unsigned b = 0;
+    for (int k = 0; k < kLanes; ++k)
+        if (mask[k]) b |= 1u << k;
+    return b;
+#endif
+}
 // True if any lane of the mask is set.
 inline bool any(vi mask) {
 #if defined(__AVX__)

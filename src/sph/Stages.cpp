@@ -173,8 +173,9 @@ void collectStats(const Model& m, SimData& d, StepStats& s) {
         errMax = std::max(errMax, err[i]);
     }
     const double fluid = static_cast<double>(std::max<std::size_t>(1, d.fluidCount));
-    double keSum = 0.0, errSum = 0.0;
-    for (std::size_t i = 0; i < n; ++i) { keSum += ke[i]; errSum += err[i]; }
+    std::vector<double> blocks;
+    const double keSum = blockedSum(n, blocks, [&](std::size_t i) { return ke[i]; });
+    const double errSum = blockedSum(n, blocks, [&](std::size_t i) { return err[i]; });
     s.kineticEnergy = keSum;
     s.densityErrorMax = errMax;
     s.densityErrorMean = errSum / fluid;

@@ -52,6 +52,25 @@ double chooseTimeStep(const SolverParams& p, const DtCriteria& c, double maxDt, 
 void placeObstacles(const Model& m, SimData& d, double t);
 void applyBoundaries(const Model& m, SimData& d, const BoundarySet& solids);
 void collectStats(const Model& m, SimData& d, StepStats& s);
+
+// sum_{i < n} value(i), summed in fixed blocks in parallel and then the blocks in order: the
+// same double for any thread count. blocks is scratch.
+template <class F>
+double blockedSum(std::size_t n, std::vector<double>& blocks, F&& value) {
+    constexpr std::size_t kBlock = 4096;
+    const std::size_t count = (n + kBlock - 1) / kBlock;
+    blocks.resize(count);
+#pragma omp parallel for schedule(static)
+    for (std::size_t b = 0; b < count; ++b) {
+        double s = 0.0;
+        const std::size_t end = n < (b + 1) * kBlock ? n : (b + 1) * kBlock;
+        for (std::size_t i = b * kBlock; i < end; ++i) s += value(i);
+        blocks[b] = s;
+    }
+    double s = 0.0;
+    for (double b : blocks) s += b;
+    return s;
+}
 // Sums data.particleForce per obstacle in index order (thread-count independent).
 void sumObstacleForces(SimData& d);
 

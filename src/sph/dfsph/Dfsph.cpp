@@ -202,21 +202,8 @@ private:
 };
 
 double Dfsph::meanOverFluid(const SimData& d, const std::vector<float>& v) {
-    // Sums of fixed blocks in parallel, then the blocks in order: the same sum for any thread
-    // count.
-    constexpr std::size_t kBlock = 4096;
-    const std::size_t n = d.particles.size(), blocks = (n + kBlock - 1) / kBlock;
-    blockSums_.resize(blocks);
-#pragma omp parallel for schedule(static)
-    for (std::size_t b = 0; b < blocks; ++b) {
-        double s = 0.0;
-        const std::size_t end = std::min(n, (b + 1) * kBlock);
-        for (std::size_t i = b * kBlock; i < end; ++i)
-            if (!d.particles.kind[i]) s += v[i];
-        blockSums_[b] = s;
-    }
-    double s = 0.0;
-    for (double b : blockSums_) s += b;
+    const double s = blockedSum(d.particles.size(), blockSums_,
+                                [&](std::size_t i) { return d.particles.kind[i] ? 0.0 : static_cast<double>(v[i]); });
     return s / static_cast<double>(std::max<std::size_t>(1, d.fluidCount));
 }
 
