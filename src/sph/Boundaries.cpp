@@ -60,14 +60,17 @@ void applyBoundaries(const Model& m, SimData& data, const BoundarySet& solids) {
     for (std::size_t i = 0; i < n; ++i) {
         if (kind[i]) continue;
         // Planes first: a particle mirrored back inside may land in a box, which then moves
-        // it out through a face that is in the domain.
-        for (int pass = 0; pass < 2; ++pass)
+        // it out through a face that is in the domain. Most particles cross nothing: the second
+        // pass and the final projection run only for one that something moved.
+        bool moved = false;
+        for (int pass = 0; pass < 2 && (pass == 0 || moved); ++pass)
             for (std::size_t p = 0; p < nPlanes; ++p) {
                 const Plane& pl = planes[p];
                 const float d = pl.signedDistance(x[i]);
                 if (!(d < 0.0f)) continue;
                 x[i] -= 2.0f * d * pl.normal;
                 bounce(v[i], pl.normal, glm::vec3(0.0f));
+                moved = true;
             }
         for (std::size_t b = 0; b < nBoxes; ++b) {
             if (boxes[b].shape) continue;  // a shaped obstacle: among the other solids below
@@ -98,13 +101,16 @@ void applyBoundaries(const Model& m, SimData& data, const BoundarySet& solids) {
             if (!std::isfinite(bestDepth)) continue;  // the box fills the domain around it
             x[i] = bestX;
             bounce(v[i], bestNormal, poses[b].velocity);
+            moved = true;
         }
         // Other solids (shapes): out along the normal, the velocity relative to the solid bounced.
         solids.forEachOther(x[i], 0.0f, [&](const BoundaryContact& c) {
             if (!(c.distance < 0.0f)) return;
             x[i] -= c.distance * c.normal;
             bounce(v[i], c.normal, c.velocity);
+            moved = true;
         });
+        if (!moved) continue;
         for (std::size_t p = 0; p < nPlanes; ++p) {
             const float d = planes[p].signedDistance(x[i]);
             if (d < 0.0f) x[i] -= d * planes[p].normal;

@@ -116,12 +116,16 @@ public:
     const BoundaryContact* end(std::size_t i) const { return contacts_.data() + start_[i + 1]; }
     bool any(std::size_t i) const { return start_[i] != start_[i + 1]; }
     std::size_t memoryBytes() const {
-        return start_.capacity() * sizeof(std::uint32_t) + contacts_.capacity() * sizeof(BoundaryContact);
+        std::size_t bytes = (start_.capacity() + count_.capacity()) * sizeof(std::uint32_t) +
+                            contacts_.capacity() * sizeof(BoundaryContact);
+        for (const auto& b : buffers_) bytes += b.capacity() * sizeof(BoundaryContact);
+        return bytes;
     }
 
 private:
     std::vector<std::uint32_t> start_, count_;
     std::vector<BoundaryContact> contacts_;
+    std::vector<std::vector<BoundaryContact>> buffers_;  // per thread, while building
 };
 
 }  // namespace sph

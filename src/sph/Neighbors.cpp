@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include <omp.h>
+#include "Csr.h"
 
 namespace sph {
 
@@ -23,15 +23,11 @@ const std::vector<std::uint32_t>* NeighborSearch::build(GridKind kind, const std
 
 void NeighborSearch::finishBuild(const std::vector<glm::vec3>& position, bool withLists) {
     if (kind_ == GridKind::Hash || !withLists) return;
-    // Lists from the sorted grid's ranges in one pass: each thread takes a contiguous block of
-    // particles in index order and appends their lists to a buffer of its own; the buffers are
-    // then copied end to end. Every particle's list is the same for any thread count (in index
-    // order, as before), and the candidates are tested once and kLanes at a time (the scalar
-    // count-then-fill passes were 18 % of a DFSPH step on the water dam break).
+    // Lists from the sorted grid's ranges in one pass (buildCsr), the candidates tested kLanes
+    // at a time: the scalar count-then-fill passes were 18 % of a DFSPH step on the water dam
+    // break. Each list is in index order, the same for any thread count.
     const std::size_t n = position.size();
     const float h2 = h_ * h_;
-    count_.resize(n);
-    start_.resize(n + 1);
     // The candidates are tested kLanes at a time from coordinate arrays padded past the end
     // (a candidate group may run beyond the last particle).
     const std::size_t padded = n + simd::kLanes;
@@ -45,44 +41,24 @@ void NeighborSearch::finishBuild(const std::vector<glm::vec3>& position, bool wi
         ys_[i] = real ? position[i].y : 1e18f;
         zs_[i] = real ? position[i].z : 1e18f;
     }
-    const int threads = std::max(1, omp_get_max_threads());
-    if (buffers_.size() < static_cast<std::size_t>(threads)) buffers_.resize(threads);
-#pragma omp parallel num_threads(threads)
-    {
-        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-        const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
-        std::vector<std::uint32_t>& out = buffers_[t];
-        out.clear();
-        using simd::vf;
-        const vf H2 = simd::splat(h2);
-        for (std::size_t i = b; i < e; ++i) {
-            const std::size_t before = out.size();
-            const vf x = simd::splat(xs_[i]), y = simd::splat(ys_[i]), z = simd::splat(zs_[i]);
-            const auto self = static_cast<std::uint32_t>(i);
-            sorted_.forEachRange(position[i], [&](std::uint32_t rb, std::uint32_t re) {
-                for (std::uint32_t k = rb; k < re; k += simd::kLanes) {
-                    const vf dx = x - simd::load(&xs_[k]), dy = y - simd::load(&ys_[k]), dz = z - simd::load(&zs_[k]);
-                    unsigned m = simd::bits((dx * dx + dy * dy + dz * dz) < H2) &
-                                 simd::bits(simd::firstLanes(static_cast<std::ptrdiff_t>(re - k)));
-                    if (self >= k && self < k + simd::kLanes) m &= ~(1u << (self - k));
-                    while (m) {
-                        out.push_back(k + static_cast<std::uint32_t>(__builtin_ctz(m)));
-                        m &= m - 1;
-                    }
+    using simd::vf;
+    const vf H2 = simd::splat(h2);
+    buildCsr(n, start_, list_, buffers_, count_, [&](std::size_t i, std::vector<std::uint32_t>& out) {
+        const vf x = simd::splat(xs_[i]), y = simd::splat(ys_[i]), z = simd::splat(zs_[i]);
+        const auto self = static_cast<std::uint32_t>(i);
+        sorted_.forEachRange(position[i], [&](std::uint32_t rb, std::uint32_t re) {
+            for (std::uint32_t k = rb; k < re; k += simd::kLanes) {
+                const vf dx = x - simd::load(&xs_[k]), dy = y - simd::load(&ys_[k]), dz = z - simd::load(&zs_[k]);
+                unsigned m = simd::bits((dx * dx + dy * dy + dz * dz) < H2) &
+                             simd::bits(simd::firstLanes(static_cast<std::ptrdiff_t>(re - k)));
+                if (self >= k && self < k + simd::kLanes) m &= ~(1u << (self - k));
+                while (m) {
+                    out.push_back(k + static_cast<std::uint32_t>(__builtin_ctz(m)));
+                    m &= m - 1;
                 }
-            });
-            count_[i] = static_cast<std::uint32_t>(out.size() - before);
-        }
-#pragma omp barrier
-#pragma omp single
-        {
-            start_[0] = 0;
-            for (std::size_t i = 0; i < n; ++i) start_[i + 1] = start_[i] + count_[i];
-            list_.resize(start_[n] + HashGrid::kListPadding);
-            for (std::size_t k = start_[n]; k < list_.size(); ++k) list_[k] = static_cast<std::uint32_t>(n);
-        }
-        if (!out.empty()) std::copy(out.begin(), out.end(), list_.begin() + start_[b]);
-    }
+            }
+        });
+    }, HashGrid::kListPadding, static_cast<std::uint32_t>(n));
     listsBuilt_ = true;
 }
 

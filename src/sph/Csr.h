@@ -1,0 +1,50 @@
+// Per-particle lists in CSR form (start[i] .. start[i + 1] in data), built in one parallel pass:
+// each thread takes a contiguous block of particles in index order and appends their entries
+// to a buffer of its own; the buffers are then copied end to end. Every particle's entries are
+// the same, in the same order, for any thread count, and each is produced once (a count pass
+// followed by a fill pass would produce every entry twice).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <omp.h>
+
+namespace sph {
+
+// visit(i, out) appends particle i's entries to out (a std::vector<T>). padding entries of
+// value pad follow the last list.
+template <class T, class Visit>
+void buildCsr(std::size_t n, std::vector<std::uint32_t>& start, std::vector<T>& data,
+              std::vector<std::vector<T>>& buffers, std::vector<std::uint32_t>& count, Visit&& visit,
+              std::size_t padding = 0, const T& pad = T{}) {
+    count.resize(n);
+    start.resize(n + 1);
+    const int threads = std::max(1, omp_get_max_threads());
+    if (buffers.size() < static_cast<std::size_t>(threads)) buffers.resize(threads);
+#pragma omp parallel num_threads(threads)
+    {
+        const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+        const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
+        std::vector<T>& out = buffers[t];
+        out.clear();
+        for (std::size_t i = b; i < e; ++i) {
+            const std::size_t before = out.size();
+            visit(i, out);
+            count[i] = static_cast<std::uint32_t>(out.size() - before);
+        }
+#pragma omp barrier
+#pragma omp single
+        {
+            start[0] = 0;
+            for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + count[i];
+            data.resize(start[n] + padding);
+            std::fill(data.begin() + start[n], data.end(), pad);
+        }
+        std::copy(out.begin(), out.end(), data.begin() + start[b]);
+    }
+}
+
+}  // namespace sph
