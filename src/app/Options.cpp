@@ -87,6 +87,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
     report->add_flag("--quick", cl.report.quick, "A small sweep that finishes in a few minutes");
     report->add_option("--out", cl.report.outDir, "Report folder")->capture_default_str();
     report->add_flag("--marin-only", cl.report.marinOnly, "Run only the MARIN dam break over a box (SPHERIC Test 2)");
+    report->add_flag("--no-marin", cl.report.noMarin, "Run everything but the MARIN dam break (its full case takes the longest)")
+        ->excludes("--marin-only");
 
     try {
         app.parse(argc, argv);

@@ -39,6 +39,7 @@ struct BenchOptions {
 struct ReportOptions {
     bool quick = false;
     bool marinOnly = false;  // only the MARIN dam break
+    bool noMarin = false;    // everything but the MARIN dam break
     std::string outDir = "out/report";
 };
 

@@ -294,7 +294,7 @@ int runReport(const ReportOptions& options) {
     // One thread: on a shared machine the timings of a multi-threaded solver depend on the
     // other load more than on the settings; one thread keeps the rows comparable.
     for (auto& s : cfg.sweep) s.sets.insert(s.sets.begin(), {"threads", "1"});
-    cfg.marin = true;
+    cfg.marin = !options.noMarin;
     cfg.marinSets = marinSettings(options.quick);
     return writeReport(cfg);
 }

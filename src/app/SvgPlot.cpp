@@ -69,18 +69,36 @@ Axis fit(const std::vector<PlotSeries>& series, bool useX, bool log) {
     return a;
 }
 
+// Text extents are estimated, not measured: a sans-serif character is about 0.6 em wide.
+double textWidth(const std::string& text, double fontSize) { return 0.6 * fontSize * static_cast<double>(text.size()); }
+
+struct Box {
+    double x0, y0, x1, y1;
+    double overlap(const Box& o) const {
+        const double w = std::min(x1, o.x1) - std::max(x0, o.x0), h = std::min(y1, o.y1) - std::max(y0, o.y0);
+        return w > 0 && h > 0 ? w * h : 0.0;
+    }
+};
+
 }  // namespace
 
 std::string renderSvg(const Plot& plot) {
-    const double W = plot.width, H = plot.height, left = 80, right = 200, top = 40, bottom = 60;
-    const double pw = W - left - right, ph = H - top - bottom;
+    // The plot area keeps its size; the legend's column grows with its longest label, and the
+    // document with it, so no label is cut at the right edge.
+    constexpr double kLegendFont = 12, kPointFont = 9;
+    double legendText = 0;
+    for (const auto& ser : plot.series) legendText = std::max(legendText, textWidth(ser.label, kLegendFont));
+    const double left = 80, top = 40, bottom = 60;
+    const double pw = plot.width - left - 200, ph = plot.height - top - bottom;
+    const double right = std::max(60.0, 30 + legendText + 12);
+    const double W = left + pw + right, H = plot.height;
     const Axis ax = fit(plot.series, true, plot.logX), ay = fit(plot.series, false, plot.logY);
     auto X = [&](double v) { return left + ax.map(v) * pw; };
     auto Y = [&](double v) { return top + (1.0 - ay.map(v)) * ph; };
     std::string s = fmt::format(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" font-family=\"sans-serif\" "
         "font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
-        plot.width, plot.height);
+        W, H);
     s += fmt::format("<text x=\"{}\" y=\"22\" font-size=\"15\" text-anchor=\"middle\">{}</text>\n", left + pw / 2,
                      escape(plot.title));
     s += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>\n", left, top,
@@ -96,6 +114,36 @@ std::string renderSvg(const Plot& plot) {
     s += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{}</text>\n", left + pw / 2, H - 15, escape(plot.xLabel));
     s += fmt::format("<text transform=\"translate(18,{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n", top + ph / 2,
                      escape(plot.yLabel));
+    // Point labels are placed one by one at the first of a few spots around their point that
+    // overlaps no label placed before (else the spot that overlaps least); one moved away from
+    // its point gets a thin leader line.
+    std::vector<Box> placed;
+    auto placeLabel = [&](double px, double py, const std::string& text) {
+        const double w = textWidth(text, kPointFont), h = kPointFont + 1;
+        const double offsets[][2] = {{5, -4}, {5, 12}, {-5 - w, -4}, {-5 - w, 12}, {5, -16}, {5, 24},
+                                     {-5 - w, -16}, {-5 - w, 24}, {5, -28}, {5, 36}, {-5 - w, -28}, {-5 - w, 36}};
+        double best = std::numeric_limits<double>::infinity();
+        Box chosen{};
+        double bx = 0, by = 0;
+        for (const auto& o : offsets) {
+            const double x = px + o[0], y = py + o[1];
+            const Box b{x, y - kPointFont, x + w, y - kPointFont + h};
+            double cost = 0;
+            for (const Box& q : placed) cost += b.overlap(q);
+            if (b.x0 < left || b.x1 > left + pw || b.y0 < top || b.y1 > top + ph) cost += 0.5 * w * h;  // outside the frame
+            if (cost < best) { best = cost; chosen = b; bx = x; by = y; }
+            if (cost == 0) break;
+        }
+        placed.push_back(chosen);
+        std::string out;
+        if (std::abs(by - (py - 4)) > 1 || bx < px) {
+            const double lx = std::clamp(px, chosen.x0, chosen.x1), ly = std::clamp(py, chosen.y0, chosen.y1);
+            out += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#aaa\" stroke-width=\"0.6\"/>\n",
+                               px, py, lx, ly);
+        }
+        out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"9\" fill=\"#444\">{}</text>\n", bx, by, escape(text));
+        return out;
+    };
     int legend = 0;
     for (const auto& ser : plot.series) {
         std::string poly;
@@ -106,9 +154,7 @@ std::string renderSvg(const Plot& plot) {
             if (ser.markers)
                 s += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"{}\" fill=\"{}\" fill-opacity=\"0.8\"/>\n", px, py,
                                  ser.markerRadius, ser.color);
-            if (k < ser.pointLabels.size() && !ser.pointLabels[k].empty())
-                s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"9\" fill=\"#444\">{}</text>\n", px + 5, py - 4,
-                                 escape(ser.pointLabels[k]));
+            if (k < ser.pointLabels.size() && !ser.pointLabels[k].empty()) s += placeLabel(px, py, ser.pointLabels[k]);
         }
         if (ser.line && !poly.empty())
             s += fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"/>\n", poly, ser.color);
