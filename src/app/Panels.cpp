@@ -548,7 +548,16 @@ void Panels::drawDiagnostics(const Context& c) {
     row("simulated time", "%.4f s (frame %d)", frame.status.time, frame.status.frame);
     row("steps this frame", "%d", f.steps);
     row("dt", "%.3g s (min %.3g, max %.3g)", l.dt, f.dtMin, f.dtMax);
-    row("dt criteria", "v %.3g  a %.3g  c %.3g", l.dtVelocity, l.dtAcceleration, l.dtSoundSpeed);
+    row("dt criteria", "v %.3g  a %.3g  c %.3g  nu %.3g", l.dtVelocity, l.dtAcceleration, l.dtSoundSpeed, l.dtViscous);
+    const bool dfsph = l.solver == static_cast<int>(SolverKind::Dfsph);
+    row("pressure solver", "%s", dfsph ? "DFSPH" : "WCSPH");
+    if (dfsph) {
+        const double steps = f.steps > 0 ? static_cast<double>(f.steps) : 1.0;
+        row("solver iterations", "density %d  divergence %d (frame mean %.1f / %.1f)", l.pressureIterations,
+            l.divergenceIterations, static_cast<double>(f.pressureIterations) / steps,
+            static_cast<double>(f.divergenceIterations) / steps);
+        row("solver residual", "%.3g %% mean density error", 100.0 * l.solverResidual);
+    }
     row("density error", "max %.3g  mean %.3g", l.densityErrorMax, l.densityErrorMean);
     row("density error (frame)", "max %.3g", f.densityErrorMaxOverFrame);
     row("max speed", "%.3g m/s", l.maxSpeed);

@@ -80,6 +80,28 @@ struct Box {
     }
 };
 
+// A polyline of many more points than pixel columns (a 1 kHz probe over 6 s) is drawn the same
+// from the first, lowest, highest and last point of each run of points within one column.
+std::vector<std::pair<double, double>> decimated(const std::vector<std::pair<double, double>>& pts) {
+    if (pts.size() < 64) return pts;
+    std::vector<std::pair<double, double>> out;
+    std::size_t k = 0;
+    while (k < pts.size()) {
+        const double column = std::floor(pts[k].first);
+        std::size_t e = k, lo = k, hi = k;
+        while (e < pts.size() && std::floor(pts[e].first) == column) {
+            if (pts[e].second < pts[lo].second) lo = e;
+            if (pts[e].second > pts[hi].second) hi = e;
+            ++e;
+        }
+        std::size_t keep[4] = {k, std::min(lo, hi), std::max(lo, hi), e - 1};
+        for (int a = 0; a < 4; ++a)
+            if (a == 0 || keep[a] != keep[a - 1]) out.push_back(pts[keep[a]]);
+        k = e;
+    }
+    return out;
+}
+
 }  // namespace
 
 std::string renderSvg(const Plot& plot) {
@@ -146,18 +168,21 @@ std::string renderSvg(const Plot& plot) {
     };
     int legend = 0;
     for (const auto& ser : plot.series) {
-        std::string poly;
+        std::vector<std::pair<double, double>> line;
         for (std::size_t k = 0; k < ser.x.size() && k < ser.y.size(); ++k) {
             if (!ax.usable(ser.x[k]) || !ay.usable(ser.y[k])) continue;
             const double px = X(ser.x[k]), py = Y(ser.y[k]);
-            poly += fmt::format("{:.1f},{:.1f} ", px, py);
+            line.emplace_back(px, py);
             if (ser.markers)
                 s += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"{}\" fill=\"{}\" fill-opacity=\"0.8\"/>\n", px, py,
                                  ser.markerRadius, ser.color);
             if (k < ser.pointLabels.size() && !ser.pointLabels[k].empty()) s += placeLabel(px, py, ser.pointLabels[k]);
         }
-        if (ser.line && !poly.empty())
+        if (ser.line && !line.empty()) {
+            std::string poly;
+            for (const auto& [px, py] : decimated(line)) poly += fmt::format("{:.1f},{:.1f} ", px, py);
             s += fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"/>\n", poly, ser.color);
+        }
         const double ly = top + 10 + 18 * legend++;
         s += fmt::format("<rect x=\"{}\" y=\"{:.1f}\" width=\"12\" height=\"12\" fill=\"{}\"/>\n", left + pw + 12, ly - 10, ser.color);
         s += fmt::format("<text x=\"{}\" y=\"{:.1f}\">{}</text>\n", left + pw + 30, ly, escape(ser.label));

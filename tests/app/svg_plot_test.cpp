@@ -2,6 +2,7 @@
 // point labels do not overlap each other.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <regex>
 #include <string>
 #include <vector>
@@ -85,4 +86,29 @@ TEST_CASE("point labels of crowded points do not overlap") {
             overlaps += !(apartX || apartY);
         }
     CHECK(overlaps == 0);
+}
+
+TEST_CASE("a long time series is drawn from a few points per pixel column, its extremes kept") {
+    Plot p;
+    PlotSeries s;
+    s.label = "probe";
+    s.line = true;
+    s.markers = false;
+    for (int k = 0; k < 6000; ++k) {  // 6 s at 1 kHz, with one spike
+        s.x.push_back(k * 0.001);
+        s.y.push_back(k == 3000 ? 10.0 : std::sin(k * 0.01));
+    }
+    p.series = {s};
+    const std::string svg = renderSvg(p);
+    const auto b = svg.find("points=\""), e = svg.find('"', b + 8);
+    REQUIRE(b != std::string::npos);
+    const std::string points = svg.substr(b + 8, e - b - 8);
+    std::vector<double> ys;
+    for (std::size_t at = 0; (at = points.find(',', at)) != std::string::npos; ++at) ys.push_back(std::stod(points.substr(at + 1)));
+    CHECK(ys.size() <= 4 * 480 + 4);  // at most four a column of the 480-pixel-wide plot area
+    CHECK(ys.size() >= 480);
+    // The spike (the highest value: the smallest y in pixels) survives.
+    double top = 1e9;
+    for (double y : ys) top = std::min(top, y);
+    CHECK(top == doctest::Approx(40.0 + (1.0 - (10.0 - (-1.0 - 0.55)) / (10.0 + 0.55 - (-1.0 - 0.55))) * 380.0).epsilon(0.01));
 }
