@@ -178,8 +178,24 @@ int writeReport(const ReportConfig& cfg) {
         p.xLabel = "wall seconds per simulated second";
         p.yLabel = "front RMS error, Z = x/a (after shift)";
         p.logX = true;
-        PlotSeries all{"settings", cost, err, "#1f77b4"};
-        for (const auto& r : rows) all.pointLabels.push_back(r.setting.label);
+        // One marker colour per pressure solver (the scenes' pressure_solver and
+        // summation_density parameters), so the solvers can be told apart along the front.
+        auto value = [](const SweepSetting& st, const std::string& name) {
+            std::string v;
+            for (const auto& [k, val] : st.sets)
+                if (k == name) v = val;
+            return v;
+        };
+        PlotSeries kinds[] = {{"WCSPH, water preset", {}, {}, "#1f77b4"},
+                              {"WCSPH, stabilised (continuity, delta-SPH)", {}, {}, "#ff7f0e"},
+                              {"DFSPH", {}, {}, "#9467bd"}};
+        for (std::size_t k = 0; k < rows.size(); ++k) {
+            const SweepSetting& st = rows[k].setting;
+            const int kind = value(st, "pressure_solver") == "1" ? 2 : value(st, "summation_density") == "0" ? 1 : 0;
+            kinds[kind].x.push_back(cost[k]);
+            kinds[kind].y.push_back(err[k]);
+            kinds[kind].pointLabels.push_back(st.label);
+        }
         PlotSeries pf{"Pareto front", {}, {}, "#d62728", true, true, 6.0};
         for (auto i : front) { pf.x.push_back(cost[i]); pf.y.push_back(err[i]); }
         PlotSeries target{"target 0.05 a", {}, {}, "#2ca02c", true, false};
@@ -189,7 +205,10 @@ int writeReport(const ReportConfig& cfg) {
             target.x = {lo, hi};
             target.y = {kFrontTarget, kFrontTarget};
         }
-        p.series = {pf, all, target};
+        p.series = {pf};
+        for (auto& k : kinds)
+            if (!k.x.empty()) p.series.push_back(std::move(k));
+        p.series.push_back(target);
         writeSvg((out / "speed_vs_error.svg").string(), p);
 
         // The simulated curves (each shifted by its best shift) against the measurements.
