@@ -101,11 +101,11 @@ std::vector<SweepSetting> fullSweep() { return around("20", {"10", "15", "30", "
 
 std::string reportCsv(const std::vector<ReportRow>& rows) {
     std::string s =
-        "setting,particles,steps,wall_s_per_sim_s,front_rms_Z,front_shift_T,front_rms_unshifted_Z,height_rms_H,"
+        "setting,particles,steps,iterations_per_step,wall_s_per_sim_s,front_rms_Z,front_shift_T,front_rms_unshifted_Z,height_rms_H,"
         "density_error_mean,density_error_max,tank_wall_s_per_sim_s,bottom_pressure_error,tank_depth_error,status\n";
     for (const auto& r : rows)
-        s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.setting.label, r.dam.cost.particles,
-                         r.dam.cost.steps, num(r.dam.cost.wallPerSimulatedSecond()), num(r.dam.frontFit.rms),
+        s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.setting.label, r.dam.cost.particles,
+                         r.dam.cost.steps, num(r.dam.cost.iterationsPerStep()), num(r.dam.cost.wallPerSimulatedSecond()), num(r.dam.frontFit.rms),
                          num(r.dam.frontFit.shift), num(r.dam.frontFit.rmsUnshifted), num(r.dam.heightRms),
                          num(r.dam.densityErrorMean), num(r.dam.densityErrorMax), num(r.tank.cost.wallPerSimulatedSecond()),
                          num(r.tank.pressureError()), num(r.tank.depthError()),
@@ -115,12 +115,13 @@ std::string reportCsv(const std::vector<ReportRow>& rows) {
 
 std::string reportMarkdown(const std::vector<ReportRow>& rows) {
     std::string s =
-        "| setting | particles | wall s / sim s | front RMS (Z) | shift (T) | height RMS (H) | mean dens. err % | "
+        "| setting | particles | steps | iter. / step | wall s / sim s | front RMS (Z) | shift (T) | height RMS (H) | mean dens. err % | "
         "max dens. err % | tank wall s / sim s | bottom p err % | tank depth err % | status |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : rows)
-        s += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.setting.label,
-                         r.dam.cost.particles, num(r.dam.cost.wallPerSimulatedSecond(), "{:.3g}"),
+        s += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", r.setting.label,
+                         r.dam.cost.particles, r.dam.cost.steps, num(r.dam.cost.iterationsPerStep(), "{:.2g}"),
+                         num(r.dam.cost.wallPerSimulatedSecond(), "{:.3g}"),
                          num(r.dam.frontFit.rms, "{:.3f}"), num(r.dam.frontFit.shift, "{:.3f}"),
                          num(r.dam.heightRms, "{:.3f}"), pct(r.dam.densityErrorMean), pct(r.dam.densityErrorMax),
                          num(r.tank.cost.wallPerSimulatedSecond(), "{:.3g}"), pct(r.tank.pressureError()),
