@@ -6,10 +6,15 @@
 -- The viscosity is nu plus the water preset's laminar artificial one, alpha h c0 / 8 (h = 2
 -- spacings). At water's viscosity (alpha = 0, nu = 1e-6) the weakly compressible solver needs
 -- its stabilisation (summation = false: the continuity density with density diffusion, and
--- Monaghan's artificial viscosity on approaching pairs); DFSPH needs neither.
+-- Monaghan's artificial viscosity on approaching pairs); DFSPH needs neither. That stabilised
+-- WCSPH also needs half the water preset's Courant factor: at 0.4 (and 0.3) the Martin & Moyce
+-- surge at water's viscosity blows up after it hits the far wall (res 20 and 30); at 0.2 it runs
+-- to the end.
 return function(spacing, c0, g, opts)
   local dfsph = opts.solver == 1
+  local stabilised = not dfsph and not opts.summation
   return {
+    courant_factor = stabilised and 0.2 or nil,
     solver = dfsph and "dfsph" or "wcsph",
     sound_speed = c0,
     viscosity = opts.nu + opts.alpha * 2 * spacing * c0 / 8,

@@ -28,8 +28,10 @@ void checkCoherentSurge(const DamBreakResult& r, const char* solver, double spra
 }  // namespace
 
 TEST_CASE("the Martin & Moyce surge at water's viscosity stays coherent with the stabilised WCSPH") {
+    // Res 24: at 16 the front error of this solver sits at the limit (0.048-0.059 a, depending on
+    // the Courant factor); at 24 it is 0.045 a, and the run goes to the end (no divergence).
     const DamBreakResult r = runDamBreak(validationScene("dam_break_martin_moyce.lua"),
-                                         {{"resolution", "16"}, {"kinematic_viscosity", "1e-6"}, {"viscosity_alpha", "0"},
+                                         {{"resolution", "24"}, {"kinematic_viscosity", "1e-6"}, {"viscosity_alpha", "0"},
                                           {"summation_density", "0"}, {"monaghan_alpha", "0.1"}});
     checkCoherentSurge(r, "wcsph", 0.01);
 }
