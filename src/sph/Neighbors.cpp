@@ -21,34 +21,21 @@ const std::vector<std::uint32_t>* NeighborSearch::build(GridKind kind, const std
     return &sorted_.order();
 }
 
-void NeighborSearch::finishBuild(const std::vector<glm::vec3>& position, bool withLists) {
+void NeighborSearch::finishBuild(const float* xs, const float* ys, const float* zs, std::size_t n, bool withLists) {
     if (kind_ == GridKind::Hash || !withLists) return;
     // Lists from the sorted grid's ranges in one pass (buildCsr), the candidates tested kLanes
-    // at a time: the scalar count-then-fill passes were 18 % of a DFSPH step on the water dam
-    // break. Each list is in index order, the same for any thread count.
-    const std::size_t n = position.size();
+    // at a time (a group may run into the padding past the last particle): the scalar
+    // count-then-fill passes were 18 % of a DFSPH step on the water dam break. Each list is in
+    // index order, the same for any thread count.
     const float h2 = h_ * h_;
-    // The candidates are tested kLanes at a time from coordinate arrays padded past the end
-    // (a candidate group may run beyond the last particle).
-    const std::size_t padded = n + simd::kLanes;
-    xs_.resize(padded);
-    ys_.resize(padded);
-    zs_.resize(padded);
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < padded; ++i) {
-        const bool real = i < n;
-        xs_[i] = real ? position[i].x : 1e18f;
-        ys_[i] = real ? position[i].y : 1e18f;
-        zs_[i] = real ? position[i].z : 1e18f;
-    }
     using simd::vf;
     const vf H2 = simd::splat(h2);
     buildCsr(n, start_, list_, buffers_, count_, [&](std::size_t i, std::vector<std::uint32_t>& out) {
-        const vf x = simd::splat(xs_[i]), y = simd::splat(ys_[i]), z = simd::splat(zs_[i]);
+        const vf x = simd::splat(xs[i]), y = simd::splat(ys[i]), z = simd::splat(zs[i]);
         const auto self = static_cast<std::uint32_t>(i);
-        sorted_.forEachRange(position[i], [&](std::uint32_t rb, std::uint32_t re) {
+        sorted_.forEachRange(glm::vec3(xs[i], ys[i], zs[i]), [&](std::uint32_t rb, std::uint32_t re) {
             for (std::uint32_t k = rb; k < re; k += simd::kLanes) {
-                const vf dx = x - simd::load(&xs_[k]), dy = y - simd::load(&ys_[k]), dz = z - simd::load(&zs_[k]);
+                const vf dx = x - simd::load(xs + k), dy = y - simd::load(ys + k), dz = z - simd::load(zs + k);
                 unsigned m = simd::bits((dx * dx + dy * dy + dz * dz) < H2) &
                              simd::bits(simd::firstLanes(static_cast<std::ptrdiff_t>(re - k)));
                 if (self >= k && self < k + simd::kLanes) m &= ~(1u << (self - k));
@@ -65,7 +52,6 @@ void NeighborSearch::finishBuild(const std::vector<glm::vec3>& position, bool wi
 std::size_t NeighborSearch::memoryBytes() const {
     std::size_t bytes = (start_.capacity() + list_.capacity() + count_.capacity()) * sizeof(std::uint32_t);
     for (const auto& b : buffers_) bytes += b.capacity() * sizeof(std::uint32_t);
-    bytes += (xs_.capacity() + ys_.capacity() + zs_.capacity()) * sizeof(float);
     return bytes + (kind_ == GridKind::Hash ? hash_.memoryBytes() : sorted_.memoryBytes());
 }
 

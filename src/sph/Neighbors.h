@@ -43,9 +43,10 @@ public:
     // finishBuild); for the hash grid the order is empty.
     const std::vector<std::uint32_t>* build(GridKind kind, const std::vector<glm::vec3>& position, float h);
     // After the permutation: builds the per-step neighbour lists when asked (withLists), from
-    // the sorted positions. The hash grid always has lists. n = particles, padding = index of
-    // the padding particle (n).
-    void finishBuild(const std::vector<glm::vec3>& position, bool withLists);
+    // the sorted positions of the n particles as flat arrays padded with simd::kLanes far-away
+    // entries (SimData's pair arrays). The hash grid always has lists. Lists are padded with
+    // the index n (the padding particle).
+    void finishBuild(const float* x, const float* y, const float* z, std::size_t n, bool withLists);
 
     // Whether spans include the particle itself (ranges do, lists do not).
     bool spansIncludeSelf() const { return !hasLists(); }
@@ -103,7 +104,6 @@ private:
     std::vector<std::uint32_t> start_, list_;  // CSR lists of the sorted grid, padded
     std::vector<std::uint32_t> count_;
     std::vector<std::vector<std::uint32_t>> buffers_;  // per thread, while building lists
-    std::vector<float> xs_, ys_, zs_;                  // the positions, padded, while building lists
 };
 
 }  // namespace sph

@@ -122,7 +122,6 @@ StepStats Solver::step(double maxDt) {
             ? (model_.params.boundaryDistance > 0 ? model_.params.boundaryDistance : 0.5 * model_.kernels.h)
             : 0.0));
     contacts_.build(solids_, data_.particles.position, data_.particles.kind, contactRange);  // 3.
-    gatherPairData(model_, data_);
     const StepContext c = context();
     const double dt = pressure_->advance(c, maxDt, s);                // 4.
     data_.time += dt;

@@ -15,7 +15,8 @@ void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withList
         for (std::size_t k = 0; k < order->size() && identity; ++k) identity = (*order)[k] == k;
         if (!identity) d.particles.permute(*order, scratch);
     }
-    nb.finishBuild(d.particles.position, withLists);
+    gatherPairData(m, d);
+    nb.finishBuild(d.px.data(), d.py.data(), d.pz.data(), d.particles.size(), withLists);
 }
 
 void gatherPairData(const Model& m, SimData& d) {

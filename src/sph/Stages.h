@@ -1,6 +1,7 @@
 // The stages every pressure solver shares, as free functions of (model, data, neighbours).
 // In order of execution within a step (Solver.h lists the whole step):
-//   findNeighbors      rebuild the grid; the sorted grid re-orders every particle array
+//   findNeighbors      rebuild the grid; the sorted grid re-orders every particle array; then
+//                      gatherPairData and, when asked, the neighbour lists (from those copies)
 //   gatherPairData     flat, padded copies of positions, velocities and masses for the sums
 //   densitySum         sum_j m_j W_poly6 and the neighbour count, over the spans
 //   timeStepCriteria   dt = C * min(criteria), capped

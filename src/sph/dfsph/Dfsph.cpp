@@ -161,6 +161,8 @@ private:
     // v_i -= dt (sum_j m_j (k_i + k_j) grad W_ij + k_i b_walls_i) with k in data.pterm, and
     // total_ += k.
     void applyPressure(const StepContext& c, double dt);
+    // Applies the warm start of a solve (see the definition); true if it applied any.
+    bool warmStart(const StepContext& c, double dt, const std::vector<float>& last, float scale);
     int divergenceSolve(const StepContext& c, double dt);
     int densitySolve(const StepContext& c, double dt, double& residual);
     void nonPressureForces(const StepContext& c);
@@ -285,6 +287,24 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
     });
 }
 
+bool Dfsph::warmStart(const StepContext& c, double dt, const std::vector<float>& last, float scale) {
+    // total_ restarts; where the source (rate_) is positive and the last step's k is not zero,
+    // k = scale * last is applied first. Without any, pterm keeps the source's own k.
+    SimData& d = c.data;
+    const std::size_t n = d.particles.size();
+    int warm = 0;
+#pragma omp parallel for schedule(static) reduction(| : warm)
+    for (std::size_t i = 0; i < n; ++i) {
+        total_[i] = 0.0f;
+        if (!d.particles.kind[i] && rate_[i] > 0.0f && last[i] != 0.0f) warm = 1;
+    }
+    if (!warm) return false;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) d.pterm[i] = (!d.particles.kind[i] && rate_[i] > 0.0f) ? scale * last[i] : 0.0f;
+    applyPressure(c, dt);
+    return true;
+}
+
 int Dfsph::divergenceSolve(const StepContext& c, double dt) {
     // BK17 algorithm 2: k^v_i = (D rho_i / Dt) / (dt denominator), compressions only, and only
     // for particles with enough neighbours (a free-surface particle's deficient neighbourhood
@@ -303,21 +323,7 @@ int Dfsph::divergenceSolve(const StepContext& c, double dt) {
     rates();
     // Warm start: half of the last step's k^v, where the fluid is compressing (as SPlisHSPlasH).
     auto& kv = d.particles.kappaV;
-    int warm = 0;
-#pragma omp parallel for schedule(static) reduction(| : warm)
-    for (std::size_t i = 0; i < n; ++i) {
-        total_[i] = 0.0f;
-        if (d.particles.kind[i] || !(rate_[i] > 0.0f) || kv[i] == 0.0f) continue;
-        d.pterm[i] = 0.5f * kv[i];  // replaces this particle's first k: the rates follow it
-        warm = 1;
-    }
-    if (warm) {
-#pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < n; ++i)
-            if (!(rate_[i] > 0.0f) || kv[i] == 0.0f) d.pterm[i] = 0.0f;  // only the warm start
-        applyPressure(c, dt);
-        rates();
-    }
+    if (warmStart(c, dt, kv, 0.5f)) rates();
     const double tolerance = m.params.dfsphDivergenceTolerance * 0.01 * m.rho0() / dt;
     int it = 0;
     while (it < m.params.dfsphMaxIterations) {
@@ -347,21 +353,9 @@ int Dfsph::densitySolve(const StepContext& c, double dt, double& residual) {
         });
     };
     excess();
+    // Warm start: the last step's k where the fluid is compressed.
     auto& kappa = d.particles.kappa;
-    int warm = 0;
-#pragma omp parallel for schedule(static) reduction(| : warm)
-    for (std::size_t i = 0; i < n; ++i) {
-        total_[i] = 0.0f;
-        if (!d.particles.kind[i] && rate_[i] > 0.0f && kappa[i] != 0.0f) warm = 1;
-    }
-    if (warm) {
-        // Warm start: the last step's k where the fluid is compressed.
-#pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < n; ++i)
-            d.pterm[i] = (!d.particles.kind[i] && rate_[i] > 0.0f) ? kappa[i] : 0.0f;
-        applyPressure(c, dt);
-        excess();
-    }
+    if (warmStart(c, dt, kappa, 1.0f)) excess();
     const double tolerance = m.params.dfsphDensityTolerance * 0.01 * rho0;
     int it = 0;
     double err = meanOverFluid(d, rate_);
