@@ -2,9 +2,9 @@
 // and its velocity there. Every stage sees a solid only through these contacts, so planes, and
 // later shaped and meshed solids, are one code path:
 //   - the fluid treats a solid as locally a half-space at the contact distance (the wall
-//     weights of Harada et al. 2007): its share of a particle's kernel (density), the push of
-//     the mirrored fluid (pressure) and the wall viscosity come from the WallIntegrals tables of
-//     that distance;
+//     weights of Harada et al. 2007), or a ball where the contact carries a mean curvature: its
+//     share of a particle's kernel (density), the push of the mirrored fluid (pressure) and the
+//     wall viscosity come from the WallIntegrals tables of that distance and curvature;
 //   - a fluid particle that ends a step at a negative distance is moved out along the normal
 //     and its velocity relative to the solid bounced.
 // The contacts of each fluid particle within h are gathered once per step (BoundaryContacts)
@@ -36,6 +36,7 @@ struct BoundaryContact {
     glm::vec3 normal{0.0f, 1.0f, 0.0f};                        // unit, out of the solid
     glm::vec3 velocity{0.0f};                                  // of the solid at the point
     std::int32_t body = -1;                                    // obstacle index; -1: static
+    float curvature = 0.0f;                                    // mean, 1/m (0: planes)
 };
 
 // A solid the fluid cannot enter.

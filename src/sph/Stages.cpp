@@ -105,7 +105,7 @@ void densitySumObstacles(const Model& m, SimData& d, const NeighborSearch& nb) {
 
 float insideFraction(const Model& m, const BoundaryContacts& c, std::size_t i) {
     float inside = 1.0f;
-    for (const BoundaryContact* k = c.begin(i); k != c.end(i); ++k) inside *= 1.0f - m.walls.density(k->distance);
+    for (const BoundaryContact* k = c.begin(i); k != c.end(i); ++k) inside *= 1.0f - m.walls.density(k->distance, k->curvature);
     return std::max(inside, 0.125f);
 }
 

@@ -50,6 +50,48 @@ const UnitTables& unitTables() {
     return tables;
 }
 
+// The same integrals (h = 1) over a ball of radius R = 1/u, for a point at distance d from its
+// surface: over the kernel's spheres of radius s about the point, the part inside the ball is
+// a cap of half-angle t about the direction to the centre, cos t = c = (r^2 + s^2 - R^2) / (2 r s)
+// with r = R + d (c = d / s for a plane, u = 0). Over the cap, the area is 2 pi s^2 (1 - c) and
+// the normal component of the direction from the solid integrates to pi s^2 (1 - c^2). Row
+// u = 0 (the plane) is UnitTables'.
+std::array<WallIntegrals::CurvedTable, WallIntegrals::kIntegrals> makeCurvedTables() {
+    constexpr int n = WallIntegrals::kSamples, nu = WallIntegrals::kCurvatureSamples;
+    const double pi = 3.14159265358979323846;
+    const double poly6 = 315.0 / (64.0 * pi), spiky = 45.0 / pi, visc = 45.0 / pi;
+    std::array<WallIntegrals::CurvedTable, WallIntegrals::kIntegrals> t{};
+    constexpr int ns = 512;  // midpoint rule in s over [d, 1]: 1e-5 relative
+    for (int j = 1; j <= nu; ++j) {
+        const double u = WallIntegrals::kMaxCurvature * j / nu;
+        for (int k = 0; k <= n; ++k) {
+            const double d = static_cast<double>(k) / n, ds = (1.0 - d) / ns;
+            double sum[WallIntegrals::kIntegrals] = {};
+            for (int a = 0; a < ns; ++a) {
+                const double s = d + (a + 0.5) * ds;
+                // cos t with numerator and denominator multiplied by u (finite as R grows).
+                const double c = std::clamp((d * (2.0 + d * u) + s * s * u) / (2.0 * s * (1.0 + d * u)), -1.0, 1.0);
+                const double s2 = s * s, area = 2.0 * pi * s2 * (1.0 - c), w = 1.0 - s2;
+                const double dw = spiky * (1.0 - s) * (1.0 - s);  // |W'_spiky(s)|
+                sum[WallIntegrals::kDensity] += poly6 * w * w * w * area;
+                sum[WallIntegrals::kGradient] += dw * pi * s2 * (1.0 - c * c);
+                sum[WallIntegrals::kLaplacian] += visc * (1.0 - s) * area;
+            }
+            for (int i = 0; i < WallIntegrals::kIntegrals; ++i) t[i][j][k] = static_cast<float>(sum[i] * ds);
+        }
+    }
+    const UnitTables& plane = unitTables();
+    t[WallIntegrals::kDensity][0] = plane.density;
+    t[WallIntegrals::kGradient][0] = plane.gradient;
+    t[WallIntegrals::kLaplacian][0] = plane.laplacian;
+    return t;
+}
+
+const std::array<WallIntegrals::CurvedTable, WallIntegrals::kIntegrals>& curvedTables() {
+    static const std::array<WallIntegrals::CurvedTable, WallIntegrals::kIntegrals> tables = makeCurvedTables();
+    return tables;
+}
+
 }  // namespace
 
 float WallIntegrals::calibrate(float spacing) {
@@ -85,6 +127,7 @@ void WallIntegrals::setRadius(float h) {
     invStep_ = kSamples / h;
     const UnitTables& u = unitTables();
     static_assert(UnitTables::n == kSamples);
+    curved_ = &curvedTables();
     for (int k = 0; k <= kSamples; ++k) {
         densityTable_[k] = u.density[k];
         gradientTable_[k] = u.gradient[k] / h;

@@ -23,8 +23,18 @@
 // same idea). The paper's repulsive force (boundary_repulsion) remains available on top.
 //
 // Both integrals depend only on d/h; they are tabulated once per smoothing radius.
+//
+// A curved solid covers less of the kernel than its tangent half-space: at a quarter of h from
+// a sphere of radius 3h, 13 % less of the density share and 8 % less of the push. Taken as
+// flat, a sphere's fluid reads too dense next to it and is held too far off. A contact that
+// carries the mean curvature H of its surface (Boundary.h) is looked up in a second set of
+// tables: the same integrals over a ball of radius 1/H, exact for a sphere and right to first
+// order in H for a cylinder's side (only the mean curvature enters at that order), tabulated in
+// d/h and H h <= 2. A fixed sphere of radius 6 spacings in a resting tank felt 1.17 x its
+// buoyancy taken as flat, 1.08 x with these (the README's Accuracy section has the rest).
 #pragma once
 
+#include <algorithm>
 #include <array>
 
 namespace sph {
@@ -39,15 +49,28 @@ public:
     // a large spurious pressure at every wall. Returns the factor applied.
     float calibrate(float spacing);
 
-    // Fraction of the Poly6 kernel's mass beyond a plane at distance d (0.5 at d = 0, 0 for d >= h).
-    float density(float d) const { return scale_ * lookup(densityTable_, d); }
+    // Fraction of the Poly6 kernel's mass beyond a plane at distance d (0.5 at d = 0, 0 for d >= h),
+    // or, for a mean curvature H > 0 (1/m), inside a ball of radius 1/H at distance d.
+    float density(float d, float H = 0.0f) const {
+        return scale_ * (H > 0.0f ? curved(kDensity, d, H) : lookup(densityTable_, d));
+    }
     // Spiky-gradient integral beyond the plane, along the plane's normal (1/m units).
-    float gradient(float d) const { return scale_ * lookup(gradientTable_, d); }
+    float gradient(float d, float H = 0.0f) const {
+        return scale_ * (H > 0.0f ? curved(kGradient, d, H) / h_ : lookup(gradientTable_, d));
+    }
     // Viscosity-kernel Laplacian integral beyond the plane (1/m^2 units).
-    float laplacian(float d) const { return lookup(laplacianTable_, d); }
+    float laplacian(float d, float H = 0.0f) const {
+        return H > 0.0f ? curved(kLaplacian, d, H) / (h_ * h_) : lookup(laplacianTable_, d);
+    }
+
+    static constexpr int kSamples = 256;
+    static constexpr int kCurvatureSamples = 32;
+    static constexpr float kMaxCurvature = 2.0f;  // H h: a ball of radius h / 2
+    enum Integral { kDensity, kGradient, kLaplacian, kIntegrals };
+    // The unit tables (h = 1) of one integral over a ball: [curvature sample][distance sample].
+    using CurvedTable = std::array<std::array<float, kSamples + 1>, kCurvatureSamples + 1>;
 
 private:
-    static constexpr int kSamples = 256;
     float lookup(const std::array<float, kSamples + 1>& t, float d) const {
         if (d >= h_) return 0.0f;
         const float q = (d > 0.0f ? d : 0.0f) * invStep_;
@@ -56,6 +79,19 @@ private:
         const float f = q - static_cast<float>(k);
         return t[k] + f * (t[k + 1] - t[k]);
     }
+    // The unit-h table of integral i at distance d and curvature H > 0, bilinear.
+    float curved(Integral i, float d, float H) const {
+        if (d >= h_) return 0.0f;
+        const float q = std::min((d > 0.0f ? d : 0.0f) * invStep_, static_cast<float>(kSamples));
+        const float u = std::clamp(H * h_, 0.0f, kMaxCurvature) * (kCurvatureSamples / kMaxCurvature);
+        const int k = std::min(static_cast<int>(q), kSamples - 1), j = std::min(static_cast<int>(u), kCurvatureSamples - 1);
+        const float fq = q - static_cast<float>(k), fu = u - static_cast<float>(j);
+        const CurvedTable& t = (*curved_)[i];
+        const float a = t[j][k] + fq * (t[j][k + 1] - t[j][k]);
+        const float b = t[j + 1][k] + fq * (t[j + 1][k + 1] - t[j + 1][k]);
+        return a + fu * (b - a);
+    }
+    const std::array<CurvedTable, kIntegrals>* curved_ = nullptr;  // shared by every instance
     float h_ = 0.0f, invStep_ = 0.0f, scale_ = 1.0f;
     std::array<float, kSamples + 1> densityTable_{}, gradientTable_{}, laplacianTable_{};
 };

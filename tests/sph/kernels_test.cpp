@@ -89,3 +89,49 @@ TEST_CASE("wall integrals: half the kernel beyond a plane at contact, none beyon
     // Laplacian integral at contact: half of int 45/(pi h^6) (h - r) dV = 7.5 / h^2.
     CHECK(w.laplacian(0.0f) == doctest::Approx(7.5 / (0.2 * 0.2)).epsilon(1e-3));
 }
+
+namespace {
+// The three wall integrals over a ball of radius R, seen from a point at distance d from its
+// surface, by a plain lattice sum over the kernel's support (an independent check of the
+// tables' cap formula).
+struct BallIntegrals { double density = 0, gradient = 0, laplacian = 0; };
+BallIntegrals ballByLattice(double h, double R, double d) {
+    const double pi = 3.14159265358979323846;
+    const int n = 90;
+    const double step = h / n, dv = step * step * step, h2 = h * h;
+    const glm::dvec3 x(0.0, 0.0, R + d);  // the ball is centred on the origin
+    BallIntegrals b;
+    for (int i = -n; i < n; ++i)
+        for (int j = -n; j < n; ++j)
+            for (int k = -n; k < n; ++k) {
+                const glm::dvec3 off((i + 0.5) * step, (j + 0.5) * step, (k + 0.5) * step);
+                const double r2 = glm::dot(off, off);
+                if (r2 >= h2 || glm::length(x + off) > R) continue;
+                const double r = std::sqrt(r2);
+                b.density += 315.0 / (64.0 * pi * std::pow(h, 9)) * std::pow(h2 - r2, 3) * dv;
+                // |W'_spiky| times the normal (z) component of the direction from the solid point.
+                b.gradient += 45.0 / (pi * std::pow(h, 6)) * (h - r) * (h - r) * (-off.z / r) * dv;
+                b.laplacian += 45.0 / (pi * std::pow(h, 6)) * (h - r) * dv;
+            }
+    return b;
+}
+}  // namespace
+
+TEST_CASE("wall integrals of a curved solid: a ball's share of the kernel, less than its tangent plane's") {
+    const float h = 0.2f;
+    sph::WallIntegrals w(h);
+    for (const double R : {0.6, 0.2, 0.12}) {  // 3 h, h and 0.6 h
+        for (const double d : {0.0, 0.05, 0.1}) {
+            const BallIntegrals b = ballByLattice(h, R, d);
+            const float H = static_cast<float>(1.0 / R);
+            INFO("R = " << R << ", d = " << d);
+            CHECK(w.density(float(d), H) == doctest::Approx(b.density).epsilon(0.01));
+            CHECK(w.gradient(float(d), H) == doctest::Approx(b.gradient).epsilon(0.01));
+            CHECK(w.laplacian(float(d), H) == doctest::Approx(b.laplacian).epsilon(0.01));
+            CHECK(w.density(float(d), H) < w.density(float(d)));
+        }
+    }
+    // A ball much larger than h is its tangent plane.
+    CHECK(w.density(0.05f, 1e-3f) == doctest::Approx(w.density(0.05f)).epsilon(1e-3));
+    CHECK(w.gradient(0.05f, 1e-3f) == doctest::Approx(w.gradient(0.05f)).epsilon(1e-3));
+}

@@ -208,3 +208,34 @@ TEST_CASE("hot reload adds, reshapes and removes shapes and keeps the fluid; a n
     next.push_back(gate);
     CHECK_THROWS_WITH_AS(solver.setObstacleMotions(next), doctest::Contains("box obstacles"), SceneError);
 }
+
+TEST_CASE("a fixed sphere in a resting tank feels its buoyancy, its curvature included") {
+    // A sphere of radius 4 spacings held at mid-depth in a 0.3 m tank of water, made viscous so
+    // that the tank settles within a second (buoyancy at rest does not depend on viscosity). The
+    // fluid's force on it, averaged over 0.6-1.2 s, against rho0 g V. Measured 1.085-1.09 (and
+    // 1.07-1.09 at 4-8 spacings across the radius); with the curvature left out of the wall
+    // terms (flat tables) 1.17 at 6 spacings. The 2 % the issue asks for is not met (README,
+    // Accuracy): this bounds the error at 12 %.
+    const double s = 0.015;
+    const float W = 0.3f, D = 0.3f, R = 0.06f;
+    const double vmax = 2.0 * std::sqrt(9.81 * D);
+    SceneDesc sc = test::blockInBox({0.0f, 0.0f, 0.0f}, glm::vec3(W, D, W) + float(1e-3 * s), s, {W, D + 0.1f, W}, "water", vmax);
+    sc.params.threads = 1;
+    sc.params.useBoundaryRepulsion = 0;
+    sc.params.viscosity = 2.0 * 2.0 * s * sc.params.soundSpeed / 8.0;  // nu = alpha h c0 / 8, alpha = 2
+    auto sphere = std::make_shared<shapes::Sphere>(R);
+    sc.obstacles.push_back(shaped("ball", sphere, {0.5f * W, 0.5f * D, 0.5f * W}));
+    Solver solver(sc);
+    double sum = 0.0;
+    int n = 0;
+    for (int f = 1; f <= 60; ++f) {
+        const FrameStats st = solver.advanceTo(f / 50.0);
+        REQUIRE(!solver.divergence(st.last));
+        if (f > 30) { sum += solver.obstacleForces()[0].y; ++n; }
+    }
+    const double buoyancy = sc.params.restDensity * 9.81 * sphere->volume();
+    const double ratio = sum / n / buoyancy;
+    MESSAGE("sphere: " << solver.fluidCount() << " fluid particles, force " << sum / n << " N against rho0 g V = " << buoyancy << " N (" << ratio << " x)");
+    CHECK(ratio > 0.95);
+    CHECK(ratio < 1.12);
+}

@@ -270,3 +270,18 @@ TEST_CASE("the distance grid of a curved mesh and a thin plate") {
     // A grid too fine for the mesh is refused with a way out.
     CHECK_THROWS_WITH_AS(MeshShape(torus, 1e-4f, 0.0f), doctest::Contains("give a coarser cell"), MeshError);
 }
+
+TEST_CASE("analytic shapes report the mean curvature of their nearest surface") {
+    using namespace sph::shapes;
+    const Sphere ball(0.2f);
+    CHECK(ball.sample({0.5f, 0.0f, 0.0f}).curvature == doctest::Approx(5.0f));
+    const Capsule capsule(0.1f, 0.3f);
+    CHECK(capsule.sample({0.3f, 0.0f, 0.0f}).curvature == doctest::Approx(5.0f));   // the side: 1 / (2 r)
+    CHECK(capsule.sample({0.0f, 0.6f, 0.0f}).curvature == doctest::Approx(10.0f));  // a cap: 1 / r
+    const Cylinder cylinder(0.1f, 0.3f);
+    CHECK(cylinder.sample({0.2f, 0.0f, 0.0f}).curvature == doctest::Approx(5.0f));
+    CHECK(cylinder.sample({0.0f, 0.5f, 0.0f}).curvature == 0.0f);  // flat cap
+    CHECK(cylinder.sample({0.2f, 0.5f, 0.0f}).curvature == 0.0f);  // the rim, an edge: flat
+    const Cuboid box(glm::vec3(0.1f));
+    CHECK(box.sample({0.3f, 0.0f, 0.0f}).curvature == 0.0f);
+}

@@ -244,7 +244,7 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
         glm::vec3 bWalls(0.0f);
         float flux = 0.0f;
         for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k) {
-            const glm::vec3 g = -rho0 * m.walls.gradient(k->distance) * k->normal;
+            const glm::vec3 g = -rho0 * m.walls.gradient(k->distance, k->curvature) * k->normal;
             bWalls += g;
             flux += glm::dot(k->velocity, g);
         }
@@ -392,7 +392,7 @@ void Dfsph::nonPressureForces(const StepContext& c) {
                                     [&](const auto& s) { viscositySpan(a, p, H, H2, s, ax, ay, az, count); });
             acc += nu * K.viscLapCoef * glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az));
             for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k)
-                acc -= 2.0f * nu * glm::dot(vi - k->velocity, k->normal) * m.walls.laplacian(k->distance) * k->normal;
+                acc -= 2.0f * nu * glm::dot(vi - k->velocity, k->normal) * m.walls.laplacian(k->distance, k->curvature) * k->normal;
         }
         d.particles.acceleration[i] = acc;
         (void)self;

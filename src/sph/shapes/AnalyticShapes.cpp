@@ -56,7 +56,7 @@ Sphere::Sphere(float radius) : r_(radius) {
 
 ShapeSample Sphere::sample(const glm::vec3& p) const {
     const float len = glm::length(p);
-    return {len - r_, safeNormalize(p, glm::vec3(0.0f, 1.0f, 0.0f))};
+    return {len - r_, safeNormalize(p, glm::vec3(0.0f, 1.0f, 0.0f)), 1.0f / r_};
 }
 
 Bounds Sphere::localBounds() const { return {glm::vec3(-r_), glm::vec3(r_)}; }
@@ -87,7 +87,8 @@ Capsule::Capsule(float radius, float halfLength) : r_(radius), l_(halfLength) {
 ShapeSample Capsule::sample(const glm::vec3& p) const {
     const glm::vec3 q = p - glm::vec3(0.0f, std::clamp(p.y, -l_, l_), 0.0f);
     const float len = glm::length(q);
-    return {len - r_, safeNormalize(q, glm::vec3(1.0f, 0.0f, 0.0f))};
+    // The caps are half spheres, the middle a cylinder.
+    return {len - r_, safeNormalize(q, glm::vec3(1.0f, 0.0f, 0.0f)), (std::abs(p.y) > l_ ? 1.0f : 0.5f) / r_};
 }
 
 Bounds Capsule::localBounds() const { return {glm::vec3(-r_, -l_ - r_, -r_), glm::vec3(r_, l_ + r_, r_)}; }
@@ -129,10 +130,10 @@ ShapeSample Cylinder::sample(const glm::vec3& p) const {
     const float dr = rho - r_, dy = std::abs(p.y) - l_;
     if (dr > 0.0f && dy > 0.0f) {  // beyond the rim: nearest point is on the circle edge
         const float len = std::sqrt(dr * dr + dy * dy);
-        return {len, (dr * radial + dy * axial) / len};
+        return {len, (dr * radial + dy * axial) / len};  // an edge: treated as flat
     }
-    if (dr > 0.0f || dy > 0.0f) return dr > dy ? ShapeSample{dr, radial} : ShapeSample{dy, axial};
-    return dr > dy ? ShapeSample{dr, radial} : ShapeSample{dy, axial};  // inside: nearest face
+    // Outside or inside, the nearest face: the side (curved) or a cap (flat).
+    return dr > dy ? ShapeSample{dr, radial, 0.5f / r_} : ShapeSample{dy, axial};
 }
 
 Bounds Cylinder::localBounds() const { return {glm::vec3(-r_, -l_, -r_), glm::vec3(r_, l_, r_)}; }

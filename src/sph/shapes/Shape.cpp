@@ -13,6 +13,7 @@ Contact contactAt(const Shape& shape, const RigidPose& pose, const glm::vec3& x)
     c.distance = s.distance;
     c.normal = pose.directionToWorld(s.normal);
     c.velocity = pose.velocityAt(x);
+    c.curvature = s.curvature;
     return c;
 }
 

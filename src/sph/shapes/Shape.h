@@ -22,6 +22,10 @@ namespace sph::shapes {
 struct ShapeSample {
     float distance = 0.0f;
     glm::vec3 normal{0.0f, 1.0f, 0.0f};
+    // Mean curvature (1/m, half the sum of the principal curvatures) of the surface at the
+    // nearest point, where the shape knows it: 1/r on a sphere, 1/(2r) on a cylinder's side,
+    // 0 on flat faces, at edges and for meshes. The fluid's wall terms use it (WallIntegrals.h).
+    float curvature = 0.0f;
 };
 
 // Triangles to draw, in the shape's frame: counter-clockwise seen from outside, with a normal
@@ -53,6 +57,7 @@ struct Contact {
     float distance = 0.0f;
     glm::vec3 normal{0.0f, 1.0f, 0.0f};  // world, unit, out of the solid
     glm::vec3 velocity{0.0f};            // of the solid at x
+    float curvature = 0.0f;              // ShapeSample::curvature
 };
 
 // The shape placed by pose, seen from world point x.

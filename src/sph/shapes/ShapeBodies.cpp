@@ -21,7 +21,7 @@ void ShapeBoundary::setPose(const shapes::RigidPose& pose) {
 
 BoundaryContact ShapeBoundary::contact(const glm::vec3& x) const {
     const shapes::Contact c = shapes::contactAt(*shape_, pose_, x);
-    return {c.distance, c.normal, c.velocity, body_};
+    return {c.distance, c.normal, c.velocity, body_, c.curvature};
 }
 
 void ShapeBodies::build(const std::vector<ObstacleDesc>& obstacles) {
@@ -106,8 +106,8 @@ void ShapeBodies::addForces(const Model& m, SimData& data, const BoundaryContact
         const float Pi = data.particles.pressure[i], rhoi = data.particles.density[i], mi = data.particles.mass[i];
         for (const BoundaryContact* k = contacts.begin(i); k != contacts.end(i); ++k) {
             if (k->body < 0 || static_cast<std::size_t>(k->body) >= nObstacles) continue;
-            float push = Pi > 0.0f && rhoi > 0.0f ? (symmetric ? 2.0f : 1.0f) * Pi / rhoi * m.walls.gradient(k->distance) : 0.0f;
-            push -= 2.0f * nu * glm::dot(v[i] - k->velocity, k->normal) * m.walls.laplacian(k->distance);
+            float push = Pi > 0.0f && rhoi > 0.0f ? (symmetric ? 2.0f : 1.0f) * Pi / rhoi * m.walls.gradient(k->distance, k->curvature) : 0.0f;
+            push -= 2.0f * nu * glm::dot(v[i] - k->velocity, k->normal) * m.walls.laplacian(k->distance, k->curvature);
             const glm::dvec3 f = -static_cast<double>(mi * push) * glm::dvec3(k->normal);
             data.obstacleForces[k->body] += f;
             const glm::dvec3 r = glm::dvec3(x[i]) - glm::dvec3(data.obstaclePoses[k->body].position);

@@ -200,8 +200,8 @@ glm::vec3 Wcsph::finishAcceleration(const StepContext& c, std::size_t i, const g
         // The mirrored pair: (P_i + P_i) / (2 rho_i) per volume for the paper's form, 2 P_i / rho_i
         // for the symmetric one. The mirrored fluid moves with the solid along it and against
         // the particle across it (free slip), so only the normal relative velocity is damped.
-        float push = Pi > 0.0f ? (symmetric ? 2.0f : 1.0f) * Pi / rhoi * m.walls.gradient(dist) : 0.0f;
-        push -= 2.0f * nu * glm::dot(vi - k->velocity, k->normal) * m.walls.laplacian(dist);
+        float push = Pi > 0.0f ? (symmetric ? 2.0f : 1.0f) * Pi / rhoi * m.walls.gradient(dist, k->curvature) : 0.0f;
+        push -= 2.0f * nu * glm::dot(vi - k->velocity, k->normal) * m.walls.laplacian(dist, k->curvature);
         // The paper's extra repulsion (section 4.4): grows quadratically from 0 at distance d0 to
         // A at contact.
         if (repulsion > 0.0f && dist < range) {
@@ -260,7 +260,7 @@ void Wcsph::computeForces(const StepContext& c) {
             float wall = 0.0f;
             const glm::vec3 vi = d.particles.velocity[i];
             for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k)
-                wall -= 2.0f * a.rho[i] * m.walls.gradient(k->distance) * glm::dot(vi - k->velocity, k->normal);
+                wall -= 2.0f * a.rho[i] * m.walls.gradient(k->distance, k->curvature) * glm::dot(vi - k->velocity, k->normal);
             drho_[i] = coef * simd::sum(acc.drho) + diffusion * simd::sum(acc.diffusion) + wall;
             d.neighborCount[i] = simd::sum(acc.count) - selfCount;
         }
