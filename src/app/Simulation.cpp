@@ -392,6 +392,7 @@ void Simulation::reset(const script::Overrides& sceneParams) {
 FrameStats Simulation::advanceFrame(const std::function<void()>& betweenSteps) {
     const double frameEnd = (frame_ + 1) / fps_;
     long long steps = 0;
+    solver_->setObstacleForcesEveryStep(probes_ && probes_->hasForceProbe());
     // Probes sample at step ends: before each step (the end of the previous one) and at the end
     // of the frame; a time already sampled is not sampled again.
     FrameStats f = solver_->advanceTo(frameEnd, [&] {

@@ -328,6 +328,12 @@ void ProbeRecorder::update(std::vector<ProbeDesc> probes, double rate) {
     }
 }
 
+bool ProbeRecorder::hasForceProbe() const {
+    for (const ProbeDesc& d : probes())
+        if (d.kind == ProbeKind::Force) return true;
+    return false;
+}
+
 bool ProbeRecorder::poll(const Solver& s) {
     const double t = s.time();
     if (any_ && t <= lastTime_) return false;

@@ -104,6 +104,7 @@ public:
     const std::vector<ProbeDesc>& probes() const { return sampler_.probes(); }
     const std::vector<std::string>& columns() const { return sampler_.columns(); }
     double rate() const { return rate_; }
+    bool hasForceProbe() const;  // whose samples need the obstacle forces at every step
     std::size_t samples() const { return samples_; }  // taken so far, including dropped ones
     // Kept samples, oldest first: times() and values(c) for column c.
     const std::vector<double>& times() const { return times_; }

@@ -129,7 +129,7 @@ StepStats Solver::step(double maxDt) {
     shapes_.update(data_);
     shapes_.stopTunnelling(model_, data_, dt);
     applyBoundaries(model_, data_, solids_);                          // 6.
-    if (!model_.obstacles.empty()) {                                  // 7.
+    if (!model_.obstacles.empty() && (forcesEveryStep_ || dt >= maxDt)) {  // 7.
         pressure_->obstacleParticleForces(c);
         sumObstacleForces(data_);
         shapes_.addForces(model_, data_, contacts_);

@@ -64,6 +64,10 @@ public:
     BoundarySet& boundaries() { return solids_; }
 
     // --- stepping ----------------------------------------------------------------------
+    // The obstacles' forces and torques are summed at every step (the default), or, with false,
+    // only at steps that end where the caller asked (step()'s maxDt, advanceTo's frame end):
+    // per-frame statistics read them there, force probes need every step.
+    void setObstacleForcesEveryStep(bool every) { forcesEveryStep_ = every; }
     // One adaptive step, never longer than maxDt.
     StepStats step(double maxDt = std::numeric_limits<double>::infinity());
     // Steps until time() == frameEnd exactly (the last step is shortened to land on it).
@@ -82,8 +86,8 @@ public:
     const std::vector<Plane>& planes() const { return model_.planes; }
     const std::vector<ObstacleDesc>& obstacles() const { return model_.obstacles; }
     const ObstaclePose& obstaclePose(std::size_t o) const { return data_.obstaclePoses[o]; }  // centre, velocity
-    // The force (N) of the fluid on each obstacle at the last step: the reaction of the
-    // pressure and viscosity its particles exert on the fluid.
+    // The force (N) of the fluid on each obstacle at the last step that summed it: the reaction
+    // of the pressure and viscosity its particles exert on the fluid.
     const std::vector<glm::dvec3>& obstacleForces() const { return data_.obstacleForces; }
     // Their torques (N m) about each obstacle's position; shaped obstacles feel the reaction
     // of their boundary terms (shapes/ShapeBodies.h).
@@ -128,6 +132,7 @@ private:
     std::unique_ptr<PressureSolver> pressure_;
     std::vector<std::byte> permuteScratch_;  // reused by the sorted grid's re-ordering
     StepStats last_;
+    bool forcesEveryStep_ = true;
 };
 
 }  // namespace sph

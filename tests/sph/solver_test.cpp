@@ -163,6 +163,36 @@ TEST_CASE("an obstacle moving into the fluid pushes it") {
     CHECK(inside == 0);
 }
 
+TEST_CASE("obstacle forces summed only at frame ends match those summed every step") {
+    SceneDesc sc = boxScene({0.5f, 0, 0}, {1.5f, 0.6f, 0.6f}, 0.1, {3.0f, 2.0f, 0.6f});
+    ObstacleDesc paddle;
+    paddle.name = "paddle";
+    paddle.halfExtents = {0.1f, 0.5f, 0.3f};
+    paddle.position = {0.2f, 0.5f, 0.3f};
+    paddle.motion = [](double t) {
+        ObstaclePose p;
+        p.position = {static_cast<float>(1.5 * t), 0.0f, 0.0f};
+        return p;
+    };
+    sc.obstacles.push_back(paddle);
+    Solver every(sc), ends(sc);
+    ends.setObstacleForcesEveryStep(false);
+    for (int f = 1; f <= 6; ++f) {
+        const FrameStats a = every.advanceTo(f / 30.0), b = ends.advanceTo(f / 30.0);
+        CHECK(a.steps == b.steps);
+        CHECK(every.obstacleForces()[0] == ends.obstacleForces()[0]);
+        CHECK(every.obstacleTorques()[0] == ends.obstacleTorques()[0]);
+    }
+    CHECK(every.obstacleForces()[0].x < 0.0);  // the fluid resists the paddle
+    CHECK(every.particles().position == ends.particles().position);
+    // Between frame ends the lazy solver keeps the last frame's sum.
+    const glm::dvec3 atFrame = ends.obstacleForces()[0];
+    ends.step();
+    every.step();
+    CHECK(ends.obstacleForces()[0] == atFrame);
+    CHECK(every.obstacleForces()[0] != atFrame);
+}
+
 TEST_CASE("both grids give the same particles to float tolerance") {
     SceneDesc sc = boxScene({0, 0, 0}, {0.5f, 0.8f, 0.4f}, 0.1, {1.5f, 1.0f, 0.4f});
     sc.params.grid = static_cast<int>(GridKind::Hash);
