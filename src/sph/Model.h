@@ -34,6 +34,13 @@ struct Model {
                 static_cast<float>(params.gravityZ)};
     }
     float rho0() const { return static_cast<float>(params.restDensity); }
+    // The wall viscosity's Laplacian integral at contact, for the viscous time-step limit; 0
+    // when the scene has no solids (no planes and no shaped obstacles).
+    double wallLaplacianAtContact() const {
+        bool solids = !planes.empty();
+        for (const ObstacleDesc& o : obstacles) solids = solids || o.shape != nullptr;
+        return solids ? walls.laplacian(0.0f) : 0.0;
+    }
 };
 
 // Sum of W_poly6 over an infinite lattice with spacings s, seen from one lattice point (itself

@@ -40,6 +40,7 @@ struct SimData {
     std::vector<float> rhoSum;   // sum_j m_j W_poly6, the particle itself included
     std::vector<float> neighborCount;  // neighbours within h (fluid and obstacle)
     std::vector<double> energy, error;  // per-particle values summed in a fixed order
+    std::vector<double> statBlocks;     // their block sums (blockedSum), not per particle
     std::vector<glm::dvec3> particleForce;  // obstacle particles: the fluid's force on each
 
     template <class F>

@@ -174,9 +174,8 @@ void collectStats(const Model& m, SimData& d, StepStats& s) {
         errMax = std::max(errMax, err[i]);
     }
     const double fluid = static_cast<double>(std::max<std::size_t>(1, d.fluidCount));
-    std::vector<double> blocks;
-    const double keSum = blockedSum(n, blocks, [&](std::size_t i) { return ke[i]; });
-    const double errSum = blockedSum(n, blocks, [&](std::size_t i) { return err[i]; });
+    const double keSum = blockedSum(n, d.statBlocks, [&](std::size_t i) { return ke[i]; });
+    const double errSum = blockedSum(n, d.statBlocks, [&](std::size_t i) { return err[i]; });
     s.kineticEnergy = keSum;
     s.densityErrorMax = errMax;
     s.densityErrorMean = errSum / fluid;

@@ -239,3 +239,19 @@ TEST_CASE("a fixed sphere in a resting tank feels its buoyancy, its curvature in
     CHECK(ratio > 0.95);
     CHECK(ratio < 1.12);
 }
+
+TEST_CASE("a shaped solid's wall viscosity bounds the time step as a plane's does") {
+    // Fluid around a sphere with no planes: the viscous limit still includes the wall term,
+    // 0.25 / (nu L(0)), which binds here because viscous_factor is above it.
+    SceneDesc sc = test::blockInBox({0.0f, 0.0f, 0.0f}, {0.3f, 0.3f, 0.3f}, 0.03, {0.3f, 0.3f, 0.3f}, "water", 1.0);
+    sc.planes.clear();
+    sc.params.gravityY = 0.0;
+    sc.params.viscosity = 1e-3;
+    sc.params.viscousFactor = 0.5;
+    sc.obstacles.push_back(shaped("ball", std::make_shared<shapes::Sphere>(0.05f), {0.15f, 0.15f, 0.15f}));
+    Solver s(sc);
+    s.step();
+    const double h = sc.params.smoothingRadius, nu = sc.params.viscosity;
+    CHECK(s.lastStep().dtViscous == doctest::Approx(0.25 / (nu * s.model().walls.laplacian(0.0f))));
+    CHECK(s.lastStep().dtViscous < 0.5 * h * h / nu);
+}

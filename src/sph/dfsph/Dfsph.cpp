@@ -426,7 +426,7 @@ double Dfsph::advance(const StepContext& c, double maxDt, StepStats& s) {
     }
     s.maxAcceleration = amax;
     s.maxSoundSpeed = 0.0;
-    const DtCriteria crit = timeStepCriteria(m.params, vmax, amax, 0.0, m.planes.empty() ? 0.0 : m.walls.laplacian(0.0f));
+    const DtCriteria crit = timeStepCriteria(m.params, vmax, amax, 0.0, m.wallLaplacianAtContact());
     const double dt = chooseTimeStep(m.params, crit, maxDt, s);
 
     // 6. predict

@@ -288,7 +288,7 @@ DtCriteria Wcsph::criteria(const StepContext& c, StepStats& s) const {
     }
     s.maxAcceleration = amax;
     s.maxSoundSpeed = cmax;
-    return timeStepCriteria(c.model.params, vmax, amax, cmax, c.model.planes.empty() ? 0.0 : c.model.walls.laplacian(0.0f));
+    return timeStepCriteria(c.model.params, vmax, amax, cmax, c.model.wallLaplacianAtContact());
 }
 
 void Wcsph::integrate(const StepContext& c, double dt) {
