@@ -276,6 +276,11 @@ int writeReport(const ReportConfig& cfg) {
                                              "{:.6f} m, relative error {:.2e}{}",
                                              ff.cost.particles, ff.cost.simulatedSeconds, ff.drop, ff.expectedDrop,
                                              ff.relativeError(), ff.cost.failure.empty() ? "" : "; FAILED " + ff.cost.failure));
+                const auto by = runBuoyancy((scripts / "buoyancy.lua").string(), {});
+                checks.push_back(fmt::format("buoyancy of a fixed sphere ({} particles, {:.2f} s): force {:.3f} N against "
+                                             "rho0 g V = {:.3f} N, {:.3f} x (target within 2 %){}",
+                                             by.cost.particles, by.cost.simulatedSeconds, by.force, by.expected, by.ratio(),
+                                             by.cost.failure.empty() ? "" : "; FAILED " + by.cost.failure));
             } catch (const std::exception& e) {
                 checks.push_back(std::string("checks failed: ") + e.what());
             }

@@ -8,6 +8,7 @@
 
 #include "FrameLoop.h"
 #include "Solver.h"
+#include "shapes/Shape.h"
 
 namespace sph::app {
 
@@ -159,6 +160,28 @@ StillWaterResult runStillWater(const std::string& scene, const script::Overrides
         r.densityErrorMaxFinal = st.last.densityErrorMax;
         r.densityErrorMeanFinal = st.last.densityErrorMean;
     });
+    return r;
+}
+
+BuoyancyResult runBuoyancy(const std::string& scene, const script::Overrides& sets) {
+    Driver d(scene, sets);
+    BuoyancyResult r;
+    const Solver& s = *d.solver;
+    if (s.obstacles().empty() || !s.obstacles()[0].shape)
+        throw std::runtime_error(d.loaded.desc.file + ": the buoyancy check needs a shaped obstacle");
+    const SolverParams& p = s.params();
+    r.expected = p.restDensity * gravityMagnitude(p) * s.obstacles()[0].shape->volume();
+    const int frames = d.loaded.desc.output.frames;
+    int frame = 0, averaged = 0;
+    double sum = 0.0;
+    // Along gravity's opposite: the buoyancy's direction.
+    const glm::dvec3 up = -glm::normalize(glm::dvec3(p.gravityX, p.gravityY, p.gravityZ));
+    r.cost = d.run([&](const Solver& solver, const FrameStats&) {
+        if (++frame <= frames / 2) return;
+        sum += glm::dot(solver.obstacleForces()[0], up);
+        ++averaged;
+    });
+    r.force = averaged ? sum / averaged : kNaN;
     return r;
 }
 

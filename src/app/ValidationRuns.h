@@ -77,4 +77,13 @@ struct FreeFallResult {
 };
 FreeFallResult runFreeFall(const std::string& scene, const script::Overrides& sets);
 
+// Buoyancy (scripts/validation/buoyancy.lua): the fluid's vertical force on the scene's first
+// obstacle, averaged over the second half of the output frames, against rho0 g V.
+struct BuoyancyResult {
+    RunCost cost;
+    double force = 0.0, expected = 0.0;  // N
+    double ratio() const { return force / expected; }
+};
+BuoyancyResult runBuoyancy(const std::string& scene, const script::Overrides& sets);
+
 }  // namespace sph::app

@@ -11,6 +11,7 @@
 #include "ReferenceData.h"
 #include "Report.h"
 #include "Validation.h"
+#include "ValidationRuns.h"
 
 using namespace sph::app;
 
@@ -111,6 +112,25 @@ TEST_CASE("a tiny report run writes the table and the plots") {
     // The short run does not cover the measured range: the front error is NaN, and the
     // summary says the target was not measured rather than met.
     CHECK(apptest::readFile(dir / "summary.md").find("MISSED") != std::string::npos);
+}
+
+TEST_CASE("the buoyancy check weighs the fluid's force on the sphere against rho0 g V") {
+    const std::string scene = (apptest::sourceDir() / "scripts/validation/buoyancy.lua").string();
+    // Coarse (2 spacings across the radius) and short: the check runs and reports; the
+    // accuracy at the shipped resolution is tests/sph/shape_solver_test.cpp's.
+    const BuoyancyResult r = runBuoyancy(scene, {{"threads", "1"}, {"resolution", "2"}, {"duration", "0.8"}});
+    CHECK(r.cost.failure.empty());
+    CHECK(r.cost.particles > 500);
+    CHECK(r.expected == doctest::Approx(1000.0 * 9.81 * 4.0 / 3.0 * 3.14159265358979 * 0.06 * 0.06 * 0.06).epsilon(1e-4));
+    CHECK(r.ratio() > 0.6);  // 0.80 measured: the sphere is poorly resolved at 2 spacings
+    CHECK(r.ratio() < 1.5);
+    // A sphere that does not fit in the water is refused, naming the scene.
+    try {
+        runBuoyancy(scene, {{"radius", "0.2"}});
+        FAIL("a sphere wider than the water was accepted");
+    } catch (const std::exception& e) {
+        CHECK(std::string(e.what()).find("buoyancy.lua") != std::string::npos);
+    }
 }
 
 TEST_CASE("the headless run exits 3 naming the cause when an absurd stiffness collapses the step") {
