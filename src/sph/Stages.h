@@ -35,6 +35,16 @@ void densitySumObstacles(const Model& m, SimData& d, const NeighborSearch& nb);
 // kernel separable in their normals, close for Poly6). Floored at 1/8 (a corner).
 float insideFraction(const Model& m, const BoundaryContacts& c, std::size_t i);
 
+// The acceleration along k's normal that the mirrored fluid beyond a solid gives a fluid
+// particle (pressure P, density rho, velocity v; WallIntegrals.h): the push of its pressure,
+// 2 P / rho for the symmetric form and P / rho for the paper's, less the normal damping of its
+// viscosity nu. WCSPH applies it; the shapes' force sums take its reaction.
+inline float mirroredFluidPush(const Model& m, const BoundaryContact& k, float P, float rho, const glm::vec3& v, float nu) {
+    const bool symmetric = m.params.pressureForm() == PressureForce::Symmetric;
+    float push = P > 0.0f && rho > 0.0f ? (symmetric ? 2.0f : 1.0f) * P / rho * m.walls.gradient(k.distance, k.curvature) : 0.0f;
+    push -= 2.0f * nu * glm::dot(v - k.velocity, k.normal) * m.walls.laplacian(k.distance, k.curvature);
+    return push;
+}
 
 // The time-step criteria (paper section 4.2, with the minimum instead of the paper's max),
 // plus the viscous limit C_nu h^2 / nu of explicit diffusion (Morris et al. 1997 give 0.125

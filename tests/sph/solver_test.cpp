@@ -133,21 +133,33 @@ TEST_CASE("output frames land exactly on multiples of 1/fps") {
     }
 }
 
-TEST_CASE("an obstacle moving into the fluid pushes it") {
+namespace {
+
+// A block of fluid and a paddle (a box of particles) that moves into it at 1.5 m/s; with
+// withVelocity the motion also states its velocity (otherwise it is differentiated).
+SceneDesc paddleScene(bool withVelocity) {
     SceneDesc sc = boxScene({0.5f, 0, 0}, {1.5f, 0.6f, 0.6f}, 0.1, {3.0f, 2.0f, 0.6f});
     ObstacleDesc paddle;
     paddle.name = "paddle";
     paddle.halfExtents = {0.1f, 0.5f, 0.3f};
     paddle.position = {0.2f, 0.5f, 0.3f};
-    paddle.motion = [](double t) {
+    paddle.motion = [withVelocity](double t) {
         ObstaclePose p;
         p.position = {static_cast<float>(1.5 * t), 0.0f, 0.0f};
-        p.velocity = {1.5f, 0.0f, 0.0f};
-        p.hasVelocity = true;
+        if (withVelocity) {
+            p.velocity = {1.5f, 0.0f, 0.0f};
+            p.hasVelocity = true;
+        }
         return p;
     };
     sc.obstacles.push_back(paddle);
-    Solver s(sc);
+    return sc;
+}
+
+}  // namespace
+
+TEST_CASE("an obstacle moving into the fluid pushes it") {
+    Solver s(paddleScene(true));
     CHECK(s.obstacleCount() > 0);
     const double x0 = centreOfMass(s).x;
     s.advanceTo(0.4);
@@ -164,17 +176,7 @@ TEST_CASE("an obstacle moving into the fluid pushes it") {
 }
 
 TEST_CASE("obstacle forces summed only at frame ends match those summed every step") {
-    SceneDesc sc = boxScene({0.5f, 0, 0}, {1.5f, 0.6f, 0.6f}, 0.1, {3.0f, 2.0f, 0.6f});
-    ObstacleDesc paddle;
-    paddle.name = "paddle";
-    paddle.halfExtents = {0.1f, 0.5f, 0.3f};
-    paddle.position = {0.2f, 0.5f, 0.3f};
-    paddle.motion = [](double t) {
-        ObstaclePose p;
-        p.position = {static_cast<float>(1.5 * t), 0.0f, 0.0f};
-        return p;
-    };
-    sc.obstacles.push_back(paddle);
+    const SceneDesc sc = paddleScene(false);
     Solver every(sc), ends(sc);
     ends.setObstacleForcesEveryStep(false);
     for (int f = 1; f <= 6; ++f) {

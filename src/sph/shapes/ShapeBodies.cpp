@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "Stages.h"
 #include "shapes/Motion.h"
 
 namespace sph {
@@ -98,7 +99,6 @@ void ShapeBodies::addForces(const Model& m, SimData& data, const BoundaryContact
     if (bodies_.empty()) return;
     // Shapes: minus what each contact with the shape does to the fluid particle (the pressure
     // push of the mirrored fluid and its viscosity, as the pressure solvers apply them).
-    const bool symmetric = m.params.pressureForm() == PressureForce::Symmetric;
     const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
     const auto& v = data.particles.velocity;
     for (std::size_t i = 0; i < n; ++i) {
@@ -106,8 +106,7 @@ void ShapeBodies::addForces(const Model& m, SimData& data, const BoundaryContact
         const float Pi = data.particles.pressure[i], rhoi = data.particles.density[i], mi = data.particles.mass[i];
         for (const BoundaryContact* k = contacts.begin(i); k != contacts.end(i); ++k) {
             if (k->body < 0 || static_cast<std::size_t>(k->body) >= nObstacles) continue;
-            float push = Pi > 0.0f && rhoi > 0.0f ? (symmetric ? 2.0f : 1.0f) * Pi / rhoi * m.walls.gradient(k->distance, k->curvature) : 0.0f;
-            push -= 2.0f * nu * glm::dot(v[i] - k->velocity, k->normal) * m.walls.laplacian(k->distance, k->curvature);
+            const float push = mirroredFluidPush(m, *k, Pi, rhoi, v[i], nu);
             const glm::dvec3 f = -static_cast<double>(mi * push) * glm::dvec3(k->normal);
             data.obstacleForces[k->body] += f;
             const glm::dvec3 r = glm::dvec3(x[i]) - glm::dvec3(data.obstaclePoses[k->body].position);

@@ -200,8 +200,7 @@ glm::vec3 Wcsph::finishAcceleration(const StepContext& c, std::size_t i, const g
         // The mirrored pair: (P_i + P_i) / (2 rho_i) per volume for the paper's form, 2 P_i / rho_i
         // for the symmetric one. The mirrored fluid moves with the solid along it and against
         // the particle across it (free slip), so only the normal relative velocity is damped.
-        float push = Pi > 0.0f ? (symmetric ? 2.0f : 1.0f) * Pi / rhoi * m.walls.gradient(dist, k->curvature) : 0.0f;
-        push -= 2.0f * nu * glm::dot(vi - k->velocity, k->normal) * m.walls.laplacian(dist, k->curvature);
+        float push = mirroredFluidPush(m, *k, Pi, rhoi, vi, nu);
         // The paper's extra repulsion (section 4.4): grows quadratically from 0 at distance d0 to
         // A at contact.
         if (repulsion > 0.0f && dist < range) {
