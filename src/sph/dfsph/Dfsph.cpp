@@ -379,7 +379,6 @@ void Dfsph::nonPressureForces(const StepContext& c) {
     const Kernels& K = m.kernels;
     const vf H = simd::splat(K.h), H2 = simd::splat(K.h2);
     const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
-    const bool self = c.neighbors.spansIncludeSelf();
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (d.particles.kind[i]) { d.particles.acceleration[i] = glm::vec3(0.0f); continue; }
@@ -395,7 +394,6 @@ void Dfsph::nonPressureForces(const StepContext& c) {
                 acc -= 2.0f * nu * glm::dot(vi - k->velocity, k->normal) * m.walls.laplacian(k->distance, k->curvature) * k->normal;
         }
         d.particles.acceleration[i] = acc;
-        (void)self;
     }
 }
 
