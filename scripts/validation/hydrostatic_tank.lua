@@ -17,6 +17,8 @@ local monaghan = param("monaghan_alpha", 0, { min = 0, max = 1,
   description = "alpha of Monaghan's artificial viscosity on approaching pairs (wcsph)" })
 local alpha = param("viscosity_alpha", 0.1, { min = 0, max = 1,
   description = "laminar artificial viscosity nu = alpha h c0 / 8 added to nu (the water preset's rule)" })
+local warm_start = param("warm_start", 0.5, { min = 0, max = 1,
+  description = "DFSPH: share of the last step's pressure each solve starts from (below 1: no bouncing on the floor)" })
 local summation = param("summation_density", 1, { min = 0, max = 1,
   description = "1: the paper's summation density instead of the continuity equation (wcsph)" })
 
@@ -37,7 +39,8 @@ scene {
   preset = "water",
   spacing = spacing,
   expected_speed = vmax,
-  params = water_params(spacing, c0, g, { solver = solver, nu = nu, alpha = alpha, monaghan = monaghan, summation = summation == 1 }),
+  params = water_params(spacing, c0, g, { solver = solver, nu = nu, alpha = alpha, monaghan = monaghan, summation = summation == 1,
+                                          warm_start = warm_start }),
   domain = { min = { 0, 0, 0 }, max = { width, 2 * depth_h0, layers * spacing } },
   fluid = { block { min = { 0, 0, 0 }, max = { width + pad, depth_h0 + pad, layers * spacing + pad }, spacing = spacing } },
   render = {

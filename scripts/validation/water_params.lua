@@ -9,7 +9,8 @@
 -- Monaghan's artificial viscosity on approaching pairs); DFSPH needs neither. That stabilised
 -- WCSPH also needs half the water preset's Courant factor: at 0.4 (and 0.3) the Martin & Moyce
 -- surge at water's viscosity blows up after it hits the far wall (res 20 and 30); at 0.2 it runs
--- to the end.
+-- to the end. opts.warm_start sets DFSPH's warm start (dfsph_warm_start; the default, 1, is the
+-- cheapest for flows, 0.5 keeps a resting tank from bouncing on its floor).
 return function(spacing, c0, g, opts)
   local dfsph = opts.solver == 1
   local stabilised = not dfsph and not opts.summation
@@ -24,5 +25,6 @@ return function(spacing, c0, g, opts)
     artificial_viscosity = opts.monaghan,
     use_obstacles = false,
     use_boundary_repulsion = false,
+    dfsph_warm_start = dfsph and opts.warm_start or nil,
   }
 end

@@ -81,6 +81,10 @@ std::vector<ParamInfo> makeTable() {
                 "DFSPH: most iterations of each solve; the step goes on with the residual reported."),
         boolean("dfsph_divergence_solve", "dfsph", &S::dfsphDivergenceSolve,
                 "DFSPH: run the divergence-free solve (keeps the density from drifting between steps)."),
+        real("dfsph_warm_start", "dfsph", "", &S::dfsphWarmStart, 0.0, 1.0,
+             "DFSPH: share of the last step's pressure its constant-density solve starts from. 1 takes "
+             "the fewest iterations; below 1 a fluid resting on a floor stops bouncing (0.5: about twice "
+             "the iterations in a dam break)."),
         real("gravity_x", "forces", "m/s^2", &S::gravityX, -1e4, 1e4, "Gravity, x component."),
         real("gravity_y", "forces", "m/s^2", &S::gravityY, -1e4, 1e4, "Gravity, y component (y is up)."),
         real("gravity_z", "forces", "m/s^2", &S::gravityZ, -1e4, 1e4, "Gravity, z component."),

@@ -45,6 +45,7 @@ struct SolverParams {
     int dfsphMinIterations = 2;
     int dfsphMaxIterations = 100;
     int dfsphDivergenceSolve = 1;
+    double dfsphWarmStart = 1.0;             // share of the last step's pressure the solve starts from
 
     // Time step (section 4.2)
     double courantFactor = 1.0;

@@ -35,6 +35,9 @@ public:
     // The force of the fluid on every obstacle particle at this step, into data.particleForce
     // (the reaction of the pair forces the obstacle's particles exert on the fluid).
     virtual void obstacleParticleForces(const StepContext& c) const = 0;
+    // The force (N) of fluid particle i on the solid of one of its contacts at this step: the
+    // reaction of what that solid's boundary terms did to i (shapes' forces and torques).
+    virtual glm::vec3 contactForce(const StepContext& c, std::size_t i, const BoundaryContact& k) const = 0;
 };
 
 std::unique_ptr<PressureSolver> makeWcsph();

@@ -132,7 +132,7 @@ StepStats Solver::step(double maxDt) {
     if (!model_.obstacles.empty() && (forcesEveryStep_ || dt >= maxDt)) {  // 7.
         pressure_->obstacleParticleForces(c);
         sumObstacleForces(data_);
-        shapes_.addForces(model_, data_, contacts_);
+        shapes_.addForces(data_, contacts_, [&](std::size_t i, const BoundaryContact& k) { return pressure_->contactForce(c, i, k); });
     }
     collectStats(model_, data_, s);                                   // 8.
     s.time = data_.time;

@@ -134,8 +134,12 @@ double chooseTimeStep(const SolverParams& p, const DtCriteria& c, double maxDt, 
     s.dtViscous = c.viscous;
     double dt = std::min(c.min(), p.maxTimeStep);
     s.dtCollapsed = dt < p.minTimeStep;
-    if (dt >= maxDt) dt = maxDt;                  // land exactly on the frame time
-    else if (dt > 0.5 * maxDt) dt = 0.5 * maxDt;  // two equal steps rather than a sliver
+    // Equal steps to the frame's end: the fewest that the criteria allow (a step may stretch
+    // by a millionth, so that rounding in the frame time adds no step). Rather than full steps
+    // and a short last one: an implicit solve corrects the density error of the last step in
+    // that short step, with a pressure that grows as 1 / dt^2.
+    if (dt >= maxDt * (1.0 - 1e-6)) dt = maxDt;
+    else if (dt > 0.0 && std::isfinite(maxDt)) dt = maxDt / std::ceil(maxDt / dt * (1.0 - 1e-6));
     s.dt = dt;
     return dt;
 }

@@ -56,8 +56,8 @@ struct DtCriteria {
 // wallLaplacian: the planes' largest viscosity integral L(0) (1/m^2), whose damping
 // 2 nu L dt of the normal velocity must stay below 1/2 too.
 DtCriteria timeStepCriteria(const SolverParams& p, double vmax, double amax, double cmax, double wallLaplacian = 0.0);
-// The step from the criteria: capped at max_time_step, shortened to land exactly on maxDt
-// (the frame time), or split in two equal steps rather than leave a sliver. Fills s.
+// The step from the criteria: capped at max_time_step, then shortened so that equal steps land
+// exactly on maxDt (the time left in the frame). Fills s.
 double chooseTimeStep(const SolverParams& p, const DtCriteria& c, double maxDt, StepStats& s);
 
 void placeObstacles(const Model& m, SimData& d, double t);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace sph {
 
@@ -95,17 +97,24 @@ const std::array<WallIntegrals::CurvedTable, WallIntegrals::kIntegrals>& curvedT
 }  // namespace
 
 float WallIntegrals::calibrate(float spacing) {
-    // The lattice sum of Poly6 over the layers beyond the wall, for a particle half a spacing
-    // from it, as a fraction of the sum over the whole lattice, against the continuum integral.
-    // The ratio depends on h/spacing only, and the lattice sum costs (h/spacing)^3: beyond
-    // kMaxRatio (where the two agree to well under 1 %) it is taken at kMaxRatio, so a tiny
-    // spacing cannot stall the set-up.
+    // The lattice sum of Poly6 over the layers beyond the wall, for a particle in layer k
+    // ((k + 1/2) spacings from it), as a fraction of the sum over the whole lattice, against the
+    // continuum integral. The ratios depend on h/spacing only, and the lattice sum costs
+    // (h/spacing)^3: beyond kMaxRatio (where the two agree to well under 1 %) they are taken at
+    // kMaxRatio, so a tiny spacing cannot stall the set-up.
     constexpr double kMaxRatio = 32.0;
     const double h = h_, h2 = h * h;
-    if (!(spacing > 0.0f) || !(h > 0.0)) return scale_ = 1.0f;
+    auto uncalibrated = [this] {
+        scale_ = 1.0f;
+        densityTable_ = rawDensity_;
+        densityScale_.fill(1.0f);
+        return scale_;
+    };
+    if (!(spacing > 0.0f) || !(h > 0.0)) return uncalibrated();
     const double s = h / std::min(h / spacing, kMaxRatio);
     const int n = static_cast<int>(std::ceil(h / s)) + 1;
-    double beyond = 0.0, total = 0.0;
+    std::vector<double> beyond(static_cast<std::size_t>(n) + 1, 0.0);  // per layer k
+    double total = 0.0;
     for (int a = -n; a <= n; ++a)
         for (int b = -n; b <= n; ++b)
             for (int c = -n; c <= n; ++c) {
@@ -113,11 +122,35 @@ float WallIntegrals::calibrate(float spacing) {
                 if (r2 >= h2) continue;
                 const double w = (h2 - r2) * (h2 - r2) * (h2 - r2);
                 total += w;
-                if (c * s + 0.5 * s < 0.0) beyond += w;  // layers below the wall at -s/2
+                // beyond a wall (k + 1/2) spacings below the particle: c <= -(k + 1)
+                for (int k = 0; k + 1 <= -c && k <= n; ++k) beyond[static_cast<std::size_t>(k)] += w;
             }
-    scale_ = 1.0f;
-    const float continuum = density(static_cast<float>(0.5 * s));
-    scale_ = continuum > 0.0f && total > 0.0 ? static_cast<float>(beyond / total) / continuum : 1.0f;
+    if (!(total > 0.0)) return uncalibrated();
+    // The factor at each layer the continuum reaches, as (distance, factor) points.
+    std::vector<std::pair<double, double>> points;
+    for (int k = 0; k <= n; ++k) {
+        const double d = (k + 0.5) * s;
+        if (d >= h) break;
+        const double continuum = lookup(rawDensity_, static_cast<float>(d));
+        if (!(continuum > 1e-12)) break;
+        points.emplace_back(d, beyond[static_cast<std::size_t>(k)] / total / continuum);
+    }
+    if (points.empty()) return uncalibrated();
+    const double step = h / kSamples;
+    for (int k = 0; k <= kSamples; ++k) {
+        const double d = k * step;
+        double f = points.front().second;
+        if (d >= points.back().first) f = points.back().second;
+        else
+            for (std::size_t p = 0; p + 1 < points.size(); ++p)
+                if (d >= points[p].first && d < points[p + 1].first) {
+                    const double t = (d - points[p].first) / (points[p + 1].first - points[p].first);
+                    f = points[p].second + t * (points[p + 1].second - points[p].second);
+                }
+        densityScale_[k] = static_cast<float>(f);
+        densityTable_[k] = static_cast<float>(f) * rawDensity_[k];
+    }
+    scale_ = static_cast<float>(points.front().second);
     return scale_;
 }
 
@@ -129,7 +162,8 @@ void WallIntegrals::setRadius(float h) {
     static_assert(UnitTables::n == kSamples);
     curved_ = &curvedTables();
     for (int k = 0; k <= kSamples; ++k) {
-        densityTable_[k] = u.density[k];
+        rawDensity_[k] = densityTable_[k] = u.density[k];
+        densityScale_[k] = 1.0f;
         gradientTable_[k] = u.gradient[k] / h;
         laplacianTable_[k] = u.laplacian[k] / (h * h);
     }

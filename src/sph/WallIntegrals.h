@@ -43,16 +43,21 @@ class WallIntegrals {
 public:
     explicit WallIntegrals(float h = 0.2f) { setRadius(h); }
     void setRadius(float h);
-    // Scales the integrals so that a particle in the first layer of a resting cubic lattice of
-    // this spacing reads exactly the rest density. The continuum integral is biased on a
-    // lattice (3.3 % too much at h = 2 spacings): under a stiff equation of state that bias is
-    // a large spurious pressure at every wall. Returns the factor applied.
+    // Scales the integrals so that a particle in any layer of a resting cubic lattice of this
+    // spacing next to a wall reads exactly the rest density. The continuum integral is biased
+    // on a lattice: 12 % too much density share in the first layer at h = 2 spacings, and in
+    // the second (1.5 spacings off, where no lattice particle beyond the wall is within h) a
+    // share of 0.25 % where the lattice has none. Under a stiff equation of state, or an
+    // incompressible solve that removes any excess within a step, that bias is a spurious
+    // pressure or a kick at every wall. The density share is scaled by a factor that goes
+    // linearly from each layer's to the next; the gradient by the first layer's. Returns the
+    // first layer's factor.
     float calibrate(float spacing);
 
     // Fraction of the Poly6 kernel's mass beyond a plane at distance d (0.5 at d = 0, 0 for d >= h),
     // or, for a mean curvature H > 0 (1/m), inside a ball of radius 1/H at distance d.
     float density(float d, float H = 0.0f) const {
-        return scale_ * (H > 0.0f ? curved(kDensity, d, H) : lookup(densityTable_, d));
+        return H > 0.0f ? lookup(densityScale_, d) * curved(kDensity, d, H) : lookup(densityTable_, d);
     }
     // Spiky-gradient integral beyond the plane, along the plane's normal (1/m units).
     float gradient(float d, float H = 0.0f) const {
@@ -94,6 +99,8 @@ private:
     const std::array<CurvedTable, kIntegrals>* curved_ = nullptr;  // shared by every instance
     float h_ = 0.0f, invStep_ = 0.0f, scale_ = 1.0f;
     std::array<float, kSamples + 1> densityTable_{}, gradientTable_{}, laplacianTable_{};
+    std::array<float, kSamples + 1> rawDensity_{};    // the continuum share, unscaled
+    std::array<float, kSamples + 1> densityScale_{};  // the lattice calibration, per distance
 };
 
 }  // namespace sph

@@ -45,15 +45,17 @@ TEST_CASE("the Martin & Moyce surge at water's viscosity stays coherent with DFS
     CHECK(r.densityErrorMean < 0.002);
 }
 
-TEST_CASE("DFSPH holds a hydrostatic column at its density tolerance") {
-    // The floor pressure is not asserted: DFSPH's resting tank is not yet quiet next to the walls
-    // (its bottom layers read 15-30 % over rho0 g H0), see the README's Accuracy section.
+TEST_CASE("DFSPH holds a hydrostatic column at its density tolerance, with its weight on the floor") {
+    // The scene's warm start of 0.5 keeps the column from bouncing on the floor. The floor
+    // pressure averaged over the last 1.2 s reads +3.9 % (the column still breathes by a few
+    // percent); with the solids as a continuum share pushing with k_i alone it read +70 to +150 %.
     const TankResult r = runTank(validationScene("hydrostatic_tank.lua"),
-                                 {{"pressure_solver", "1"}, {"resolution", "16"}, {"duration", "1.0"}, {"viscosity_alpha", "0"},
-                                  {"kinematic_viscosity", "1e-6"}});
+                                 {{"pressure_solver", "1"}, {"resolution", "12"}, {"duration", "3.0"}, {"viscosity_alpha", "0"},
+                                  {"kinematic_viscosity", "0.01"}});
     INFO("floor pressure error ", 100.0 * r.pressureError(), " %, mean density error ", 100.0 * r.densityErrorMean,
          " %, ", r.cost.failure);
     REQUIRE(r.cost.failure.empty());
     CHECK(r.densityErrorMean <= 0.0005);
-    CHECK(std::abs(r.depthError()) < 0.1);
+    CHECK(std::abs(r.pressureError()) < 0.15);
+    CHECK(std::abs(r.depthError()) < 0.05);
 }

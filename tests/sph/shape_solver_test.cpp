@@ -240,6 +240,39 @@ TEST_CASE("a fixed sphere in a resting tank feels its buoyancy, its curvature in
     CHECK(ratio < 1.12);
 }
 
+TEST_CASE("DFSPH: a shaped floor carries the weight of the water resting on it") {
+    // The floor plane of a small tank replaced by a box shape: the force of the fluid on it
+    // (the reaction of the mirror images' push, DFSPH's contactForce) against the water's
+    // weight, averaged over 0.5-1 s. Measured 1.0x; the wall push of the mirrored continuum
+    // that WCSPH's planes use, 2 P / rho G, would have read about twice the push DFSPH applied.
+    const double s = 0.02;
+    const float W = 0.2f, D = 0.16f;
+    SceneDesc sc = test::blockInBox({0.0f, 0.0f, 0.0f}, glm::vec3(W, D, W) + float(1e-3 * s), s, {W, D + 0.1f, W}, "water", 2.0);
+    sc.params.solver = static_cast<int>(SolverKind::Dfsph);
+    sc.params.threads = 1;
+    sc.params.viscosity = 0.01;
+    sc.params.dfsphWarmStart = 0.5;
+    std::erase_if(sc.planes, [](const Plane& p) { return p.normal.y > 0.5f; });
+    REQUIRE(sc.planes.size() == 5);
+    sc.obstacles.push_back(shaped("floor", std::make_shared<shapes::Cuboid>(glm::vec3(0.5f * W + 0.1f, 0.05f, 0.5f * W + 0.1f)),
+                                  {0.5f * W, -0.05f, 0.5f * W}));
+    Solver solver(sc);
+    double sum = 0.0;
+    int n = 0;
+    for (int f = 1; f <= 50; ++f) {
+        const FrameStats st = solver.advanceTo(f / 50.0);
+        REQUIRE(!solver.divergence(st.last));
+        if (f > 25) { sum += solver.obstacleForces()[0].y; ++n; }
+    }
+    double mass = 0.0;
+    for (std::size_t i = 0; i < solver.particles().size(); ++i)
+        if (solver.particles().isFluid(i)) mass += solver.particles().mass[i];
+    const double ratio = -sum / n / (mass * 9.81);
+    MESSAGE("shaped floor under DFSPH: " << solver.fluidCount() << " fluid particles, force " << sum / n << " N, weight " << mass * 9.81 << " N (" << ratio << " x)");
+    CHECK(ratio > 0.9);
+    CHECK(ratio < 1.1);
+}
+
 TEST_CASE("a shaped solid's wall viscosity bounds the time step as a plane's does") {
     // Fluid around a sphere with no planes: the viscous limit still includes the wall term,
     // 0.25 / (nu L(0)), which binds here because viscous_factor is above it.

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "Solver.h"
+#include "Stages.h"
 #include "TestScenes.h"
 
 using namespace sph;
@@ -119,6 +120,21 @@ TEST_CASE("the time step is the minimum of the three criteria, scaled by the Cou
         CHECK(st.dt == doctest::Approx(std::min({st.dtVelocity, st.dtAcceleration, st.dtSoundSpeed})));
         CHECK(st.dt == doctest::Approx(0.5 * 0.2 / std::sqrt(2000.0)));
     }
+}
+
+TEST_CASE("a frame is covered by equal steps, the fewest the criteria allow") {
+    SolverParams p = *preset("paper");
+    p.maxTimeStep = 10.0;
+    StepStats st;
+    auto step = [&](double criterion, double maxDt) {
+        const DtCriteria c{criterion, 1e9, 1e9, 1e9};
+        return chooseTimeStep(p, c, maxDt, st);
+    };
+    CHECK(step(0.4, 1.0) == doctest::Approx(1.0 / 3.0));  // not 0.4, 0.4 and a short 0.2
+    CHECK(step(0.25, 1.0) == doctest::Approx(0.25));
+    CHECK(step(1.0 - 1e-9, 1.0) == 1.0);  // rounding in the frame time adds no step
+    CHECK(step(2.0, 1.0) == 1.0);
+    CHECK(step(0.3, INFINITY) == doctest::Approx(0.3));  // a step with no frame end
 }
 
 TEST_CASE("output frames land exactly on multiples of 1/fps") {
@@ -321,4 +337,23 @@ TEST_CASE("the boundary planes give a resting lattice the rest density right at 
             ++found;
         }
     CHECK(found == 1);
+    // So does one in the second layer, where the continuum reaches beyond the wall but no
+    // lattice particle there is within h (the calibration is per layer).
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (std::abs(p.position[i].y - 0.15f) < 1e-4f && std::abs(p.position[i].x - 0.55f) < 1e-4f &&
+            std::abs(p.position[i].z - 0.55f) < 1e-4f) {
+            CHECK(p.density[i] == doctest::Approx(20.0).epsilon(2e-4));
+            ++found;
+        }
+    CHECK(found == 2);
+
+    SUBCASE("DFSPH's mirror images read it everywhere, edges and corners included") {
+        SceneDesc dc = sc;
+        dc.params.solver = static_cast<int>(SolverKind::Dfsph);
+        Solver d(dc);
+        d.step(1e-6);
+        double worstImages = 0.0;
+        for (float rho : d.particles().density) worstImages = std::max(worstImages, std::abs(rho / 20.0 - 1.0));
+        CHECK(worstImages < 1e-4);
+    }
 }

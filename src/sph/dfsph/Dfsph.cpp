@@ -2,24 +2,39 @@
 // pressure solver. Two Jacobi-style solves correct the velocities so that the density stays at
 // rho0 (the constant-density solve) and does not change (the divergence-free solve). No speed of
 // sound limits the step: it follows the CFL condition on the velocity. One step:
-//   1. density     rho_i = sum_j m_j W_poly6 + rho0 (1 - inside_i)    (the solids' share, additive)
+//   1. density     rho_i = sum_j m_j W_poly6, the images of i's fluid neighbourhood in the solids
+//                  next to it included (below)
 //   2. factor      alpha_i = 1 / (|S_i + b_i|^2 + sum_j |m_j grad W_ij|^2)          (BK17 eq. 11)
-//                  S_i = sum_fluid m_j grad W_ij, b_i = sum_solid m_b grad W_ib (the solids'
-//                  density gradient)
+//                  S_i = sum_fluid m_j grad W_ij, b_i = sum_solid m_b grad W_ib (obstacle
+//                  particles and images)
 //   3. divergence  make D rho_i / Dt = 0 with the velocities of the last step     (BK17 alg. 2)
 //   4. forces      non-pressure accelerations: gravity, viscosity, the solids' viscosity
 //   5. time step   dt = C min(h / v_max, sqrt(h / a_max), C_nu h^2 / nu / C)
 //   6. predict     v* = v + dt a
 //   7. density     make rho*_i = rho_i + dt D rho_i / Dt equal rho0 (compressions only) (BK17 alg. 3)
 //   8. integrate   x += dt v*
-// Pressure: a velocity change -dt sum_j m_j (k_i + k_j) grad W_ij with k = p / rho^2; a solid
-// pushes with the particle's own k_i only (k_b = 0, as SPlisHSPlasH's DFSPH). Measured and
-// rejected: mirroring the pressure into the solid (k_b = k_i, as the WCSPH planes do) makes the
-// Jacobi diagonal (S + 2b) . (S + b) indefinite next to a wall. Both solves are warm-started
-// from the previous step's k.
+// Pressure: a velocity change -dt sum_j m_j (k_i + k_j) grad W_ij with k = p / rho^2. Both solves
+// are warm-started from the previous step's k.
+//
+// Planes and shapes act through mirror images (ghosts): each fluid neighbour j of a particle i
+// near a solid, and i itself, is reflected in the tangent plane of each of i's contacts (and,
+// at an edge or a corner, in their compositions), as Marrone et al. 2011 mirror particles. A
+// ghost carries j's mass, pressure (k_j) and mirrored velocity (free slip, moving with the
+// solid), so it takes part in the density, in its rate of change and in the pressure push, and
+// the push on i is the reaction of the rate's dependence on the velocities: the solve stays a
+// symmetric projection. On a resting lattice the images complete the lattice exactly, at walls,
+// edges and corners, so a column at rest reads rho0 everywhere and carries its hydrostatic
+// pressure down to the floor layer. Measured and replaced: the planes as a continuum share
+// rho0 (1 - inside) pushing with k_i alone (k_b = 0, as SPlisHSPlasH's DFSPH with boundary
+// particles). A particle's own k_i then cannot push it off a wall, since its density gradient
+// S + b nearly vanishes there; a resting 12-layer column read 1.7-1.9 x rho0 g d in the layer
+// on the floor and 1.1-1.15 x in its body (with nu = 0.01) where the images read 1.00 and 0.99.
+// Mirroring only the particle's pressure into the continuum (k_b = k_i) pumped energy into
+// the resting tank.
 #include <algorithm>
 #include <cmath>
 
+#include "../Csr.h"
 #include "../PressureSolver.h"
 #include "../Spans.h"
 #include "../Stages.h"
@@ -150,6 +165,7 @@ public:
     bool wantsNeighborLists() const override { return true; }
     double advance(const StepContext& c, double maxDt, StepStats& s) override;
     void obstacleParticleForces(const StepContext& c) const override;
+    glm::vec3 contactForce(const StepContext& c, std::size_t i, const BoundaryContact& k) const override;
 
 private:
     void computeDensityAndFactor(const StepContext& c);
@@ -158,7 +174,7 @@ private:
     // while this one runs, so both are written in the same pass).
     template <class Finish>
     void computeDensityRate(const StepContext& c, Finish&& finish);
-    // v_i -= dt (sum_j m_j (k_i + k_j) grad W_ij + k_i b_walls_i) with k in data.pterm, and
+    // v_i -= dt (sum_j m_j (k_i + k_j) grad W_ij + the ghosts' push) with k in data.pterm, and
     // total_ += k.
     void applyPressure(const StepContext& c, double dt);
     // Applies the warm start of a solve (see the definition); true if it applied any.
@@ -192,12 +208,41 @@ private:
                 splat(a.pterm[i])};
     }
 
+    // The images of i's fluid neighbourhood within h of i, this step: i's own images first
+    // (selfGhosts_[i] of them), then its neighbours'.
+    struct Ghost {
+        std::uint32_t j;     // the fluid particle imaged
+        std::uint32_t mask;  // the contacts of i it is reflected in (bit c: the c-th contact)
+        glm::vec3 grad;      // m_j grad_i W(x_i - x_ghost)
+        glm::vec3 gradR;     // R^T grad, with the ghost's velocity R v_j + o
+    };
+    // Per particle, the sums over its ghosts that do not change during the solves:
+    //   push  sum_g (k_i + k_j) grad_g = k_i pushSelf + sum_(j != i) k_j grad_g
+    //   rate  sum_g (v_i - v_g) . grad_g = v_i . rateSelf - sum_(j != i) v_j . gradR_g - offset
+    struct GhostSums {
+        glm::vec3 pushSelf{0.0f};  // sum_g grad_g + the own images' grad again
+        glm::vec3 rateSelf{0.0f};  // sum_g grad_g - the own images' gradR
+        float offset = 0.0f;       // sum_g o_g . grad_g (moving solids)
+        float density = 0.0f;      // sum_g m_j W
+        float othersSq = 0.0f;     // sum over the neighbours' images of |grad_g|^2
+    };
+    static constexpr int kMaxImagePlanes = 3;
+    template <class F>
+    void forEachImage(const StepContext& c, std::size_t i, F&& f) const;
+    void buildGhosts(const StepContext& c);
+    // The ghosts' push on i, sum_g (k_i + k_j) grad_g, with k in pterm.
+    glm::vec3 ghostPush(std::size_t i, const PairArrays& a) const;
+    // The ghosts' part of i's density rate.
+    float ghostRate(std::size_t i, const PairArrays& a) const;
+
+    std::vector<std::uint32_t> ghostStart_, ghostCount_;
+    std::vector<Ghost> ghosts_;
+    std::vector<std::vector<Ghost>> ghostBuffers_;
+    std::vector<std::uint8_t> selfGhosts_;
+    std::vector<GhostSums> ghostSums_;
+
     // Per particle, this step:
     std::vector<float> invDenominator_;  // alpha_i / rho_i of BK17 (1 / the denominator)
-    // b_walls = -rho0 sum_c G(d_c) n_c: the planes' density gradient, and their part of k_i's
-    // push (obstacle particles are in the spans, with k = 0)
-    std::vector<glm::vec3> wallGradient_;
-    std::vector<float> wallFlux_;        // sum_c v_c . b_wall_c (moving solids)
     std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
     std::vector<float> total_;           // k accumulated over a solve
     float minNeighbors_ = 20.0f;
@@ -209,14 +254,118 @@ double Dfsph::meanOverFluid(const SimData& d, const std::vector<float>& v) {
     return s / static_cast<double>(std::max<std::size_t>(1, d.fluidCount));
 }
 
+// Calls f(j, x_ghost, R, o) for every image of i and of its fluid neighbours in the tangent
+// planes of i's contacts within h (up to kMaxImagePlanes) and their compositions, with the
+// ghost's velocity R v_j + o. A point already on the solid side of a plane is not reflected in
+// it (its image would lie in the fluid).
+template <class F>
+void Dfsph::forEachImage(const StepContext& c, std::size_t i, F&& f) const {
+    const SimData& d = c.data;
+    const float h = c.model.kernels.h;
+    struct TangentPlane {
+        glm::vec3 n, p, o;  // normal, a point, the velocity offset 2 (v_solid . n) n
+        glm::mat3 R;        // I - 2 n n^T
+        std::uint32_t bit;
+    };
+    TangentPlane planes[kMaxImagePlanes];
+    int np = 0;
+    const glm::vec3 xi = d.particles.position[i];
+    std::uint32_t bit = 1;
+    for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i) && np < kMaxImagePlanes; ++k, bit <<= 1)
+        if (k->distance < h)
+            planes[np++] = {k->normal, xi - k->distance * k->normal, 2.0f * glm::dot(k->velocity, k->normal) * k->normal,
+                            glm::mat3(1.0f) - 2.0f * glm::outerProduct(k->normal, k->normal), bit};
+    if (np == 0) return;
+    const glm::vec3* x = d.particles.position.data();
+    auto image = [&](std::uint32_t j) {
+        for (int subset = 1; subset < (1 << np); ++subset) {
+            glm::vec3 g = x[j], o(0.0f);
+            glm::mat3 R(1.0f);
+            std::uint32_t mask = 0;
+            bool ok = true;
+            for (int a = 0; a < np && ok; ++a) {
+                if (!(subset & (1 << a))) continue;
+                const TangentPlane& P = planes[a];
+                const float e = glm::dot(g - P.p, P.n);
+                if (e < 0.0f) { ok = false; break; }
+                g -= 2.0f * e * P.n;
+                R = P.R * R;
+                o = P.R * o + P.o;
+                mask |= P.bit;
+            }
+            if (ok) f(j, mask, g, R, o);
+        }
+    };
+    image(static_cast<std::uint32_t>(i));
+    c.neighbors.forEachNeighbor(static_cast<std::uint32_t>(i), x, [&](std::uint32_t j, const glm::vec3&, float) {
+        if (!d.particles.kind[j]) image(j);
+    });
+}
+
+void Dfsph::buildGhosts(const StepContext& c) {
+    const Model& m = c.model;
+    const SimData& d = c.data;
+    const std::size_t n = d.particles.size();
+    const Kernels& K = m.kernels;
+    const float coef = gradientCoef(m);
+    selfGhosts_.assign(n, 0);
+    ghostSums_.assign(n, GhostSums{});
+    // One pass; each particle's ghosts in the same order for any thread count.
+    buildCsr(n, ghostStart_, ghosts_, ghostBuffers_, ghostCount_, [&](std::size_t i, std::vector<Ghost>& out) {
+        if (d.particles.kind[i] || !c.contacts.any(i)) return;
+        const glm::vec3 xi = d.particles.position[i];
+        GhostSums& sum = ghostSums_[i];
+        std::size_t self = 0;
+        forEachImage(c, i, [&](std::uint32_t j, std::uint32_t mask, const glm::vec3& g, const glm::mat3& R, const glm::vec3& o) {
+            const glm::vec3 r = xi - g;
+            const float r2 = glm::dot(r, r);
+            if (r2 >= K.h2) return;
+            const float rl = std::sqrt(r2);
+            const float mj = d.meff[j];
+            const glm::vec3 grad = rl > 1e-6f * K.h ? mj * coef * (K.h - rl) * (K.h - rl) / rl * r : glm::vec3(0.0f);
+            const glm::vec3 gradR = glm::transpose(R) * grad;
+            sum.density += mj * K.poly6(r2);
+            sum.offset += glm::dot(o, grad);
+            sum.pushSelf += grad;
+            sum.rateSelf += grad;
+            if (j == i) {
+                sum.pushSelf += grad;
+                sum.rateSelf -= gradR;
+                out.push_back(Ghost{j, mask, grad, gradR});  // i is imaged first: its images lead
+                ++self;
+                return;
+            }
+            sum.othersSq += glm::dot(grad, grad);
+            out.push_back(Ghost{j, mask, grad, gradR});
+        });
+        selfGhosts_[i] = static_cast<std::uint8_t>(self);
+    });
+}
+
+glm::vec3 Dfsph::ghostPush(std::size_t i, const PairArrays& a) const {
+    glm::vec3 push = a.pterm[i] * ghostSums_[i].pushSelf;
+    for (std::uint32_t g = ghostStart_[i] + selfGhosts_[i]; g < ghostStart_[i + 1]; ++g)
+        push += a.pterm[ghosts_[g].j] * ghosts_[g].grad;
+    return push;
+}
+
+float Dfsph::ghostRate(std::size_t i, const PairArrays& a) const {
+    const GhostSums& sum = ghostSums_[i];
+    float rate = a.vx[i] * sum.rateSelf.x + a.vy[i] * sum.rateSelf.y + a.vz[i] * sum.rateSelf.z - sum.offset;
+    for (std::uint32_t g = ghostStart_[i] + selfGhosts_[i]; g < ghostStart_[i + 1]; ++g) {
+        const Ghost& gh = ghosts_[g];
+        rate -= a.vx[gh.j] * gh.gradR.x + a.vy[gh.j] * gh.gradR.y + a.vz[gh.j] * gh.gradR.z;
+    }
+    return rate;
+}
+
 void Dfsph::computeDensityAndFactor(const StepContext& c) {
     const Model& m = c.model;
     SimData& d = c.data;
     densitySumAll(m, d, c.neighbors);
+    buildGhosts(c);
     const std::size_t n = d.particles.size();
     invDenominator_.assign(n, 0.0f);
-    wallGradient_.assign(n, glm::vec3(0.0f));
-    wallFlux_.assign(n, 0.0f);
     rate_.assign(n, 0.0f);
     total_.assign(n, 0.0f);
     const float rho0 = m.rho0();
@@ -224,7 +373,7 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         const bool fluid = !d.particles.kind[i];
-        const float rho = fluid ? d.rhoSum[i] + rho0 * (1.0f - insideFraction(m, c.contacts, i)) : rho0;
+        const float rho = fluid ? d.rhoSum[i] + ghostSums_[i].density : rho0;
         d.particles.density[i] = rho;
         d.rho[i] = rho;
         d.vol[i] = d.meff[i] / rho;
@@ -239,20 +388,17 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
         spans([&](const auto& s) { factorSpan(a, p, pc, s, acc); });
         const glm::vec3 S{simd::sum(acc.sx), simd::sum(acc.sy), simd::sum(acc.sz)};
         const glm::vec3 bObstacles{simd::sum(acc.bx), simd::sum(acc.by), simd::sum(acc.bz)};
-        // The solids' density share rho0 (1 - inside) has the gradient -rho0 G(d) n per contact
-        // (G: the Spiky gradient's integral beyond the contact's half-space).
-        glm::vec3 bWalls(0.0f);
-        float flux = 0.0f;
-        for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k) {
-            const glm::vec3 g = -rho0 * m.walls.gradient(k->distance, k->curvature) * k->normal;
-            bWalls += g;
-            flux += glm::dot(k->velocity, g);
-        }
-        const glm::vec3 b = bObstacles + bWalls;
-        const float denominator = glm::dot(S + b, S + b) + simd::sum(acc.sq);
+        // The ghosts: k_i moves i by S + b + pushSelf and changes its density rate by
+        // S + b + rateSelf per unit velocity (b: the obstacle particles; i's own images move
+        // with it, mirrored); the neighbours' images move with their fluid particles, which k_i
+        // pushes by about their own gradient (the sum of squares, as for fluid neighbours).
+        const GhostSums& gs = ghostSums_[i];
+        const glm::vec3 b = bObstacles;
+        // Where the two directions disagree (a particle short of neighbours at a wall) the
+        // product is dropped: the diagonal stays positive and the Jacobi step under-relaxed.
+        const float denominator =
+            std::max(0.0f, glm::dot(S + b + gs.rateSelf, S + b + gs.pushSelf)) + simd::sum(acc.sq) + gs.othersSq;
         invDenominator_[i] = denominator > 1e-9f * rho0 * rho0 / (K.h2) ? 1.0f / denominator : 0.0f;
-        wallGradient_[i] = bWalls;
-        wallFlux_[i] = flux;
     });
 }
 
@@ -263,8 +409,7 @@ void Dfsph::computeDensityRate(const StepContext& c, Finish&& finish) {
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         vf acc = simd::splat(0.0f);
         spans([&](const auto& s) { densityRateSpan(a, p, pc, s, acc); });
-        const glm::vec3 v{a.vx[i], a.vy[i], a.vz[i]};
-        finish(i, simd::sum(acc) + glm::dot(v, wallGradient_[i]) - wallFlux_[i]);
+        finish(i, simd::sum(acc) + ghostRate(i, a));
     });
 }
 
@@ -279,7 +424,7 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         vf ax = simd::splat(0.0f), ay = ax, az = ax;
         spans([&](const auto& s) { pressureSpan(a, p, pc, s, ax, ay, az); });
-        const glm::vec3 push = glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + a.pterm[i] * wallGradient_[i];
+        const glm::vec3 push = glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + ghostPush(i, a);
         d.vx[i] -= fdt * push.x;
         d.vy[i] -= fdt * push.y;
         d.vz[i] -= fdt * push.z;
@@ -290,6 +435,7 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
 bool Dfsph::warmStart(const StepContext& c, double dt, const std::vector<float>& last, float scale) {
     // total_ restarts; where the source (rate_) is positive and the last step's k is not zero,
     // k = scale * last is applied first. Without any, pterm keeps the source's own k.
+    if (!(scale > 0.0f)) return false;
     SimData& d = c.data;
     const std::size_t n = d.particles.size();
     int warm = 0;
@@ -353,9 +499,15 @@ int Dfsph::densitySolve(const StepContext& c, double dt, double& residual) {
         });
     };
     excess();
-    // Warm start: the last step's k where the fluid is compressed.
+    // Warm start: the last step's k (dfsph_warm_start of it) where the fluid is compressed.
+    // The solve's increments are never negative, so where the source stays positive (a fluid
+    // held up against gravity) a full warm start can only keep or raise k from step to step:
+    // k ratchets up until the fluid lifts off, falls and lands again. A resting column on a
+    // floor bounces so (its floor pressure swings by half from frame to frame, 4-layer slab,
+    // nu = 0.01); starting from half of k breaks the ratchet (a swing of an eighth) at twice
+    // the iterations in a dam break.
     auto& kappa = d.particles.kappa;
-    if (warmStart(c, dt, kappa, 1.0f)) excess();
+    if (warmStart(c, dt, kappa, static_cast<float>(m.params.dfsphWarmStart))) excess();
     const double tolerance = m.params.dfsphDensityTolerance * 0.01 * rho0;
     int it = 0;
     double err = meanOverFluid(d, rate_);
@@ -486,6 +638,30 @@ void Dfsph::obstacleParticleForces(const StepContext& c) const {
         });
         d.particleForce[b] = f;
     }
+}
+
+glm::vec3 Dfsph::contactForce(const StepContext& c, std::size_t i, const BoundaryContact& k) const {
+    // The reaction of what the contact's ghosts do to i (an image in several planes is shared
+    // among them), with the step's pressure k + k^v, and of the solid's viscosity.
+    const SimData& d = c.data;
+    const Model& m = c.model;
+    const std::ptrdiff_t index = &k - c.contacts.begin(i);
+    if (index < 0 || index >= kMaxImagePlanes || i + 1 >= ghostStart_.size()) return glm::vec3(0.0f);
+    const std::uint32_t bit = 1u << index;
+    const auto& kappa = d.particles.kappa;
+    const auto& kappaV = d.particles.kappaV;
+    const float ki = kappa[i] + kappaV[i];
+    glm::vec3 push(0.0f);
+    for (std::uint32_t g = ghostStart_[i]; g < ghostStart_[i + 1]; ++g) {
+        const Ghost& gh = ghosts_[g];
+        if (!(gh.mask & bit)) continue;
+        const float planes = static_cast<float>(__builtin_popcount(gh.mask));
+        push += (ki + kappa[gh.j] + kappaV[gh.j]) / planes * gh.grad;
+    }
+    const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
+    const glm::vec3 vi = d.particles.velocity[i];
+    const float viscous = 2.0f * nu * glm::dot(vi - k.velocity, k.normal) * m.walls.laplacian(k.distance, k.curvature);
+    return d.particles.mass[i] * (push + viscous * k.normal);
 }
 
 }  // namespace

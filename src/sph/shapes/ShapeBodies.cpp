@@ -84,7 +84,7 @@ void ShapeBodies::stopTunnelling(const Model& m, SimData& data, double dt) const
     }
 }
 
-void ShapeBodies::addForces(const Model& m, SimData& data, const BoundaryContacts& contacts) const {
+void ShapeBodies::addForces(SimData& data, const BoundaryContacts& contacts, const ContactForce& forceOf) const {
     const std::size_t nObstacles = data.obstaclePoses.size();
     data.obstacleTorques.assign(nObstacles, glm::dvec3(0.0));
     const std::size_t n = data.particles.size();
@@ -97,17 +97,13 @@ void ShapeBodies::addForces(const Model& m, SimData& data, const BoundaryContact
         data.obstacleTorques[o] += glm::cross(r, data.particleForce[i]);
     }
     if (bodies_.empty()) return;
-    // Shapes: minus what each contact with the shape does to the fluid particle (the pressure
-    // push of the mirrored fluid and its viscosity, as the pressure solvers apply them).
-    const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
-    const auto& v = data.particles.velocity;
+    // Shapes: the reaction of what each contact with the shape does to the fluid particle
+    // (the pressure solver's boundary terms).
     for (std::size_t i = 0; i < n; ++i) {
         if (data.particles.kind[i] || !contacts.any(i)) continue;
-        const float Pi = data.particles.pressure[i], rhoi = data.particles.density[i], mi = data.particles.mass[i];
         for (const BoundaryContact* k = contacts.begin(i); k != contacts.end(i); ++k) {
             if (k->body < 0 || static_cast<std::size_t>(k->body) >= nObstacles) continue;
-            const float push = mirroredFluidPush(m, *k, Pi, rhoi, v[i], nu);
-            const glm::dvec3 f = -static_cast<double>(mi * push) * glm::dvec3(k->normal);
+            const glm::dvec3 f(forceOf(i, *k));
             data.obstacleForces[k->body] += f;
             const glm::dvec3 r = glm::dvec3(x[i]) - glm::dvec3(data.obstaclePoses[k->body].position);
             data.obstacleTorques[k->body] += glm::cross(r, f);

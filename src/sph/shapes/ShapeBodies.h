@@ -11,6 +11,7 @@
 //     where the path entered it, so the boundary stage moves it out on the side it came from.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -57,7 +58,10 @@ public:
 
     // The fluid's force (added to data.obstacleForces) and torque about the obstacle's position
     // (data.obstacleTorques, which also gets the boxes' torques from their particles' forces).
-    void addForces(const Model& m, SimData& data, const BoundaryContacts& contacts) const;
+    // forceOf(i, contact): the force of fluid particle i on the contact's solid (the pressure
+    // solver's, PressureSolver::contactForce).
+    using ContactForce = std::function<glm::vec3(std::size_t, const BoundaryContact&)>;
+    void addForces(SimData& data, const BoundaryContacts& contacts, const ContactForce& forceOf) const;
 
 private:
     std::vector<std::shared_ptr<ShapeBoundary>> bodies_;

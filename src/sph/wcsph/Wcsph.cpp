@@ -122,6 +122,15 @@ public:
     }
 
     void obstacleParticleForces(const StepContext& c) const override;
+    glm::vec3 contactForce(const StepContext& c, std::size_t i, const BoundaryContact& k) const override {
+        // Minus the push of the mirrored fluid and its viscosity, as finishAcceleration applies
+        // them (the paper's extra repulsion is not the fluid's and is left out).
+        const SimData& d = c.data;
+        const float nu = c.model.params.useViscosity ? static_cast<float>(c.model.params.viscosity) : 0.0f;
+        const float push = mirroredFluidPush(c.model, k, d.particles.pressure[i], d.particles.density[i],
+                                             d.particles.velocity[i], nu);
+        return -d.particles.mass[i] * push * k.normal;
+    }
 
 private:
     static bool stabilised(const Model& m) {
