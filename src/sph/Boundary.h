@@ -37,6 +37,7 @@ struct BoundaryContact {
     glm::vec3 velocity{0.0f};                                  // of the solid at the point
     std::int32_t body = -1;                                    // obstacle index; -1: static
     float curvature = 0.0f;                                    // mean, 1/m (0: planes)
+    std::int32_t solid = -1;                                   // BoundarySet::other index; -1: a plane
 };
 
 // A solid the fluid cannot enter.
@@ -93,12 +94,15 @@ public:
     // Calls f(contact) for every solid other than a plane within range of x.
     template <class F>
     void forEachOther(const glm::vec3& x, float range, F&& f) const {
-        for (const auto& b : others_) {
-            if (!b->bounds().near(x, range)) continue;
-            const BoundaryContact c = b->contact(x);
+        for (std::size_t k = 0; k < others_.size(); ++k) {
+            const Boundary& b = *others_[k];
+            if (!b.bounds().near(x, range)) continue;
+            BoundaryContact c = b.contact(x);
+            c.solid = static_cast<std::int32_t>(k);
             if (c.distance < range) f(c);
         }
     }
+    const Boundary& other(std::size_t k) const { return *others_[k]; }
     const std::vector<Plane>& planes() const { return planes_; }
     bool empty() const { return planes_.empty() && others_.empty(); }
 

@@ -21,6 +21,7 @@ struct StepContext {
     SimData& data;
     const NeighborSearch& neighbors;
     const BoundaryContacts& contacts;
+    const BoundarySet& solids;  // the solids the contacts are of
 };
 
 class PressureSolver {

@@ -121,7 +121,7 @@ public:
 
 private:
     void selectPressureSolver();
-    StepContext context() { return {model_, data_, neighbors_, contacts_}; }
+    StepContext context() { return {model_, data_, neighbors_, contacts_, solids_}; }
 
     Model model_;
     SimData data_;

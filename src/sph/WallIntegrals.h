@@ -45,7 +45,8 @@ public:
     void setRadius(float h);
     // Scales the integrals so that a particle in any layer of a resting cubic lattice of this
     // spacing next to a wall reads exactly the rest density. The continuum integral is biased
-    // on a lattice: 12 % too much density share in the first layer at h = 2 spacings, and in
+    // on a lattice: 13 % too much density share in the first layer at h = 2 spacings (3.3 % of
+    // its density), and in
     // the second (1.5 spacings off, where no lattice particle beyond the wall is within h) a
     // share of 0.25 % where the lattice has none. Under a stiff equation of state, or an
     // incompressible solve that removes any excess within a step, that bias is a spurious

@@ -266,6 +266,7 @@ void Dfsph::forEachImage(const StepContext& c, std::size_t i, F&& f) const {
         glm::vec3 n, p, o;  // normal, a point, the velocity offset 2 (v_solid . n) n
         glm::mat3 R;        // I - 2 n n^T
         std::uint32_t bit;
+        const Boundary* shape;  // null for a plane
     };
     TangentPlane planes[kMaxImagePlanes];
     int np = 0;
@@ -274,7 +275,8 @@ void Dfsph::forEachImage(const StepContext& c, std::size_t i, F&& f) const {
     for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i) && np < kMaxImagePlanes; ++k, bit <<= 1)
         if (k->distance < h)
             planes[np++] = {k->normal, xi - k->distance * k->normal, 2.0f * glm::dot(k->velocity, k->normal) * k->normal,
-                            glm::mat3(1.0f) - 2.0f * glm::outerProduct(k->normal, k->normal), bit};
+                            glm::mat3(1.0f) - 2.0f * glm::outerProduct(k->normal, k->normal), bit,
+                            k->solid >= 0 ? &c.solids.other(static_cast<std::size_t>(k->solid)) : nullptr};
     if (np == 0) return;
     const glm::vec3* x = d.particles.position.data();
     auto image = [&](std::uint32_t j) {
@@ -293,6 +295,11 @@ void Dfsph::forEachImage(const StepContext& c, std::size_t i, F&& f) const {
                 o = P.R * o + P.o;
                 mask |= P.bit;
             }
+            // A shape's tangent plane stands for the shape only near the contact: an image
+            // that is not inside the shape (beyond a convex shape's edge, where the tangent
+            // plane cuts through fluid) is dropped.
+            for (int a = 0; a < np && ok; ++a)
+                if ((subset & (1 << a)) && planes[a].shape && planes[a].shape->contact(g).distance > 0.0f) ok = false;
             if (ok) f(j, mask, g, R, o);
         }
     };
