@@ -40,7 +40,7 @@ scene {
   spacing = spacing,
   expected_speed = vmax,
   params = water_params(spacing, c0, g, { solver = solver, nu = nu, alpha = alpha, monaghan = monaghan, summation = summation == 1,
-                                          warm_start = warm_start }),
+                                          warm_start = warm_start, walls = "images" }),
   domain = { min = { 0, 0, 0 }, max = { width, 2 * depth_h0, layers * spacing } },
   fluid = { block { min = { 0, 0, 0 }, max = { width + pad, depth_h0 + pad, layers * spacing + pad }, spacing = spacing } },
   render = {

@@ -53,6 +53,7 @@ scene {
   expected_speed = vmax,
   params = {
     solver = "dfsph",
+    dfsph_walls = "images",  -- the wall pressures and loads right (README, Pressure solvers)
     sound_speed = c0,
     viscosity = alpha * 2 * spacing * c0 / 8,
     stiffness = c0 * c0,

@@ -10,7 +10,8 @@
 -- WCSPH also needs half the water preset's Courant factor: at 0.4 (and 0.3) the Martin & Moyce
 -- surge at water's viscosity blows up after it hits the far wall (res 20 and 30); at 0.2 it runs
 -- to the end. opts.warm_start sets DFSPH's warm start (dfsph_warm_start; the default, 1, is the
--- cheapest for flows, 0.5 keeps a resting tank from bouncing on its floor).
+-- cheapest for flows, 0.5 keeps a resting tank from bouncing on its floor) and opts.walls its
+-- wall model (dfsph_walls: "continuum", the default, for flows; "images" for pressures at walls).
 return function(spacing, c0, g, opts)
   local dfsph = opts.solver == 1
   local stabilised = not dfsph and not opts.summation
@@ -26,5 +27,6 @@ return function(spacing, c0, g, opts)
     use_obstacles = false,
     use_boundary_repulsion = false,
     dfsph_warm_start = dfsph and opts.warm_start or nil,
+    dfsph_walls = dfsph and opts.walls or nil,
   }
 end

@@ -81,6 +81,10 @@ std::vector<ParamInfo> makeTable() {
                 "DFSPH: most iterations of each solve; the step goes on with the residual reported."),
         boolean("dfsph_divergence_solve", "dfsph", &S::dfsphDivergenceSolve,
                 "DFSPH: run the divergence-free solve (keeps the density from drifting between steps)."),
+        choice("dfsph_walls", "dfsph", &S::dfsphWalls, {"continuum", "images"},
+               "DFSPH: planes and shapes as a continuum share pushing with the particle's own pressure "
+               "(fast; flows), or as mirror images of the particle and its neighbours (resting pressures "
+               "and loads right at walls: the floor carries the hydrostatic pressure)."),
         real("dfsph_warm_start", "dfsph", "", &S::dfsphWarmStart, 0.0, 1.0,
              "DFSPH: share of the last step's pressure its constant-density solve starts from. 1 takes "
              "the fewest iterations; below 1 a fluid resting on a floor stops bouncing (0.5: about twice "

@@ -15,6 +15,7 @@ enum class EquationOfState : int { IdealGas = 0, Tait = 1 };
 enum class PressureForce : int { Paper = 0, Symmetric = 1 };
 enum class SolverKind : int { Wcsph = 0, Dfsph = 1 };
 enum class DensityMode : int { Summation = 0, Continuity = 1 };
+enum class DfsphWalls : int { Continuum = 0, Images = 1 };
 
 struct SolverParams {
     // Pressure solver: the paper's explicit WCSPH, or DFSPH (Bender & Koschier 2015, 2017)
@@ -46,6 +47,7 @@ struct SolverParams {
     int dfsphMaxIterations = 100;
     int dfsphDivergenceSolve = 1;
     double dfsphWarmStart = 1.0;             // share of the last step's pressure the solve starts from
+    int dfsphWalls = static_cast<int>(DfsphWalls::Continuum);
 
     // Time step (section 4.2)
     double courantFactor = 1.0;
@@ -76,6 +78,7 @@ struct SolverParams {
     PressureForce pressureForm() const { return static_cast<PressureForce>(pressureForce); }
     SolverKind solverKind() const { return static_cast<SolverKind>(solver); }
     DensityMode densityMode() const { return static_cast<DensityMode>(density); }
+    DfsphWalls dfsphWallModel() const { return static_cast<DfsphWalls>(dfsphWalls); }
 };
 
 enum class ParamType { Real, Integer, Bool, Choice };

@@ -240,15 +240,16 @@ TEST_CASE("a fixed sphere in a resting tank feels its buoyancy, its curvature in
     CHECK(ratio < 1.12);
 }
 
-TEST_CASE("DFSPH: a shaped floor carries the weight of the water resting on it") {
-    // The floor plane of a small tank replaced by a box shape: the force of the fluid on it
-    // (the reaction of the mirror images' push, DFSPH's contactForce) against the water's
-    // weight, averaged over 0.5-1 s. Measured 1.0x; the wall push of the mirrored continuum
-    // that WCSPH's planes use, 2 P / rho G, would have read about twice the push DFSPH applied.
+namespace {
+
+// A small tank whose floor plane is replaced by a box shape, resting water in it under DFSPH:
+// the force of the fluid on the box averaged over 0.5-1 s, against the water's weight.
+double shapedFloorLoad(DfsphWalls walls) {
     const double s = 0.02;
     const float W = 0.2f, D = 0.16f;
     SceneDesc sc = test::blockInBox({0.0f, 0.0f, 0.0f}, glm::vec3(W, D, W) + float(1e-3 * s), s, {W, D + 0.1f, W}, "water", 2.0);
     sc.params.solver = static_cast<int>(SolverKind::Dfsph);
+    sc.params.dfsphWalls = static_cast<int>(walls);
     sc.params.threads = 1;
     sc.params.viscosity = 0.01;
     sc.params.dfsphWarmStart = 0.5;
@@ -268,9 +269,28 @@ TEST_CASE("DFSPH: a shaped floor carries the weight of the water resting on it")
     for (std::size_t i = 0; i < solver.particles().size(); ++i)
         if (solver.particles().isFluid(i)) mass += solver.particles().mass[i];
     const double ratio = -sum / n / (mass * 9.81);
-    MESSAGE("shaped floor under DFSPH: " << solver.fluidCount() << " fluid particles, force " << sum / n << " N, weight " << mass * 9.81 << " N (" << ratio << " x)");
-    CHECK(ratio > 0.9);
-    CHECK(ratio < 1.1);
+    MESSAGE("shaped floor under DFSPH (" << std::string(walls == DfsphWalls::Images ? "images" : "continuum") << "): "
+            << solver.fluidCount() << " fluid particles, force " << sum / n << " N, weight " << mass * 9.81
+            << " N (" << ratio << " x)");
+    return ratio;
+}
+
+}  // namespace
+
+TEST_CASE("DFSPH: a shaped floor carries the weight of the water resting on it, with either wall model") {
+    // The force is the reaction of what DFSPH's wall terms did to the fluid (contactForce).
+    // Measured 0.98 x with the images. The push of the mirrored continuum that WCSPH's planes
+    // use, 2 P / rho G, is about twice what DFSPH's continuum model applies.
+    SUBCASE("images") {
+        const double ratio = shapedFloorLoad(DfsphWalls::Images);
+        CHECK(ratio > 0.9);
+        CHECK(ratio < 1.1);
+    }
+    SUBCASE("continuum") {
+        const double ratio = shapedFloorLoad(DfsphWalls::Continuum);
+        CHECK(ratio > 0.9);
+        CHECK(ratio < 1.1);
+    }
 }
 
 TEST_CASE("a shaped solid's wall viscosity bounds the time step as a plane's does") {

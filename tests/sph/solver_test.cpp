@@ -350,6 +350,7 @@ TEST_CASE("the boundary planes give a resting lattice the rest density right at 
     SUBCASE("DFSPH's mirror images read it everywhere, edges and corners included") {
         SceneDesc dc = sc;
         dc.params.solver = static_cast<int>(SolverKind::Dfsph);
+        dc.params.dfsphWalls = static_cast<int>(DfsphWalls::Images);
         Solver d(dc);
         d.step(1e-6);
         double worstImages = 0.0;

@@ -16,21 +16,24 @@
 // Pressure: a velocity change -dt sum_j m_j (k_i + k_j) grad W_ij with k = p / rho^2. Both solves
 // are warm-started from the previous step's k.
 //
-// Planes and shapes act through mirror images (ghosts): each fluid neighbour j of a particle i
-// near a solid, and i itself, is reflected in the tangent plane of each of i's contacts (and,
-// at an edge or a corner, in their compositions), as Marrone et al. 2011 mirror particles. A
-// ghost carries j's mass, pressure (k_j) and mirrored velocity (free slip, moving with the
-// solid), so it takes part in the density, in its rate of change and in the pressure push, and
-// the push on i is the reaction of the rate's dependence on the velocities: the solve stays a
-// symmetric projection. On a resting lattice the images complete the lattice exactly, at walls,
-// edges and corners, so a column at rest reads rho0 everywhere and carries its hydrostatic
-// pressure down to the floor layer. Measured and replaced: the planes as a continuum share
-// rho0 (1 - inside) pushing with k_i alone (k_b = 0, as SPlisHSPlasH's DFSPH with boundary
-// particles). A particle's own k_i then cannot push it off a wall, since its density gradient
-// S + b nearly vanishes there; a resting 12-layer column read 1.7-1.9 x rho0 g d in the layer
-// on the floor and 1.1-1.15 x in its body (with nu = 0.01) where the images read 1.00 and 0.99.
-// Mirroring only the particle's pressure into the continuum (k_b = k_i) pumped energy into
-// the resting tank.
+// Planes and shapes, two models (dfsph_walls):
+//   continuum  the solids' share rho0 (1 - inside) of the density (WallIntegrals.h), its
+//              gradient b, and a push k_i b with the particle's own k_i only (k_b = 0, as
+//              SPlisHSPlasH's DFSPH with boundary particles). Cheap, and the better of the two
+//              in violent flows at water's viscosity (Martin & Moyce, res 20: height RMS 0.04
+//              against 0.11, spray 0.3 % against 1.5 %). But a particle's own k_i cannot push it
+//              off a wall, since its density gradient S + b nearly vanishes there: a resting
+//              12-layer column reads 1.7-1.9 x rho0 g d in the layer on the floor.
+//   images     mirror images (ghosts): each fluid neighbour j of a particle i near a solid, and
+//              i itself, reflected in the tangent plane of each of i's contacts (and at an edge
+//              or a corner in their compositions), as Marrone et al. 2011's mirror particles.
+//              A ghost carries j's mass, pressure (k_j) and mirrored velocity (free slip, moving
+//              with the solid) and takes part in the density, its rate and the push, so the
+//              solve stays a symmetric projection. A resting lattice reads rho0 in every layer,
+//              edge and corner, and the same column reads 1.08 x in its floor layer and
+//              1.01-1.06 x in its body. A shape's images count only where they fall inside it.
+// Mirroring only the particle's pressure into the continuum (k_b = k_i) was measured and
+// rejected: it pumped energy into the resting tank.
 #include <algorithm>
 #include <cmath>
 
@@ -243,6 +246,10 @@ private:
 
     // Per particle, this step:
     std::vector<float> invDenominator_;  // alpha_i / rho_i of BK17 (1 / the denominator)
+    // dfsph_walls = continuum: b_walls = -rho0 sum_c G(d_c) n_c, the solids' density gradient
+    // and their part of k_i's push, and sum_c v_c . b_wall_c (moving solids); 0 with images.
+    std::vector<glm::vec3> wallGradient_;
+    std::vector<float> wallFlux_;
     std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
     std::vector<float> total_;           // k accumulated over a solve
     float minNeighbors_ = 20.0f;
@@ -280,6 +287,11 @@ void Dfsph::forEachImage(const StepContext& c, std::size_t i, F&& f) const {
     if (np == 0) return;
     const glm::vec3* x = d.particles.position.data();
     auto image = [&](std::uint32_t j) {
+        // Reflecting a point on the fluid side of a plane only moves it away from i (also on
+        // that side), so j has no image within h unless one plane's does: d_a + e_a < h.
+        bool near = false;
+        for (int a = 0; a < np && !near; ++a) near = glm::dot(x[j] - planes[a].p, planes[a].n) + glm::dot(xi - planes[a].p, planes[a].n) < h;
+        if (!near) return;
         for (int subset = 1; subset < (1 << np); ++subset) {
             glm::vec3 g = x[j], o(0.0f);
             glm::mat3 R(1.0f);
@@ -291,8 +303,8 @@ void Dfsph::forEachImage(const StepContext& c, std::size_t i, F&& f) const {
                 const float e = glm::dot(g - P.p, P.n);
                 if (e < 0.0f) { ok = false; break; }
                 g -= 2.0f * e * P.n;
-                R = P.R * R;
-                o = P.R * o + P.o;
+                if (mask == 0) { R = P.R; o = P.o; }
+                else { R = P.R * R; o = P.R * o + P.o; }
                 mask |= P.bit;
             }
             // A shape's tangent plane stands for the shape only near the contact: an image
@@ -304,8 +316,13 @@ void Dfsph::forEachImage(const StepContext& c, std::size_t i, F&& f) const {
         }
     };
     image(static_cast<std::uint32_t>(i));
-    c.neighbors.forEachNeighbor(static_cast<std::uint32_t>(i), x, [&](std::uint32_t j, const glm::vec3&, float) {
-        if (!d.particles.kind[j]) image(j);
+    // The neighbours from the step's spans (lists: exactly those within h; ranges: candidates,
+    // whose images beyond h the caller drops).
+    c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), xi, [&](const auto& span) {
+        for (std::uint32_t k = 0; k < span.size(); ++k) {
+            const std::uint32_t j = simd::indexAt(span, k);
+            if (j != i && j < d.particles.size() && !d.particles.kind[j]) image(j);
+        }
     });
 }
 
@@ -370,9 +387,19 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     const Model& m = c.model;
     SimData& d = c.data;
     densitySumAll(m, d, c.neighbors);
-    buildGhosts(c);
     const std::size_t n = d.particles.size();
+    const bool images = m.params.dfsphWallModel() == DfsphWalls::Images;
+    if (images) {
+        buildGhosts(c);
+    } else {
+        ghostStart_.assign(n + 1, 0);
+        ghosts_.clear();
+        selfGhosts_.assign(n, 0);
+        ghostSums_.assign(n, GhostSums{});
+    }
     invDenominator_.assign(n, 0.0f);
+    wallGradient_.assign(n, glm::vec3(0.0f));
+    wallFlux_.assign(n, 0.0f);
     rate_.assign(n, 0.0f);
     total_.assign(n, 0.0f);
     const float rho0 = m.rho0();
@@ -380,7 +407,9 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         const bool fluid = !d.particles.kind[i];
-        const float rho = fluid ? d.rhoSum[i] + ghostSums_[i].density : rho0;
+        const float rho = !fluid ? rho0
+                          : images ? d.rhoSum[i] + ghostSums_[i].density
+                                   : d.rhoSum[i] + rho0 * (1.0f - insideFraction(m, c.contacts, i));
         d.particles.density[i] = rho;
         d.rho[i] = rho;
         d.vol[i] = d.meff[i] / rho;
@@ -400,7 +429,21 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
         // with it, mirrored); the neighbours' images move with their fluid particles, which k_i
         // pushes by about their own gradient (the sum of squares, as for fluid neighbours).
         const GhostSums& gs = ghostSums_[i];
-        const glm::vec3 b = bObstacles;
+        glm::vec3 b = bObstacles;
+        if (!images) {
+            // The continuum: the solids' share rho0 (1 - inside) has the gradient -rho0 G(d) n
+            // per contact (G: the Spiky gradient's integral beyond the contact's half-space).
+            glm::vec3 bWalls(0.0f);
+            float flux = 0.0f;
+            for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k) {
+                const glm::vec3 g = -rho0 * m.walls.gradient(k->distance, k->curvature) * k->normal;
+                bWalls += g;
+                flux += glm::dot(k->velocity, g);
+            }
+            b += bWalls;
+            wallGradient_[i] = bWalls;
+            wallFlux_[i] = flux;
+        }
         // Where the two directions disagree (a particle short of neighbours at a wall) the
         // product is dropped: the diagonal stays positive and the Jacobi step under-relaxed.
         const float denominator =
@@ -416,7 +459,8 @@ void Dfsph::computeDensityRate(const StepContext& c, Finish&& finish) {
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         vf acc = simd::splat(0.0f);
         spans([&](const auto& s) { densityRateSpan(a, p, pc, s, acc); });
-        finish(i, simd::sum(acc) + ghostRate(i, a));
+        const glm::vec3 v{a.vx[i], a.vy[i], a.vz[i]};
+        finish(i, simd::sum(acc) + ghostRate(i, a) + glm::dot(v, wallGradient_[i]) - wallFlux_[i]);
     });
 }
 
@@ -431,7 +475,8 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         vf ax = simd::splat(0.0f), ay = ax, az = ax;
         spans([&](const auto& s) { pressureSpan(a, p, pc, s, ax, ay, az); });
-        const glm::vec3 push = glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + ghostPush(i, a);
+        const glm::vec3 push =
+            glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + ghostPush(i, a) + a.pterm[i] * wallGradient_[i];
         d.vx[i] -= fdt * push.x;
         d.vy[i] -= fdt * push.y;
         d.vz[i] -= fdt * push.z;
@@ -648,22 +693,27 @@ void Dfsph::obstacleParticleForces(const StepContext& c) const {
 }
 
 glm::vec3 Dfsph::contactForce(const StepContext& c, std::size_t i, const BoundaryContact& k) const {
-    // The reaction of what the contact's ghosts do to i (an image in several planes is shared
-    // among them), with the step's pressure k + k^v, and of the solid's viscosity.
+    // The reaction of what the contact did to i, with the step's pressure k + k^v, and of the
+    // solid's viscosity. Images: the push of the contact's ghosts (an image in several planes
+    // shared among them); continuum: k_i b_c with b_c = -rho0 G(d) n.
     const SimData& d = c.data;
     const Model& m = c.model;
-    const std::ptrdiff_t index = &k - c.contacts.begin(i);
-    if (index < 0 || index >= kMaxImagePlanes || i + 1 >= ghostStart_.size()) return glm::vec3(0.0f);
-    const std::uint32_t bit = 1u << index;
     const auto& kappa = d.particles.kappa;
     const auto& kappaV = d.particles.kappaV;
     const float ki = kappa[i] + kappaV[i];
     glm::vec3 push(0.0f);
-    for (std::uint32_t g = ghostStart_[i]; g < ghostStart_[i + 1]; ++g) {
-        const Ghost& gh = ghosts_[g];
-        if (!(gh.mask & bit)) continue;
-        const float planes = static_cast<float>(__builtin_popcount(gh.mask));
-        push += (ki + kappa[gh.j] + kappaV[gh.j]) / planes * gh.grad;
+    if (m.params.dfsphWallModel() == DfsphWalls::Images) {
+        const std::ptrdiff_t index = &k - c.contacts.begin(i);
+        if (index < 0 || index >= kMaxImagePlanes || i + 1 >= ghostStart_.size()) return glm::vec3(0.0f);
+        const std::uint32_t bit = 1u << index;
+        for (std::uint32_t g = ghostStart_[i]; g < ghostStart_[i + 1]; ++g) {
+            const Ghost& gh = ghosts_[g];
+            if (!(gh.mask & bit)) continue;
+            const float planes = static_cast<float>(__builtin_popcount(gh.mask));
+            push += (ki + kappa[gh.j] + kappaV[gh.j]) / planes * gh.grad;
+        }
+    } else {
+        push = -ki * m.rho0() * m.walls.gradient(k.distance, k.curvature) * k.normal;
     }
     const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
     const glm::vec3 vi = d.particles.velocity[i];
