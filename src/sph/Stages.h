@@ -38,7 +38,7 @@ float insideFraction(const Model& m, const BoundaryContacts& c, std::size_t i);
 // The acceleration along k's normal that the mirrored fluid beyond a solid gives a fluid
 // particle (pressure P, density rho, velocity v; WallIntegrals.h): the push of its pressure,
 // 2 P / rho for the symmetric form and P / rho for the paper's, less the normal damping of its
-// viscosity nu. WCSPH applies it; the shapes' force sums take its reaction.
+// viscosity nu. WCSPH applies it, and its contactForce is the reaction.
 inline float mirroredFluidPush(const Model& m, const BoundaryContact& k, float P, float rho, const glm::vec3& v, float nu) {
     const bool symmetric = m.params.pressureForm() == PressureForce::Symmetric;
     float push = P > 0.0f && rho > 0.0f ? (symmetric ? 2.0f : 1.0f) * P / rho * m.walls.gradient(k.distance, k.curvature) : 0.0f;
