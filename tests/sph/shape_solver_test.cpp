@@ -44,6 +44,19 @@ std::shared_ptr<const shapes::TriangleMesh> boxMesh(float size) {
         shapes::loadObj(std::filesystem::path(SPHSIM_SOURCE_DIR) / "assets/meshes/box.obj", size));
 }
 
+// Runs the solver to frames / fps and returns the fluid's force on obstacle 0 along y, averaged
+// over the frames after the first `settle`.
+double meanForceY(Solver& solver, int frames, double fps, int settle) {
+    double sum = 0.0;
+    int n = 0;
+    for (int f = 1; f <= frames; ++f) {
+        const FrameStats st = solver.advanceTo(f / fps);
+        REQUIRE(!solver.divergence(st.last));
+        if (f > settle) { sum += solver.obstacleForces()[0].y; ++n; }
+    }
+    return sum / n;
+}
+
 }  // namespace
 
 TEST_CASE("a turning paddle mixes a tank for 10 s and no fluid enters it or leaves the tank") {
@@ -226,16 +239,10 @@ TEST_CASE("a fixed sphere in a resting tank feels its buoyancy, its curvature in
     auto sphere = std::make_shared<shapes::Sphere>(R);
     sc.obstacles.push_back(shaped("ball", sphere, {0.5f * W, 0.5f * D, 0.5f * W}));
     Solver solver(sc);
-    double sum = 0.0;
-    int n = 0;
-    for (int f = 1; f <= 60; ++f) {
-        const FrameStats st = solver.advanceTo(f / 50.0);
-        REQUIRE(!solver.divergence(st.last));
-        if (f > 30) { sum += solver.obstacleForces()[0].y; ++n; }
-    }
+    const double force = meanForceY(solver, 60, 50.0, 30);
     const double buoyancy = sc.params.restDensity * 9.81 * sphere->volume();
-    const double ratio = sum / n / buoyancy;
-    MESSAGE("sphere: " << solver.fluidCount() << " fluid particles, force " << sum / n << " N against rho0 g V = " << buoyancy << " N (" << ratio << " x)");
+    const double ratio = force / buoyancy;
+    MESSAGE("sphere: " << solver.fluidCount() << " fluid particles, force " << force << " N against rho0 g V = " << buoyancy << " N (" << ratio << " x)");
     CHECK(ratio > 0.95);
     CHECK(ratio < 1.12);
 }
@@ -258,19 +265,13 @@ double shapedFloorLoad(DfsphWalls walls) {
     sc.obstacles.push_back(shaped("floor", std::make_shared<shapes::Cuboid>(glm::vec3(0.5f * W + 0.1f, 0.05f, 0.5f * W + 0.1f)),
                                   {0.5f * W, -0.05f, 0.5f * W}));
     Solver solver(sc);
-    double sum = 0.0;
-    int n = 0;
-    for (int f = 1; f <= 50; ++f) {
-        const FrameStats st = solver.advanceTo(f / 50.0);
-        REQUIRE(!solver.divergence(st.last));
-        if (f > 25) { sum += solver.obstacleForces()[0].y; ++n; }
-    }
+    const double force = meanForceY(solver, 50, 50.0, 25);
     double mass = 0.0;
     for (std::size_t i = 0; i < solver.particles().size(); ++i)
         if (solver.particles().isFluid(i)) mass += solver.particles().mass[i];
-    const double ratio = -sum / n / (mass * 9.81);
+    const double ratio = -force / (mass * 9.81);
     MESSAGE("shaped floor under DFSPH (" << std::string(walls == DfsphWalls::Images ? "images" : "continuum") << "): "
-            << solver.fluidCount() << " fluid particles, force " << sum / n << " N, weight " << mass * 9.81
+            << solver.fluidCount() << " fluid particles, force " << force << " N, weight " << mass * 9.81
             << " N (" << ratio << " x)");
     return ratio;
 }

@@ -327,25 +327,25 @@ TEST_CASE("the boundary planes give a resting lattice the rest density right at 
     double worst = 0.0;
     for (float rho : s.particles().density) worst = std::max(worst, std::abs(rho / 20.0 - 1.0));
     CHECK(worst < 0.08);  // corners: the planes' half-spaces overlap (WallIntegrals.h)
-    // A particle in the middle of a face's first layer reads rho0 exactly (the calibration).
+    // The density of the one particle in the middle of the floor's layer at height y.
     const auto& p = s.particles();
-    int found = 0;
-    for (std::size_t i = 0; i < p.size(); ++i)
-        if (std::abs(p.position[i].y - 0.05f) < 1e-4f && std::abs(p.position[i].x - 0.55f) < 1e-4f &&
-            std::abs(p.position[i].z - 0.55f) < 1e-4f) {
-            CHECK(p.density[i] == doctest::Approx(20.0).epsilon(2e-3));
-            ++found;
-        }
-    CHECK(found == 1);
+    auto densityAt = [&](float y) {
+        int found = 0;
+        float rho = 0.0f;
+        for (std::size_t i = 0; i < p.size(); ++i)
+            if (std::abs(p.position[i].y - y) < 1e-4f && std::abs(p.position[i].x - 0.55f) < 1e-4f &&
+                std::abs(p.position[i].z - 0.55f) < 1e-4f) {
+                rho = p.density[i];
+                ++found;
+            }
+        CHECK(found == 1);
+        return rho;
+    };
+    // A particle in the middle of a face's first layer reads rho0 exactly (the calibration).
+    CHECK(densityAt(0.05f) == doctest::Approx(20.0).epsilon(2e-3));
     // So does one in the second layer, where the continuum reaches beyond the wall but no
     // lattice particle there is within h (the calibration is per layer).
-    for (std::size_t i = 0; i < p.size(); ++i)
-        if (std::abs(p.position[i].y - 0.15f) < 1e-4f && std::abs(p.position[i].x - 0.55f) < 1e-4f &&
-            std::abs(p.position[i].z - 0.55f) < 1e-4f) {
-            CHECK(p.density[i] == doctest::Approx(20.0).epsilon(2e-4));
-            ++found;
-        }
-    CHECK(found == 2);
+    CHECK(densityAt(0.15f) == doctest::Approx(20.0).epsilon(2e-4));
 
     SUBCASE("DFSPH's mirror images read it everywhere, edges and corners included") {
         SceneDesc dc = sc;

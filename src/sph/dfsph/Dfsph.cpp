@@ -233,10 +233,12 @@ private:
     template <class F>
     void forEachImage(const StepContext& c, std::size_t i, F&& f) const;
     void buildGhosts(const StepContext& c);
-    // The ghosts' push on i, sum_g (k_i + k_j) grad_g, with k in pterm.
-    glm::vec3 ghostPush(std::size_t i, const PairArrays& a) const;
-    // The ghosts' part of i's density rate.
-    float ghostRate(std::size_t i, const PairArrays& a) const;
+    // The solids' push on i with k in pterm: images sum_g (k_i + k_j) grad_g, continuum k_i b.
+    glm::vec3 wallPush(std::size_t i, const PairArrays& a) const;
+    // i's density rate, the pairs' part given: plus images sum_g (v_i - v_g) . grad_g, or
+    // the continuum's v_i . b - sum_c v_c . b_c.
+    float withWallRate(std::size_t i, const PairArrays& a, float pairs) const;
+    bool images_ = false;  // this step's dfsph_walls
 
     std::vector<std::uint32_t> ghostStart_, ghostCount_;
     std::vector<Ghost> ghosts_;
@@ -321,7 +323,7 @@ void Dfsph::forEachImage(const StepContext& c, std::size_t i, F&& f) const {
     c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), xi, [&](const auto& span) {
         for (std::uint32_t k = 0; k < span.size(); ++k) {
             const std::uint32_t j = simd::indexAt(span, k);
-            if (j != i && j < d.particles.size() && !d.particles.kind[j]) image(j);
+            if (j != i && !d.particles.kind[j]) image(j);
         }
     });
 }
@@ -366,21 +368,23 @@ void Dfsph::buildGhosts(const StepContext& c) {
     });
 }
 
-glm::vec3 Dfsph::ghostPush(std::size_t i, const PairArrays& a) const {
+glm::vec3 Dfsph::wallPush(std::size_t i, const PairArrays& a) const {
+    if (!images_) return a.pterm[i] * wallGradient_[i];
     glm::vec3 push = a.pterm[i] * ghostSums_[i].pushSelf;
     for (std::uint32_t g = ghostStart_[i] + selfGhosts_[i]; g < ghostStart_[i + 1]; ++g)
         push += a.pterm[ghosts_[g].j] * ghosts_[g].grad;
     return push;
 }
 
-float Dfsph::ghostRate(std::size_t i, const PairArrays& a) const {
+float Dfsph::withWallRate(std::size_t i, const PairArrays& a, float pairs) const {
+    if (!images_) return pairs + glm::dot(glm::vec3(a.vx[i], a.vy[i], a.vz[i]), wallGradient_[i]) - wallFlux_[i];
     const GhostSums& sum = ghostSums_[i];
     float rate = a.vx[i] * sum.rateSelf.x + a.vy[i] * sum.rateSelf.y + a.vz[i] * sum.rateSelf.z - sum.offset;
     for (std::uint32_t g = ghostStart_[i] + selfGhosts_[i]; g < ghostStart_[i + 1]; ++g) {
         const Ghost& gh = ghosts_[g];
         rate -= a.vx[gh.j] * gh.gradR.x + a.vy[gh.j] * gh.gradR.y + a.vz[gh.j] * gh.gradR.z;
     }
-    return rate;
+    return pairs + rate;
 }
 
 void Dfsph::computeDensityAndFactor(const StepContext& c) {
@@ -388,18 +392,15 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     SimData& d = c.data;
     densitySumAll(m, d, c.neighbors);
     const std::size_t n = d.particles.size();
-    const bool images = m.params.dfsphWallModel() == DfsphWalls::Images;
-    if (images) {
-        buildGhosts(c);
-    } else {
-        ghostStart_.assign(n + 1, 0);
-        ghosts_.clear();
-        selfGhosts_.assign(n, 0);
-        ghostSums_.assign(n, GhostSums{});
+    images_ = m.params.dfsphWallModel() == DfsphWalls::Images;
+    const bool images = images_;
+    // Only the arrays of the scene's wall model are filled; the passes read only those.
+    if (images) buildGhosts(c);
+    else {
+        wallGradient_.assign(n, glm::vec3(0.0f));
+        wallFlux_.assign(n, 0.0f);
     }
     invDenominator_.assign(n, 0.0f);
-    wallGradient_.assign(n, glm::vec3(0.0f));
-    wallFlux_.assign(n, 0.0f);
     rate_.assign(n, 0.0f);
     total_.assign(n, 0.0f);
     const float rho0 = m.rho0();
@@ -428,9 +429,14 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
         // S + b + rateSelf per unit velocity (b: the obstacle particles; i's own images move
         // with it, mirrored); the neighbours' images move with their fluid particles, which k_i
         // pushes by about their own gradient (the sum of squares, as for fluid neighbours).
-        const GhostSums& gs = ghostSums_[i];
         glm::vec3 b = bObstacles;
-        if (!images) {
+        float denominator;
+        if (images) {
+            // Where the two directions disagree (a particle short of neighbours at a wall) the
+            // product is dropped: the diagonal stays positive and the Jacobi step under-relaxed.
+            const GhostSums& gs = ghostSums_[i];
+            denominator = std::max(0.0f, glm::dot(S + b + gs.rateSelf, S + b + gs.pushSelf)) + simd::sum(acc.sq) + gs.othersSq;
+        } else {
             // The continuum: the solids' share rho0 (1 - inside) has the gradient -rho0 G(d) n
             // per contact (G: the Spiky gradient's integral beyond the contact's half-space).
             glm::vec3 bWalls(0.0f);
@@ -443,11 +449,8 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
             b += bWalls;
             wallGradient_[i] = bWalls;
             wallFlux_[i] = flux;
+            denominator = glm::dot(S + b, S + b) + simd::sum(acc.sq);
         }
-        // Where the two directions disagree (a particle short of neighbours at a wall) the
-        // product is dropped: the diagonal stays positive and the Jacobi step under-relaxed.
-        const float denominator =
-            std::max(0.0f, glm::dot(S + b + gs.rateSelf, S + b + gs.pushSelf)) + simd::sum(acc.sq) + gs.othersSq;
         invDenominator_[i] = denominator > 1e-9f * rho0 * rho0 / (K.h2) ? 1.0f / denominator : 0.0f;
     });
 }
@@ -459,8 +462,7 @@ void Dfsph::computeDensityRate(const StepContext& c, Finish&& finish) {
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         vf acc = simd::splat(0.0f);
         spans([&](const auto& s) { densityRateSpan(a, p, pc, s, acc); });
-        const glm::vec3 v{a.vx[i], a.vy[i], a.vz[i]};
-        finish(i, simd::sum(acc) + ghostRate(i, a) + glm::dot(v, wallGradient_[i]) - wallFlux_[i]);
+        finish(i, withWallRate(i, a, simd::sum(acc)));
     });
 }
 
@@ -476,7 +478,7 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
         vf ax = simd::splat(0.0f), ay = ax, az = ax;
         spans([&](const auto& s) { pressureSpan(a, p, pc, s, ax, ay, az); });
         const glm::vec3 push =
-            glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + ghostPush(i, a) + a.pterm[i] * wallGradient_[i];
+            glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + wallPush(i, a);
         d.vx[i] -= fdt * push.x;
         d.vy[i] -= fdt * push.y;
         d.vz[i] -= fdt * push.z;
@@ -702,7 +704,7 @@ glm::vec3 Dfsph::contactForce(const StepContext& c, std::size_t i, const Boundar
     const auto& kappaV = d.particles.kappaV;
     const float ki = kappa[i] + kappaV[i];
     glm::vec3 push(0.0f);
-    if (m.params.dfsphWallModel() == DfsphWalls::Images) {
+    if (images_) {
         const std::ptrdiff_t index = &k - c.contacts.begin(i);
         if (index < 0 || index >= kMaxImagePlanes || i + 1 >= ghostStart_.size()) return glm::vec3(0.0f);
         const std::uint32_t bit = 1u << index;
