@@ -39,6 +39,7 @@ struct SolverParams {
     int density = static_cast<int>(DensityMode::Summation);
     double densityDiffusion = 0.1;       // delta
     double artificialViscosity = 0.0;    // alpha of Monaghan's Pi_ij
+    int wallHydrostatic = 0;             // the mirrored fluid's hydrostatic pressure at solids
 
     // DFSPH (dfsph/Dfsph.h)
     double dfsphDensityTolerance = 0.05;     // mean density error, percent

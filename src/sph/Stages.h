@@ -41,9 +41,31 @@ float insideFraction(const Model& m, const BoundaryContacts& c, std::size_t i);
 // viscosity nu. WCSPH applies it, and its contactForce is the reaction.
 inline float mirroredFluidPush(const Model& m, const BoundaryContact& k, float P, float rho, const glm::vec3& v, float nu) {
     const bool symmetric = m.params.pressureForm() == PressureForce::Symmetric;
-    float push = P > 0.0f && rho > 0.0f ? (symmetric ? 2.0f : 1.0f) * P / rho * m.walls.gradient(k.distance, k.curvature) : 0.0f;
+    // With wall_hydrostatic the push is the lattice's (the mirrored particles' gradient sum,
+    // corrected as the fluid's pairs are), which cancels exactly what a particle's own pressure
+    // pushes it by through its fluid neighbours on a resting lattice.
+    const bool consistent = symmetric && m.params.wallHydrostatic;
+    const float G = consistent ? m.gradientCorrection * m.walls.latticeGradient(k.distance, k.curvature)
+                               : m.walls.gradient(k.distance, k.curvature);
+    float push = P > 0.0f && rho > 0.0f ? (symmetric ? 2.0f : 1.0f) * P / rho * G : 0.0f;
     push -= 2.0f * nu * glm::dot(v - k.velocity, k.normal) * m.walls.laplacian(k.distance, k.curvature);
     return push;
+}
+
+// The acceleration the hydrostatic pressure gradient of the mirrored fluid gives a particle at
+// a solid (wall_hydrostatic; WCSPH's symmetric pressure form): beyond the solid the pressure
+// grows as rho g . (x - x_i), which the particle's own pressure (mirroredFluidPush) leaves out.
+// Without it a particle at a wall feels only its fluid neighbours' part of a linear pressure
+// field's gradient, and the pressure must grow faster than rho g near every wall for the fluid
+// to rest. With T_n, T_t the gradient's second moments beyond the solid (WallIntegrals):
+// -C (T_n (g . n) n + T_t (g - (g . n) n)), C the lattice gradient correction.
+inline glm::vec3 mirroredHydrostatic(const Model& m, const BoundaryContact& k) {
+    if (!m.params.wallHydrostatic || m.params.pressureForm() != PressureForce::Symmetric) return glm::vec3(0.0f);
+    const glm::vec3 g = m.gravity();
+    const float gn = glm::dot(g, k.normal);
+    const float tn = m.walls.latticeMomentNormal(k.distance, k.curvature);
+    const float tt = m.walls.latticeMomentTangent(k.distance, k.curvature);
+    return -m.gradientCorrection * (tn * gn * k.normal + tt * (g - gn * k.normal));
 }
 
 // The time-step criteria (paper section 4.2, with the minimum instead of the paper's max),

@@ -64,7 +64,7 @@ std::array<WallIntegrals::CurvedTable, WallIntegrals::kIntegrals> makeCurvedTabl
     const double poly6 = 315.0 / (64.0 * pi), spiky = 45.0 / pi, visc = 45.0 / pi;
     std::array<WallIntegrals::CurvedTable, WallIntegrals::kIntegrals> t{};
     constexpr int ns = 512;  // midpoint rule in s over [d, 1]: 1e-5 relative
-    for (int j = 1; j <= nu; ++j) {
+    for (int j = 0; j <= nu; ++j) {
         const double u = WallIntegrals::kMaxCurvature * j / nu;
         for (int k = 0; k <= n; ++k) {
             const double d = static_cast<double>(k) / n, ds = (1.0 - d) / ns;
@@ -78,6 +78,10 @@ std::array<WallIntegrals::CurvedTable, WallIntegrals::kIntegrals> makeCurvedTabl
                 sum[WallIntegrals::kDensity] += poly6 * w * w * w * area;
                 sum[WallIntegrals::kGradient] += dw * pi * s2 * (1.0 - c * c);
                 sum[WallIntegrals::kLaplacian] += visc * (1.0 - s) * area;
+                // Over the cap, cos^2 integrates to 2 pi (1 - c^3) / 3 and a tangent's squared
+                // direction cosine to pi ((1 - c) - (1 - c^3) / 3).
+                sum[WallIntegrals::kMomentNormal] += dw * s2 * s * 2.0 * pi * (1.0 - c * c * c) / 3.0;
+                sum[WallIntegrals::kMomentTangent] += dw * s2 * s * pi * ((1.0 - c) - (1.0 - c * c * c) / 3.0);
             }
             for (int i = 0; i < WallIntegrals::kIntegrals; ++i) t[i][j][k] = static_cast<float>(sum[i] * ds);
         }
@@ -96,49 +100,15 @@ const std::array<WallIntegrals::CurvedTable, WallIntegrals::kIntegrals>& curvedT
 
 }  // namespace
 
-float WallIntegrals::calibrate(float spacing) {
-    // The lattice sum of Poly6 over the layers beyond the wall, for a particle in layer k
-    // ((k + 1/2) spacings from it), as a fraction of the sum over the whole lattice, against the
-    // continuum integral. The ratios depend on h/spacing only, and the lattice sum costs
-    // (h/spacing)^3: beyond kMaxRatio (where the two agree to well under 1 %) they are taken at
-    // kMaxRatio, so a tiny spacing cannot stall the set-up.
-    constexpr double kMaxRatio = 32.0;
-    const double h = h_, h2 = h * h;
-    auto uncalibrated = [this] {
-        scale_ = 1.0f;
-        densityTable_ = rawDensity_;
-        densityScale_.fill(1.0f);
-        return scale_;
-    };
-    if (!(spacing > 0.0f) || !(h > 0.0)) return uncalibrated();
-    const double s = h / std::min(h / spacing, kMaxRatio);
-    const int n = static_cast<int>(std::ceil(h / s)) + 1;
-    std::vector<double> beyond(static_cast<std::size_t>(n) + 1, 0.0);  // per layer k
-    double total = 0.0;
-    for (int a = -n; a <= n; ++a)
-        for (int b = -n; b <= n; ++b)
-            for (int c = -n; c <= n; ++c) {
-                const double r2 = (a * a + b * b) * s * s + (c * s) * (c * s);
-                if (r2 >= h2) continue;
-                const double w = (h2 - r2) * (h2 - r2) * (h2 - r2);
-                total += w;
-                // beyond a wall (k + 1/2) spacings below the particle: c <= -(k + 1)
-                for (int k = 0; k + 1 <= -c && k <= n; ++k) beyond[static_cast<std::size_t>(k)] += w;
-            }
-    if (!(total > 0.0)) return uncalibrated();
-    // The factor at each layer the continuum reaches, as (distance, factor) points.
-    std::vector<std::pair<double, double>> points;
-    for (int k = 0; k <= n; ++k) {
-        const double d = (k + 0.5) * s;
-        if (d >= h) break;
-        const double continuum = lookup(rawDensity_, static_cast<float>(d));
-        if (!(continuum > 1e-12)) break;
-        points.emplace_back(d, beyond[static_cast<std::size_t>(k)] / total / continuum);
-    }
-    if (points.empty()) return uncalibrated();
-    const double step = h / kSamples;
-    for (int k = 0; k <= kSamples; ++k) {
-        const double d = k * step;
+namespace {
+
+// A table of factors over distance (kSamples + 1 samples up to h) from (distance, factor)
+// points: linear between points, constant before the first and after the last.
+template <std::size_t N>
+void interpolateFactors(const std::vector<std::pair<double, double>>& points, double h, std::array<float, N>& out) {
+    const double step = h / (N - 1);
+    for (std::size_t k = 0; k < N; ++k) {
+        const double d = static_cast<double>(k) * step;
         double f = points.front().second;
         if (d >= points.back().first) f = points.back().second;
         else
@@ -147,10 +117,76 @@ float WallIntegrals::calibrate(float spacing) {
                     const double t = (d - points[p].first) / (points[p + 1].first - points[p].first);
                     f = points[p].second + t * (points[p + 1].second - points[p].second);
                 }
-        densityScale_[k] = static_cast<float>(f);
-        densityTable_[k] = static_cast<float>(f) * rawDensity_[k];
+        out[k] = static_cast<float>(f);
     }
-    scale_ = static_cast<float>(points.front().second);
+}
+
+}  // namespace
+
+float WallIntegrals::calibrate(float spacing) {
+    // The lattice sums over the layers beyond the wall, for a particle in layer k ((k + 1/2)
+    // spacings from it), against the continuum integrals: of Poly6 (as a fraction of the sum
+    // over the whole lattice), and of the Spiky gradient and its second moments (with the
+    // lattice's volume per particle). The ratios depend on h/spacing only, and the lattice sum
+    // costs (h/spacing)^3: beyond kMaxRatio (where the two agree to well under 1 %) they are
+    // taken at kMaxRatio, so a tiny spacing cannot stall the set-up.
+    constexpr double kMaxRatio = 32.0;
+    const double h = h_, h2 = h * h;
+    auto uncalibrated = [this] {
+        scale_ = 1.0f;
+        densityTable_ = rawDensity_;
+        densityScale_.fill(1.0f);
+        gradientScale_.fill(1.0f);
+        momentNormalScale_.fill(1.0f);
+        momentTangentScale_.fill(1.0f);
+        return scale_;
+    };
+    if (!(spacing > 0.0f) || !(h > 0.0)) return uncalibrated();
+    const double s = h / std::min(h / spacing, kMaxRatio);
+    const int n = static_cast<int>(std::ceil(h / s)) + 1;
+    enum { kW, kG, kTn, kTt, kSums };
+    std::vector<std::array<double, kSums>> beyond(static_cast<std::size_t>(n) + 1);  // per layer k
+    for (auto& b : beyond) b.fill(0.0);
+    const double pi = 3.14159265358979323846, spiky = 45.0 / (pi * h2 * h2 * h2), volume = s * s * s;
+    double total = 0.0;
+    for (int a = -n; a <= n; ++a)
+        for (int b = -n; b <= n; ++b)
+            for (int c = -n; c <= n; ++c) {
+                const double r2 = (a * a + b * b) * s * s + (c * s) * (c * s);
+                if (r2 >= h2) continue;
+                const double w = (h2 - r2) * (h2 - r2) * (h2 - r2);
+                total += w;
+                const double r = std::sqrt(r2);
+                const double dw = r > 0.0 ? volume * spiky * (h - r) * (h - r) / r : 0.0;  // |W'| / r
+                // beyond a wall (k + 1/2) spacings below the particle: c <= -(k + 1)
+                for (int k = 0; k + 1 <= -c && k <= n; ++k) {
+                    auto& sum = beyond[static_cast<std::size_t>(k)];
+                    sum[kW] += w;
+                    sum[kG] += dw * (-c * s);
+                    sum[kTn] += dw * (c * s) * (c * s);
+                    sum[kTt] += dw * (a * s) * (a * s);
+                }
+            }
+    if (!(total > 0.0)) return uncalibrated();
+    // The factors at each layer the continuum reaches, as (distance, factor) points.
+    std::array<std::vector<std::pair<double, double>>, kSums> points;
+    for (int k = 0; k <= n; ++k) {
+        const double d = (k + 0.5) * s;
+        if (d >= h) break;
+        const float df = static_cast<float>(d);
+        const double continuum[kSums] = {lookup(rawDensity_, df), lookup(gradientTable_, df), momentNormal(df), momentTangent(df)};
+        if (!(continuum[kW] > 1e-12)) break;
+        const auto& sum = beyond[static_cast<std::size_t>(k)];
+        points[kW].emplace_back(d, sum[kW] / total / continuum[kW]);
+        for (int i = kG; i < kSums; ++i) points[i].emplace_back(d, continuum[i] > 1e-12 ? sum[i] / continuum[i] : 0.0);
+    }
+    if (points[kW].empty()) return uncalibrated();
+    interpolateFactors(points[kW], h, densityScale_);
+    for (int k = 0; k <= kSamples; ++k) densityTable_[k] = densityScale_[k] * rawDensity_[k];
+    interpolateFactors(points[kG], h, gradientScale_);
+    interpolateFactors(points[kTn], h, momentNormalScale_);
+    interpolateFactors(points[kTt], h, momentTangentScale_);
+    scale_ = static_cast<float>(points[kW].front().second);
     return scale_;
 }
 
@@ -163,7 +199,7 @@ void WallIntegrals::setRadius(float h) {
     curved_ = &curvedTables();
     for (int k = 0; k <= kSamples; ++k) {
         rawDensity_[k] = densityTable_[k] = u.density[k];
-        densityScale_[k] = 1.0f;
+        densityScale_[k] = gradientScale_[k] = momentNormalScale_[k] = momentTangentScale_[k] = 1.0f;
         gradientTable_[k] = u.gradient[k] / h;
         laplacianTable_[k] = u.laplacian[k] / (h * h);
     }

@@ -69,10 +69,33 @@ public:
         return H > 0.0f ? curved(kLaplacian, d, H) / (h_ * h_) : lookup(laplacianTable_, d);
     }
 
+    // The Spiky gradient's second moments beyond the solid, int |W'(r)| (r . e)^2 / r dV, along
+    // the normal (e = n) and along a tangent (dimensionless; 1 over all space, 1/2 each beyond a
+    // plane at contact): the share of a linear pressure field's gradient that the mirrored
+    // fluid carries.
+    float momentNormal(float d, float H = 0.0f) const { return curved(kMomentNormal, d, H); }
+    float momentTangent(float d, float H = 0.0f) const { return curved(kMomentTangent, d, H); }
+    // What a resting lattice mirrored beyond the solid gives, for wall_hydrostatic: on a flat
+    // face (H = 0) the sums over the lattice's layers beyond it (fluid settles in layers along a
+    // flat face), on a curved one the continuum integrals (a curved face cuts the lattice at
+    // every distance, and averaged over those the lattice sum is the integral). At h = 2
+    // spacings the first layer's gradient sum is the continuum's within 1 % and its normal
+    // moment 15 % above it, and the second layer has nothing beyond the wall within h.
+    // gradient() instead scales the continuum by the density's first-layer factor.
+    float latticeGradient(float d, float H = 0.0f) const {
+        return H > 0.0f ? curved(kGradient, d, H) / h_ : lookup(gradientScale_, d) * lookup(gradientTable_, d);
+    }
+    float latticeMomentNormal(float d, float H = 0.0f) const {
+        return (H > 0.0f ? 1.0f : lookup(momentNormalScale_, d)) * momentNormal(d, H);
+    }
+    float latticeMomentTangent(float d, float H = 0.0f) const {
+        return (H > 0.0f ? 1.0f : lookup(momentTangentScale_, d)) * momentTangent(d, H);
+    }
+
     static constexpr int kSamples = 256;
     static constexpr int kCurvatureSamples = 32;
     static constexpr float kMaxCurvature = 2.0f;  // H h: a ball of radius h / 2
-    enum Integral { kDensity, kGradient, kLaplacian, kIntegrals };
+    enum Integral { kDensity, kGradient, kLaplacian, kMomentNormal, kMomentTangent, kIntegrals };
     // The unit tables (h = 1) of one integral over a ball: [curvature sample][distance sample].
     using CurvedTable = std::array<std::array<float, kSamples + 1>, kCurvatureSamples + 1>;
 
@@ -102,6 +125,7 @@ private:
     std::array<float, kSamples + 1> densityTable_{}, gradientTable_{}, laplacianTable_{};
     std::array<float, kSamples + 1> rawDensity_{};    // the continuum share, unscaled
     std::array<float, kSamples + 1> densityScale_{};  // the lattice calibration, per distance
+    std::array<float, kSamples + 1> gradientScale_{}, momentNormalScale_{}, momentTangentScale_{};
 };
 
 }  // namespace sph

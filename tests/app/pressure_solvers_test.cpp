@@ -59,3 +59,21 @@ TEST_CASE("DFSPH holds a hydrostatic column at its density tolerance, with its w
     CHECK(std::abs(r.pressureError()) < 0.15);
     CHECK(std::abs(r.depthError()) < 0.05);
 }
+
+TEST_CASE("the stabilised WCSPH rests on the floor with its hydrostatic pressure when the walls carry the gradient") {
+    // The continuity density's pressure is smooth at rest, and a particle at a wall feels only its
+    // fluid neighbours' part of the gradient: the pressure must grow faster than rho g near the
+    // floor for the column to rest (+7.7 % there at res 20). With wall_hydrostatic the mirrored
+    // fluid carries the rest: +0.7 %.
+    const sph::script::Overrides common{{"threads", "1"}, {"summation_density", "0"}, {"monaghan_alpha", "0.1"}};
+    auto floorError = [&](const char* wallHydrostatic) {
+        sph::script::Overrides sets = common;
+        sets.push_back({"wall_hydrostatic", wallHydrostatic});
+        const TankResult r = runTank(validationScene("hydrostatic_tank.lua"), sets);
+        INFO("wall_hydrostatic ", wallHydrostatic, ": floor pressure error ", 100.0 * r.pressureError(), " %, ", r.cost.failure);
+        REQUIRE(r.cost.failure.empty());
+        return r.pressureError();
+    };
+    CHECK(std::abs(floorError("true")) < 0.01);
+    CHECK(floorError("false") > 0.04);
+}

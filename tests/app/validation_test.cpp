@@ -122,7 +122,7 @@ TEST_CASE("the buoyancy check weighs the fluid's force on the sphere against rho
     CHECK(r.cost.failure.empty());
     CHECK(r.cost.particles > 500);
     CHECK(r.expected == doctest::Approx(1000.0 * 9.81 * 4.0 / 3.0 * 3.14159265358979 * 0.06 * 0.06 * 0.06).epsilon(1e-4));
-    CHECK(r.ratio() > 0.6);  // 0.80 measured: the sphere is poorly resolved at 2 spacings
+    CHECK(r.ratio() > 0.6);  // 1.04 measured: the sphere is poorly resolved at 2 spacings
     CHECK(r.ratio() < 1.5);
     // A sphere that does not fit in the water is refused, naming the scene.
     try {

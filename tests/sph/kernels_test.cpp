@@ -88,13 +88,50 @@ TEST_CASE("wall integrals: half the kernel beyond a plane at contact, none beyon
     CHECK(w.gradient(0.1f) < w.gradient(0.05f));
     // Laplacian integral at contact: half of int 45/(pi h^6) (h - r) dV = 7.5 / h^2.
     CHECK(w.laplacian(0.0f) == doctest::Approx(7.5 / (0.2 * 0.2)).epsilon(1e-3));
+    // The gradient's second moments are 1 over all space, so half of each beyond a plane at
+    // contact.
+    CHECK(w.momentNormal(0.0f) == doctest::Approx(0.5).epsilon(1e-3));
+    CHECK(w.momentTangent(0.0f) == doctest::Approx(0.5).epsilon(1e-3));
+    CHECK(w.momentNormal(0.2f) == 0.0f);
+}
+
+TEST_CASE("wall integrals calibrated on a lattice: the push and moments of the layers beyond a flat wall") {
+    // At h = 2 spacings, a particle half a spacing from the wall: the sums over the lattice
+    // particles beyond it (volume s^3 each) of |W'| (its normal component), |W'| z^2 / r and
+    // |W'| x^2 / r. The second layer (1.5 spacings off) has none within h.
+    const double s = 0.1, h = 0.2, pi = 3.14159265358979323846;
+    sph::WallIntegrals w(static_cast<float>(h));
+    w.calibrate(static_cast<float>(s));
+    double g = 0.0, tn = 0.0, tt = 0.0;
+    for (int a = -2; a <= 2; ++a)
+        for (int b = -2; b <= 2; ++b)
+            for (int c = -2; c <= -1; ++c) {
+                const glm::dvec3 off(a * s, b * s, c * s);
+                const double r = glm::length(off);
+                if (r >= h) continue;
+                const double dw = s * s * s * 45.0 / (pi * std::pow(h, 6)) * (h - r) * (h - r) / r;
+                g += dw * -off.z;
+                tn += dw * off.z * off.z;
+                tt += dw * off.x * off.x;
+            }
+    const float d0 = static_cast<float>(0.5 * s), d1 = static_cast<float>(1.5 * s);
+    CHECK(w.latticeGradient(d0) == doctest::Approx(g).epsilon(1e-3));
+    CHECK(w.latticeMomentNormal(d0) == doctest::Approx(tn).epsilon(1e-3));
+    CHECK(w.latticeMomentTangent(d0) == doctest::Approx(tt).epsilon(1e-3));
+    CHECK(w.latticeGradient(d1) == doctest::Approx(0.0).epsilon(1e-6));
+    CHECK(w.latticeMomentNormal(d1) == doctest::Approx(0.0).epsilon(1e-6));
+    // The lattice's normal moment is 15 % above the continuum's there, its tangent one 18 % below.
+    CHECK(w.latticeMomentNormal(d0) / w.momentNormal(d0) == doctest::Approx(1.15).epsilon(0.01));
+    CHECK(w.latticeMomentTangent(d0) / w.momentTangent(d0) == doctest::Approx(0.82).epsilon(0.01));
+    // A curved contact takes the continuum (it cuts the lattice at every distance).
+    CHECK(w.latticeMomentNormal(d0, 2.0f) == w.momentNormal(d0, 2.0f));
 }
 
 namespace {
 // The three wall integrals over a ball of radius R, seen from a point at distance d from its
 // surface, by a plain lattice sum over the kernel's support (an independent check of the
 // tables' cap formula).
-struct BallIntegrals { double density = 0, gradient = 0, laplacian = 0; };
+struct BallIntegrals { double density = 0, gradient = 0, laplacian = 0, momentNormal = 0, momentTangent = 0; };
 BallIntegrals ballByLattice(double h, double R, double d) {
     const double pi = 3.14159265358979323846;
     const int n = 90;
@@ -112,6 +149,9 @@ BallIntegrals ballByLattice(double h, double R, double d) {
                 // |W'_spiky| times the normal (z) component of the direction from the solid point.
                 b.gradient += 45.0 / (pi * std::pow(h, 6)) * (h - r) * (h - r) * (-off.z / r) * dv;
                 b.laplacian += 45.0 / (pi * std::pow(h, 6)) * (h - r) * dv;
+                // |W'| (r . e)^2 / r along the normal (z) and a tangent (x).
+                b.momentNormal += 45.0 / (pi * std::pow(h, 6)) * (h - r) * (h - r) * off.z * off.z / r * dv;
+                b.momentTangent += 45.0 / (pi * std::pow(h, 6)) * (h - r) * (h - r) * off.x * off.x / r * dv;
             }
     return b;
 }
@@ -128,6 +168,8 @@ TEST_CASE("wall integrals of a curved solid: a ball's share of the kernel, less 
             CHECK(w.density(float(d), H) == doctest::Approx(b.density).epsilon(0.01));
             CHECK(w.gradient(float(d), H) == doctest::Approx(b.gradient).epsilon(0.01));
             CHECK(w.laplacian(float(d), H) == doctest::Approx(b.laplacian).epsilon(0.01));
+            CHECK(w.momentNormal(float(d), H) == doctest::Approx(b.momentNormal).epsilon(0.01));
+            CHECK(w.momentTangent(float(d), H) == doctest::Approx(b.momentTangent).epsilon(0.01));
             CHECK(w.density(float(d), H) < w.density(float(d)));
         }
     }

@@ -222,29 +222,51 @@ TEST_CASE("hot reload adds, reshapes and removes shapes and keeps the fluid; a n
     CHECK_THROWS_WITH_AS(solver.setObstacleMotions(next), doctest::Contains("box obstacles"), SceneError);
 }
 
-TEST_CASE("a fixed sphere in a resting tank feels its buoyancy, its curvature included") {
-    // A sphere of radius 4 spacings held at mid-depth in a 0.3 m tank of water, made viscous so
-    // that the tank settles within a second (buoyancy at rest does not depend on viscosity). The
-    // fluid's force on it, averaged over 0.6-1.2 s, against rho0 g V. Measured 1.085-1.09 (and
-    // 1.07-1.09 at 4-8 spacings across the radius); with the curvature left out of the wall
-    // terms (flat tables) 1.17 at 6 spacings. The 2 % the issue asks for is not met (README,
-    // Accuracy): this bounds the error at 12 %.
+namespace {
+
+// A shape held at mid-depth in a 0.3 m tank of resting water at a spacing of 0.015 m: the
+// fluid's force on it against rho0 g V, averaged over 1.2-2 s. The stabilised WCSPH (continuity
+// density, delta-SPH at delta = 0.3) with the solids' hydrostatic gradient (wall_hydrostatic),
+// as scripts/validation/buoyancy.lua runs it, made viscous so that the tank settles (buoyancy at
+// rest does not depend on viscosity).
+double submergedLoad(std::shared_ptr<const shapes::Shape> shape) {
     const double s = 0.015;
-    const float W = 0.3f, D = 0.3f, R = 0.06f;
+    const float W = 0.3f, D = 0.3f;
     const double vmax = 2.0 * std::sqrt(9.81 * D);
     SceneDesc sc = test::blockInBox({0.0f, 0.0f, 0.0f}, glm::vec3(W, D, W) + float(1e-3 * s), s, {W, D + 0.1f, W}, "water", vmax);
     sc.params.threads = 1;
     sc.params.useBoundaryRepulsion = 0;
     sc.params.viscosity = 2.0 * 2.0 * s * sc.params.soundSpeed / 8.0;  // nu = alpha h c0 / 8, alpha = 2
-    auto sphere = std::make_shared<shapes::Sphere>(R);
-    sc.obstacles.push_back(shaped("ball", sphere, {0.5f * W, 0.5f * D, 0.5f * W}));
+    sc.params.density = static_cast<int>(DensityMode::Continuity);
+    sc.params.densityDiffusion = 0.3;
+    sc.params.wallHydrostatic = 1;
+    const double volume = shape->volume();
+    sc.obstacles.push_back(shaped("body", std::move(shape), {0.5f * W, 0.5f * D, 0.5f * W}));
     Solver solver(sc);
-    const double force = meanForceY(solver, 60, 50.0, 30);
-    const double buoyancy = sc.params.restDensity * 9.81 * sphere->volume();
-    const double ratio = force / buoyancy;
-    MESSAGE("sphere: " << solver.fluidCount() << " fluid particles, force " << force << " N against rho0 g V = " << buoyancy << " N (" << ratio << " x)");
-    CHECK(ratio > 0.95);
-    CHECK(ratio < 1.12);
+    const double ratio = meanForceY(solver, 100, 50.0, 60) / (sc.params.restDensity * 9.81 * volume);
+    MESSAGE(solver.fluidCount() << " fluid particles: " << ratio << " x rho0 g V");
+    return ratio;
+}
+
+}  // namespace
+
+TEST_CASE("a fixed sphere in a resting tank feels its buoyancy within 2 %") {
+    // Radius 4 spacings. Measured 1.005 (1.012 at 1.2 s, 0.995 at 2.8 s, 0.99 at 10 s with
+    // delta = 0.1). Without the walls' hydrostatic gradient the pressure next to every solid grows
+    // faster than rho g and the sphere felt 1.10 x; with the water preset's summation density,
+    // whose resting pressure is noisy between layers, 1.06-1.19 x over 10 s (README, Accuracy).
+    const double ratio = submergedLoad(std::make_shared<shapes::Sphere>(0.06f));
+    CHECK(ratio > 0.98);
+    CHECK(ratio < 1.02);
+}
+
+TEST_CASE("a fixed cube in a resting tank feels its buoyancy, its edges and corners included") {
+    // An oriented_box 8 spacings across. Measured 1.019 (1.23 x with the summation density and
+    // without the hydrostatic gradient): its edges and corners are the half-space at the nearest
+    // point, which covers more of the kernel than the solid. The bound leaves half a percent.
+    const double ratio = submergedLoad(std::make_shared<shapes::Cuboid>(glm::vec3(0.06f)));
+    CHECK(ratio > 0.98);
+    CHECK(ratio < 1.025);
 }
 
 namespace {

@@ -129,7 +129,7 @@ public:
         const float nu = c.model.params.useViscosity ? static_cast<float>(c.model.params.viscosity) : 0.0f;
         const float push = mirroredFluidPush(c.model, k, d.particles.pressure[i], d.particles.density[i],
                                              d.particles.velocity[i], nu);
-        return -d.particles.mass[i] * push * k.normal;
+        return -d.particles.mass[i] * (push * k.normal + mirroredHydrostatic(c.model, k));
     }
 
 private:
@@ -216,7 +216,7 @@ glm::vec3 Wcsph::finishAcceleration(const StepContext& c, std::size_t i, const g
             const float q = 1.0f - std::max(dist, 0.0f) / range;
             push += repulsion * q * q;
         }
-        a += push * k->normal;
+        a += push * k->normal + mirroredHydrostatic(m, *k);
     }
     return a;
 }
