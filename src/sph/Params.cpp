@@ -71,12 +71,13 @@ std::vector<ParamInfo> makeTable() {
              "Fourtakas et al. 2019); 0 = off."),
         real("artificial_viscosity", "wcsph", "", &S::artificialViscosity, 0.0, 1.0,
              "alpha of Monaghan's artificial viscosity, acting on approaching pairs only (WCSPH); 0 = off."),
-        boolean("wall_hydrostatic", "wcsph", &S::wallHydrostatic,
-                "WCSPH, symmetric pressure form: the fluid mirrored beyond planes and shapes carries the "
-                "hydrostatic pressure gradient besides the particle's own pressure, and pushes as a mirrored "
-                "resting lattice does, so that a resting column's pressure grows as rho g up to the walls "
-                "(Adami et al. 2012, as a wall integral). For resting loads with the continuity density; with "
-                "the summation density a floor reads 10 % low, and flows along walls are worse."),
+        boolean("wall_hydrostatic", "boundaries", &S::wallHydrostatic,
+                "The fluid mirrored beyond planes and shapes carries the hydrostatic pressure gradient "
+                "besides its particles' own pressure (Adami et al. 2012), so that a resting column's pressure "
+                "grows as rho g up to the walls. WCSPH (symmetric form): a wall integral, and the push of a "
+                "mirrored resting lattice; for resting loads with the continuity density (with the summation "
+                "density a floor reads 10 % low, and flows along walls are worse). DFSPH: with "
+                "dfsph_walls = images, the ghosts' pressure."),
         real("dfsph_density_tolerance", "dfsph", "%", &S::dfsphDensityTolerance, 1e-4, 10.0,
              "DFSPH: the constant-density solve iterates until the mean density error is below this."),
         real("dfsph_divergence_tolerance", "dfsph", "%", &S::dfsphDivergenceTolerance, 1e-4, 10.0,

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "AppTestUtil.h"
 #include "ValidationRuns.h"
@@ -47,17 +48,20 @@ TEST_CASE("the Martin & Moyce surge at water's viscosity stays coherent with DFS
 
 TEST_CASE("DFSPH holds a hydrostatic column at its density tolerance, with its weight on the floor") {
     // The scene's warm start of 0.5 keeps the column from bouncing on the floor. The floor
-    // pressure averaged over the last 1.2 s reads +3.9 % (the column still breathes by a few
+    // pressure averaged over the last 1.2 s reads +4.3 % (the column still breathes by a few
     // percent); with the solids as a continuum share pushing with k_i alone it read +70 to +150 %.
-    const TankResult r = runTank(validationScene("hydrostatic_tank.lua"),
-                                 {{"pressure_solver", "1"}, {"resolution", "12"}, {"duration", "3.0"}, {"viscosity_alpha", "0"},
-                                  {"kinematic_viscosity", "0.01"}});
-    INFO("floor pressure error ", 100.0 * r.pressureError(), " %, mean density error ", 100.0 * r.densityErrorMean,
-         " %, ", r.cost.failure);
-    REQUIRE(r.cost.failure.empty());
-    CHECK(r.densityErrorMean <= 0.0005);
-    CHECK(std::abs(r.pressureError()) < 0.15);
-    CHECK(std::abs(r.depthError()) < 0.05);
+    // With the ghosts carrying the hydrostatic gradient (wall_hydrostatic) it reads +1.1 %.
+    for (const char* wallHydrostatic : {"false", "true"}) {
+        const TankResult r = runTank(validationScene("hydrostatic_tank.lua"),
+                                     {{"pressure_solver", "1"}, {"resolution", "12"}, {"duration", "3.0"}, {"viscosity_alpha", "0"},
+                                      {"kinematic_viscosity", "0.01"}, {"wall_hydrostatic", wallHydrostatic}});
+        INFO("wall_hydrostatic ", wallHydrostatic, ": floor pressure error ", 100.0 * r.pressureError(),
+             " %, mean density error ", 100.0 * r.densityErrorMean, " %, ", r.cost.failure);
+        REQUIRE(r.cost.failure.empty());
+        CHECK(r.densityErrorMean <= 0.0005);
+        CHECK(std::abs(r.pressureError()) < (std::string(wallHydrostatic) == "true" ? 0.03 : 0.15));
+        CHECK(std::abs(r.depthError()) < 0.05);
+    }
 }
 
 TEST_CASE("the stabilised WCSPH rests on the floor with its hydrostatic pressure when the walls carry the gradient") {

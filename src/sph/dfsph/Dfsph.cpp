@@ -218,6 +218,7 @@ private:
         std::uint32_t mask;  // the contacts of i it is reflected in (bit c: the c-th contact)
         glm::vec3 grad;      // m_j grad_i W(x_i - x_ghost)
         glm::vec3 gradR;     // R^T grad, with the ghost's velocity R v_j + o
+        float dk;            // wall_hydrostatic: the ghost's hydrostatic excess over k_j, g . (x_g - x_j) / rho0
     };
     // Per particle, the sums over its ghosts that do not change during the solves:
     //   push  sum_g (k_i + k_j) grad_g = k_i pushSelf + sum_(j != i) k_j grad_g
@@ -228,6 +229,7 @@ private:
         float offset = 0.0f;       // sum_g o_g . grad_g (moving solids)
         float density = 0.0f;      // sum_g m_j W
         float othersSq = 0.0f;     // sum over the neighbours' images of |grad_g|^2
+        glm::vec3 hydrostatic{0.0f};  // sum_g dk_g grad_g: the push of the ghosts' hydrostatic excess
     };
     static constexpr int kMaxImagePlanes = 3;
     template <class F>
@@ -336,6 +338,11 @@ void Dfsph::buildGhosts(const StepContext& c) {
     const float coef = gradientCoef(m);
     selfGhosts_.assign(n, 0);
     ghostSums_.assign(n, GhostSums{});
+    // wall_hydrostatic: a ghost's pressure is its particle's plus the hydrostatic difference
+    // between them, rho0 g . (x_g - x_j), as WCSPH's mirrored fluid (Adami et al. 2012's wall
+    // pressure); its push is a fixed acceleration of the step, applied with gravity.
+    const bool hydrostatic = m.params.wallHydrostatic != 0;
+    const glm::vec3 gOverRho = m.gravity() / m.rho0();
     // One pass; each particle's ghosts in the same order for any thread count.
     buildCsr(n, ghostStart_, ghosts_, ghostBuffers_, ghostCount_, [&](std::size_t i, std::vector<Ghost>& out) {
         if (d.particles.kind[i] || !c.contacts.any(i)) return;
@@ -350,6 +357,8 @@ void Dfsph::buildGhosts(const StepContext& c) {
             const float mj = d.meff[j];
             const glm::vec3 grad = rl > 1e-6f * K.h ? mj * coef * (K.h - rl) * (K.h - rl) / rl * r : glm::vec3(0.0f);
             const glm::vec3 gradR = glm::transpose(R) * grad;
+            const float dk = hydrostatic ? glm::dot(gOverRho, g - d.particles.position[j]) : 0.0f;
+            sum.hydrostatic += dk * grad;
             sum.density += mj * K.poly6(r2);
             sum.offset += glm::dot(o, grad);
             sum.pushSelf += grad;
@@ -357,12 +366,12 @@ void Dfsph::buildGhosts(const StepContext& c) {
             if (j == i) {
                 sum.pushSelf += grad;
                 sum.rateSelf -= gradR;
-                out.push_back(Ghost{j, mask, grad, gradR});  // i is imaged first: its images lead
+                out.push_back(Ghost{j, mask, grad, gradR, dk});  // i is imaged first: its images lead
                 ++self;
                 return;
             }
             sum.othersSq += glm::dot(grad, grad);
-            out.push_back(Ghost{j, mask, grad, gradR});
+            out.push_back(Ghost{j, mask, grad, gradR, dk});
         });
         selfGhosts_[i] = static_cast<std::uint8_t>(self);
     });
@@ -589,6 +598,7 @@ void Dfsph::nonPressureForces(const StepContext& c) {
     for (std::size_t i = 0; i < n; ++i) {
         if (d.particles.kind[i]) { d.particles.acceleration[i] = glm::vec3(0.0f); continue; }
         glm::vec3 acc = m.gravity();
+        if (images_) acc -= ghostSums_[i].hydrostatic;  // 0 unless wall_hydrostatic
         const glm::vec3 vi{a.vx[i], a.vy[i], a.vz[i]};
         if (nu > 0.0f) {
             const ParticleI p = particle(a, i);
@@ -712,7 +722,7 @@ glm::vec3 Dfsph::contactForce(const StepContext& c, std::size_t i, const Boundar
             const Ghost& gh = ghosts_[g];
             if (!(gh.mask & bit)) continue;
             const float planes = static_cast<float>(__builtin_popcount(gh.mask));
-            push += (ki + kappa[gh.j] + kappaV[gh.j]) / planes * gh.grad;
+            push += (ki + kappa[gh.j] + kappaV[gh.j] + gh.dk) / planes * gh.grad;
         }
     } else {
         push = -ki * m.rho0() * m.walls.gradient(k.distance, k.curvature) * k.normal;

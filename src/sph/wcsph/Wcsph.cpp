@@ -204,6 +204,7 @@ glm::vec3 Wcsph::finishAcceleration(const StepContext& c, std::size_t i, const g
     const glm::vec3 vi = d.particles.velocity[i];
     const float range = static_cast<float>(m.params.boundaryDistance > 0 ? m.params.boundaryDistance : 0.5 * K.h);
     const float repulsion = m.params.useBoundaryRepulsion ? static_cast<float>(m.params.boundaryRepulsion) : 0.0f;
+    const bool hydrostatic = m.params.wallHydrostatic != 0;
     for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k) {
         const float dist = k->distance;
         // The mirrored pair: (P_i + P_i) / (2 rho_i) per volume for the paper's form, 2 P_i / rho_i
@@ -216,7 +217,8 @@ glm::vec3 Wcsph::finishAcceleration(const StepContext& c, std::size_t i, const g
             const float q = 1.0f - std::max(dist, 0.0f) / range;
             push += repulsion * q * q;
         }
-        a += push * k->normal + mirroredHydrostatic(m, *k);
+        a += push * k->normal;
+        if (hydrostatic) a += mirroredHydrostatic(m, *k);
     }
     return a;
 }
