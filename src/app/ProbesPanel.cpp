@@ -33,7 +33,7 @@ void drawProbesPanel(const ProbeView& v) {
         ImGui::TextUnformatted(v.file.empty() ? "not written (--probes FILE writes them)" : ("file: " + v.file).c_str());
         std::size_t column = 0;
         for (const ProbeDesc& p : v.probes) {
-            const int n = p.kind == ProbeKind::Force ? 3 : 1;
+            const int n = p.kind == ProbeKind::Force ? 6 : 1;  // a force probe: force, then torque
             for (int a = 0; a < n; ++a, ++column) {
                 if (column >= v.values.size()) break;
                 const auto& s = v.values[column];
@@ -43,7 +43,8 @@ void drawProbesPanel(const ProbeView& v) {
                     return std::pair(*mm.first, *mm.second);
                 }();
                 char overlay[96];
-                std::snprintf(overlay, sizeof overlay, "%.4g %s (%.4g .. %.4g)", last, unitOf(p.kind), lo, hi);
+                const char* unit = p.kind == ProbeKind::Force && a >= 3 ? "N m" : unitOf(p.kind);
+                std::snprintf(overlay, sizeof overlay, "%.4g %s (%.4g .. %.4g)", last, unit, lo, hi);
                 ImGui::TextUnformatted(v.columns[column].c_str());
                 ImGui::PlotLines(("##probe" + v.columns[column]).c_str(), s.data(), static_cast<int>(s.size()), 0,
                                  overlay, lo, hi > lo ? hi : lo + 1.0f, ImVec2(-1, 48));

@@ -130,7 +130,7 @@ std::vector<std::string> probeColumns(const std::vector<ProbeDesc>& probes) {
     std::vector<std::string> out;
     for (const ProbeDesc& d : probes) {
         if (d.kind == ProbeKind::Force) {
-            for (const char* axis : {"_x", "_y", "_z"}) out.push_back(d.name + axis);
+            for (const char* axis : {"_x", "_y", "_z", "_tx", "_ty", "_tz"}) out.push_back(d.name + axis);
         } else {
             out.push_back(d.name);
         }
@@ -279,12 +279,12 @@ void ProbeSampler::sample(const Solver& s, std::vector<double>& values) {
             values.push_back(heightAt(p, sc.found[k], s.kernels(), s.planes(), x.x, x.z, floorY, s.particleSpacing()));
             break;
         case ProbeKind::Force: {
-            const glm::dvec3 f = d.obstacle < static_cast<int>(s.obstacleForces().size())
-                                     ? s.obstacleForces()[d.obstacle]
+            const bool present = d.obstacle < static_cast<int>(s.obstacleForces().size());
+            const glm::dvec3 f = present ? s.obstacleForces()[d.obstacle] : glm::dvec3(0.0);
+            const glm::dvec3 t = present && d.obstacle < static_cast<int>(s.obstacleTorques().size())
+                                     ? s.obstacleTorques()[d.obstacle]
                                      : glm::dvec3(0.0);
-            values.push_back(f.x);
-            values.push_back(f.y);
-            values.push_back(f.z);
+            for (double v : {f.x, f.y, f.z, t.x, t.y, t.z}) values.push_back(v);
             break;
         }
         }

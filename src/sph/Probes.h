@@ -18,9 +18,10 @@
 //             within h of the line, so a thin layer reads its thickness and a line at a wall
 //             or in a corner reads the surface there; a dry line reads the floor's elevation
 //             (0 without a floor). Obstacles are not mirrored.
-//   force     the force of the fluid on an obstacle, N (three columns, name_x, name_y, name_z):
-//             the solver's own sum at the last step (Solver::obstacleForces), the reaction of
-//             the pressure and viscosity forces the obstacle's particles exert on the fluid.
+//   force     the force of the fluid on an obstacle, N, and its torque about the obstacle's
+//             position, N m (six columns: name_x, name_y, name_z, name_tx, name_ty, name_tz):
+//             the solver's own sums at the last step (Solver::obstacleForces and
+//             obstacleTorques), the reaction of the forces the obstacle exerts on the fluid.
 //
 // Probe positions are fixed in space. Sampling reads the particles only; the solver is not
 // changed, and a scene without probes never builds a sampler.

@@ -71,7 +71,7 @@ TEST_CASE("--probes writes a row per step end, and a reload that changes the pro
     for (int f = 0; f < 4; ++f) steps += sim.advanceFrame().steps;
     REQUIRE(sim.probes());
     CHECK(sim.probes()->samples() == static_cast<std::size_t>(steps + 1));  // and t = 0
-    const std::string header = "time,P_gate,H_mid,gate_x,gate_y,gate_z";
+    const std::string header = "time,P_gate,H_mid,gate_x,gate_y,gate_z,gate_tx,gate_ty,gate_tz";
     CHECK(checkedRows(file, header) == sim.probes()->samples());
 
     // Moving a probe keeps the columns and the file.
@@ -91,7 +91,7 @@ TEST_CASE("--probes writes a row per step end, and a reload that changes the pro
     sim.advanceFrame();
     CHECK(checkedRows(file, header) >= before);
     const auto second = dir / "out" / "probes.1.csv";
-    CHECK(checkedRows(second, "time,H_far,P_gate,H_mid,gate_x,gate_y,gate_z") == sim.probes()->samples());
+    CHECK(checkedRows(second, "time,H_far,P_gate,H_mid,gate_x,gate_y,gate_z,gate_tx,gate_ty,gate_tz") == sim.probes()->samples());
 
     // Removing all of them stops the samples; putting one back starts probes.2.csv.
     apptest::renameSave(scene, replaced(text, kProbes, "output = "));

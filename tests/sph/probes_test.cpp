@@ -62,13 +62,13 @@ std::vector<std::string> lines(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("probe columns: one per probe, three for a force probe") {
+TEST_CASE("probe columns: one per probe, six for a force probe (force and torque)") {
     ProbeDesc f;
     f.name = "load";
     f.kind = ProbeKind::Force;
     f.obstacle = 0;
     const auto c = probeColumns({pressureProbe("P1", {}, {}), f, heightProbe("H1", 0, 0)});
-    CHECK(c == std::vector<std::string>{"P1", "load_x", "load_y", "load_z", "H1"});
+    CHECK(c == std::vector<std::string>{"P1", "load_x", "load_y", "load_z", "load_tx", "load_ty", "load_tz", "H1"});
     CHECK(probeFileWithSuffix("out/probes.csv", 2) == "out/probes.2.csv");
 }
 
@@ -169,10 +169,14 @@ TEST_CASE("a force probe reads the solver's force of the fluid on its obstacle")
     std::vector<double> v;
     for (int k = 0; k < 100; ++k) solver.step();
     probes.sample(solver, v);
-    REQUIRE(v.size() == 3);
-    const glm::dvec3 expected = solver.obstacleForces()[0];
+    REQUIRE(v.size() == 6);
+    const glm::dvec3 expected = solver.obstacleForces()[0], torque = solver.obstacleTorques()[0];
     CHECK(glm::length(expected) > 0.0);  // the water leans on the box
+    CHECK(glm::length(torque) > 0.0);
     CHECK(v[0] == expected.x);
     CHECK(v[1] == expected.y);
     CHECK(v[2] == expected.z);
+    CHECK(v[3] == torque.x);
+    CHECK(v[4] == torque.y);
+    CHECK(v[5] == torque.z);
 }
