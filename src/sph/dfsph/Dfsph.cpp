@@ -218,8 +218,8 @@ private:
         std::uint32_t mask;  // the contacts of i it is reflected in (bit c: the c-th contact)
         glm::vec3 grad;      // m_j grad_i W(x_i - x_ghost)
         glm::vec3 gradR;     // R^T grad, with the ghost's velocity R v_j + o
-        float dk;            // wall_hydrostatic: the ghost's hydrostatic excess over k_j, g . (x_g - x_j) / rho0
     };
+    static constexpr int kMaxImagePlanes = 3;
     // Per particle, the sums over its ghosts that do not change during the solves:
     //   push  sum_g (k_i + k_j) grad_g = k_i pushSelf + sum_(j != i) k_j grad_g
     //   rate  sum_g (v_i - v_g) . grad_g = v_i . rateSelf - sum_(j != i) v_j . gradR_g - offset
@@ -229,9 +229,12 @@ private:
         float offset = 0.0f;       // sum_g o_g . grad_g (moving solids)
         float density = 0.0f;      // sum_g m_j W
         float othersSq = 0.0f;     // sum over the neighbours' images of |grad_g|^2
-        glm::vec3 hydrostatic{0.0f};  // sum_g dk_g grad_g: the push of the ghosts' hydrostatic excess
+        // wall_hydrostatic: sum_g dk_g grad_g, the push of the ghosts' hydrostatic excess
+        // dk_g = g . (x_g - x_j) / rho0 over k_j, and its share per contact (a ghost imaged in
+        // several planes split among them), for contactForce.
+        glm::vec3 hydrostatic{0.0f};
+        glm::vec3 hydrostaticContact[kMaxImagePlanes]{};
     };
-    static constexpr int kMaxImagePlanes = 3;
     template <class F>
     void forEachImage(const StepContext& c, std::size_t i, F&& f) const;
     void buildGhosts(const StepContext& c);
@@ -357,8 +360,13 @@ void Dfsph::buildGhosts(const StepContext& c) {
             const float mj = d.meff[j];
             const glm::vec3 grad = rl > 1e-6f * K.h ? mj * coef * (K.h - rl) * (K.h - rl) / rl * r : glm::vec3(0.0f);
             const glm::vec3 gradR = glm::transpose(R) * grad;
-            const float dk = hydrostatic ? glm::dot(gOverRho, g - d.particles.position[j]) : 0.0f;
-            sum.hydrostatic += dk * grad;
+            if (hydrostatic) {
+                const glm::vec3 push = glm::dot(gOverRho, g - d.particles.position[j]) * grad;
+                sum.hydrostatic += push;
+                const float planes = static_cast<float>(__builtin_popcount(mask));
+                for (int b = 0; b < kMaxImagePlanes; ++b)
+                    if (mask & (1u << b)) sum.hydrostaticContact[b] += push / planes;
+            }
             sum.density += mj * K.poly6(r2);
             sum.offset += glm::dot(o, grad);
             sum.pushSelf += grad;
@@ -366,12 +374,12 @@ void Dfsph::buildGhosts(const StepContext& c) {
             if (j == i) {
                 sum.pushSelf += grad;
                 sum.rateSelf -= gradR;
-                out.push_back(Ghost{j, mask, grad, gradR, dk});  // i is imaged first: its images lead
+                out.push_back(Ghost{j, mask, grad, gradR});  // i is imaged first: its images lead
                 ++self;
                 return;
             }
             sum.othersSq += glm::dot(grad, grad);
-            out.push_back(Ghost{j, mask, grad, gradR, dk});
+            out.push_back(Ghost{j, mask, grad, gradR});
         });
         selfGhosts_[i] = static_cast<std::uint8_t>(self);
     });
@@ -594,11 +602,12 @@ void Dfsph::nonPressureForces(const StepContext& c) {
     const Kernels& K = m.kernels;
     const vf H = simd::splat(K.h), H2 = simd::splat(K.h2);
     const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
+    const bool hydrostatic = images_ && m.params.wallHydrostatic;  // the ghosts' fixed push
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (d.particles.kind[i]) { d.particles.acceleration[i] = glm::vec3(0.0f); continue; }
         glm::vec3 acc = m.gravity();
-        if (images_) acc -= ghostSums_[i].hydrostatic;  // 0 unless wall_hydrostatic
+        if (hydrostatic) acc -= ghostSums_[i].hydrostatic;
         const glm::vec3 vi{a.vx[i], a.vy[i], a.vz[i]};
         if (nu > 0.0f) {
             const ParticleI p = particle(a, i);
@@ -722,8 +731,9 @@ glm::vec3 Dfsph::contactForce(const StepContext& c, std::size_t i, const Boundar
             const Ghost& gh = ghosts_[g];
             if (!(gh.mask & bit)) continue;
             const float planes = static_cast<float>(__builtin_popcount(gh.mask));
-            push += (ki + kappa[gh.j] + kappaV[gh.j] + gh.dk) / planes * gh.grad;
+            push += (ki + kappa[gh.j] + kappaV[gh.j]) / planes * gh.grad;
         }
+        if (m.params.wallHydrostatic) push += ghostSums_[i].hydrostaticContact[index];
     } else {
         push = -ki * m.rho0() * m.walls.gradient(k.distance, k.curvature) * k.normal;
     }
