@@ -33,7 +33,7 @@ void drawProbesPanel(const ProbeView& v) {
         ImGui::TextUnformatted(v.file.empty() ? "not written (--probes FILE writes them)" : ("file: " + v.file).c_str());
         std::size_t column = 0;
         for (const ProbeDesc& p : v.probes) {
-            const int n = p.kind == ProbeKind::Force ? 6 : 1;  // a force probe: force, then torque
+            const int n = probeColumnCount(p.kind);  // a force probe: force, then torque
             for (int a = 0; a < n; ++a, ++column) {
                 if (column >= v.values.size()) break;
                 const auto& s = v.values[column];

@@ -126,6 +126,8 @@ const char* probeKindName(ProbeKind kind) {
     return "?";
 }
 
+int probeColumnCount(ProbeKind kind) { return kind == ProbeKind::Force ? 6 : 1; }
+
 std::vector<std::string> probeColumns(const std::vector<ProbeDesc>& probes) {
     std::vector<std::string> out;
     for (const ProbeDesc& d : probes) {

@@ -54,6 +54,8 @@ struct ProbeDesc {
 };
 
 // The CSV columns after `time`: one per probe, three (name_x, _y, _z) for a force probe.
+// The columns a probe of this kind writes: 6 for a force probe (force, then torque), else 1.
+int probeColumnCount(ProbeKind kind);
 std::vector<std::string> probeColumns(const std::vector<ProbeDesc>& probes);
 
 // The outward unit normal of the plane or obstacle face that point lies on (within tolerance),

@@ -229,10 +229,9 @@ private:
         float offset = 0.0f;       // sum_g o_g . grad_g (moving solids)
         float density = 0.0f;      // sum_g m_j W
         float othersSq = 0.0f;     // sum over the neighbours' images of |grad_g|^2
-        // wall_hydrostatic: sum_g dk_g grad_g, the push of the ghosts' hydrostatic excess
-        // dk_g = g . (x_g - x_j) / rho0 over k_j, and its share per contact (a ghost imaged in
-        // several planes split among them), for contactForce.
-        glm::vec3 hydrostatic{0.0f};
+        // wall_hydrostatic: the push sum_g dk_g grad_g of the ghosts' hydrostatic excess
+        // dk_g = g . (x_g - x_j) / rho0 over k_j, per contact (a ghost imaged in several planes
+        // split among them): contactForce's reaction, and their sum the step's fixed push.
         glm::vec3 hydrostaticContact[kMaxImagePlanes]{};
     };
     template <class F>
@@ -362,7 +361,6 @@ void Dfsph::buildGhosts(const StepContext& c) {
             const glm::vec3 gradR = glm::transpose(R) * grad;
             if (hydrostatic) {
                 const glm::vec3 push = glm::dot(gOverRho, g - d.particles.position[j]) * grad;
-                sum.hydrostatic += push;
                 const float planes = static_cast<float>(__builtin_popcount(mask));
                 for (int b = 0; b < kMaxImagePlanes; ++b)
                     if (mask & (1u << b)) sum.hydrostaticContact[b] += push / planes;
@@ -607,7 +605,8 @@ void Dfsph::nonPressureForces(const StepContext& c) {
     for (std::size_t i = 0; i < n; ++i) {
         if (d.particles.kind[i]) { d.particles.acceleration[i] = glm::vec3(0.0f); continue; }
         glm::vec3 acc = m.gravity();
-        if (hydrostatic) acc -= ghostSums_[i].hydrostatic;
+        if (hydrostatic)
+            for (const glm::vec3& push : ghostSums_[i].hydrostaticContact) acc -= push;
         const glm::vec3 vi{a.vx[i], a.vy[i], a.vz[i]};
         if (nu > 0.0f) {
             const ParticleI p = particle(a, i);
@@ -733,7 +732,7 @@ glm::vec3 Dfsph::contactForce(const StepContext& c, std::size_t i, const Boundar
             const float planes = static_cast<float>(__builtin_popcount(gh.mask));
             push += (ki + kappa[gh.j] + kappaV[gh.j]) / planes * gh.grad;
         }
-        if (m.params.wallHydrostatic) push += ghostSums_[i].hydrostaticContact[index];
+        push += ghostSums_[i].hydrostaticContact[index];  // 0 unless wall_hydrostatic
     } else {
         push = -ki * m.rho0() * m.walls.gradient(k.distance, k.curvature) * k.normal;
     }
