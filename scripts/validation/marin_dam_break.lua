@@ -36,7 +36,7 @@ local heights = { H1 = 0.496, H2 = 0.992, H3 = 1.488, H4 = 2.638 }  -- x, on the
 
 local probes = {}
 for _, name in ipairs({ "H1", "H2", "H3", "H4" }) do
-  probes[#probes + 1] = probe { name = name, kind = "height", at = { heights[name], 0.5 } }
+  probes[#probes + 1] = probe { name = name, kind = "height", at = { heights[name], 0.5 }, reads = "wetted" }
 end
 for k = 1, 8 do
   local name = "P" .. k

@@ -46,7 +46,7 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
     const float tol = 0.01f * h;
     std::vector<int> lines;
     for (const LuaValue* item : s.list("probes", "probe")) {
-        TableReader p(*item, "probe", {"name", "kind", "point", "normal", "at", "obstacle"});
+        TableReader p(*item, "probe", {"name", "kind", "point", "normal", "at", "reads", "obstacle"});
         sph::ProbeDesc probe;
         probe.line = item->line;
         const auto kind = p.string("kind");
@@ -68,9 +68,9 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
         // Keys of the other kinds are mistakes, not ignored.
         const std::vector<std::string_view> own =
             probe.kind == sph::ProbeKind::Pressure ? std::vector<std::string_view>{"point", "normal"}
-            : probe.kind == sph::ProbeKind::Height ? std::vector<std::string_view>{"at"}
+            : probe.kind == sph::ProbeKind::Height ? std::vector<std::string_view>{"at", "reads"}
                                                    : std::vector<std::string_view>{"obstacle"};
-        for (std::string_view key : {"point", "normal", "at", "obstacle"})
+        for (std::string_view key : {"point", "normal", "at", "reads", "obstacle"})
             if (p.has(key) && std::find(own.begin(), own.end(), key) == own.end())
                 p.fail(key, "'" + std::string(key) + "' is not used by a " + *kind + " probe");
 
@@ -103,6 +103,14 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
             if (int k = outsidePlane(probe.point, d.planes, tol, true); k >= 0)
                 p.fail("at", "the height probe '" + probe.name + "' is outside the domain (beyond plane " +
                                  std::to_string(k + 1) + ")");
+            if (const auto reads = p.string("reads")) {
+                const std::vector<std::string_view> ways{"surface", "wetted"};
+                if (*reads == "wetted") probe.wetted = true;
+                else if (*reads != "surface")
+                    p.fail("reads", "unknown height reading '" + *reads +
+                                        "' (\"surface\": the highest wet point of the line; \"wetted\": its wet length, "
+                                        "as a wave gauge reads)" + didYouMean(*reads, ways));
+            }
             break;
         }
         case sph::ProbeKind::Force: {

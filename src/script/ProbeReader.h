@@ -2,7 +2,7 @@
 //
 //   probes = {
 //     probe { name = "P1", kind = "pressure", point = {x, y, z} [, normal = {nx, ny, nz}] },
-//     probe { name = "H1", kind = "height", at = {x, z} },
+//     probe { name = "H1", kind = "height", at = {x, z} [, reads = "surface" | "wetted"] },
 //     probe { name = "F",  kind = "force", obstacle = "box" },
 //   },
 //   probe_rate = 1000,   -- samples per simulated second; absent: every step

@@ -65,7 +65,7 @@ double floorOf(const std::vector<Plane>& planes) {
 // candidates and their mirror images in the floor and in the walls within h of the line, so
 // that the walls do not cut the kernel (a line in a corner sees a quarter of it otherwise).
 double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidates, const Kernels& k,
-                const std::vector<Plane>& planes, double x, double z, double floorY, double spacing) {
+                const std::vector<Plane>& planes, double x, double z, double floorY, double spacing, bool wetted) {
     const bool hasFloor = !std::isnan(floorY);
     if (candidates.empty()) return hasFloor ? floorY : 0.0;
     std::vector<const Plane*> mirrors;
@@ -103,16 +103,39 @@ double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidat
     };
     const double bottom = hasFloor ? floorY : low - k.h;
     const double step = 0.25 * spacing;
+    // The crossing of the 0.5 level in [a, b] (frac(a) and frac(b) on either side of it).
+    auto crossing = [&](double a, double b) {
+        const bool aIn = frac(a) >= kSurfaceFraction;
+        for (int it = 0; it < 12; ++it) {
+            const double mid = 0.5 * (a + b);
+            ((frac(mid) >= kSurfaceFraction) == aIn ? a : b) = mid;
+        }
+        return 0.5 * (a + b);
+    };
+    if (wetted) {
+        // Upwards from the floor, adding up the wet stretches of the line.
+        double length = 0.0, wetFrom = bottom;
+        bool wet = frac(bottom) >= kSurfaceFraction;
+        for (double y = bottom;;) {
+            const double next = std::min(y + step, top + k.h);
+            const bool nextWet = frac(next) >= kSurfaceFraction;
+            if (nextWet != wet) {
+                const double c = crossing(y, next);
+                if (wet) length += c - wetFrom;
+                else wetFrom = c;
+                wet = nextWet;
+            }
+            if (next >= top + k.h) break;
+            y = next;
+        }
+        if (wet) length += top + k.h - wetFrom;
+        return (hasFloor ? floorY : 0.0) + length;
+    }
     double y = top + k.h;
     while (y > bottom && frac(y) < kSurfaceFraction) y -= step;
     if (y <= bottom) return hasFloor ? floorY : 0.0;
     // The surface lies in [y, y + step): frac(y) >= 0.5 > frac(y + step).
-    double lo = y, hi = y + step;
-    for (int it = 0; it < 12; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (frac(mid) >= kSurfaceFraction ? lo : hi) = mid;
-    }
-    return 0.5 * (lo + hi);
+    return crossing(y, y + step);
 }
 
 }  // namespace
@@ -278,7 +301,7 @@ void ProbeSampler::sample(const Solver& s, std::vector<double>& values) {
                                         s.params().restDensity, gravity));
             break;
         case ProbeKind::Height:
-            values.push_back(heightAt(p, sc.found[k], s.kernels(), s.planes(), x.x, x.z, floorY, s.particleSpacing()));
+            values.push_back(heightAt(p, sc.found[k], s.kernels(), s.planes(), x.x, x.z, floorY, s.particleSpacing(), d.wetted));
             break;
         case ProbeKind::Force: {
             const bool present = d.obstacle < static_cast<int>(s.obstacleForces().size());

@@ -18,6 +18,10 @@
 //             within h of the line, so a thin layer reads its thickness and a line at a wall
 //             or in a corner reads the surface there; a dry line reads the floor's elevation
 //             (0 without a floor). Obstacles are not mirrored.
+//             With reads = "wetted" the probe reads as a resistance wave gauge does: the
+//             floor's elevation plus the total length of the line where the fraction is at
+//             least 0.5. For water standing on the floor the two readings agree; a jet or
+//             sheet crossing the line above the water adds its thickness, not its elevation.
 //   force     the force of the fluid on an obstacle, N, and its torque about the obstacle's
 //             position, N m (six columns: name_x, name_y, name_z, name_tx, name_ty, name_tz):
 //             the solver's own sums at the last step (Solver::obstacleForces and
@@ -50,6 +54,7 @@ struct ProbeDesc {
     glm::vec3 point{0.0f};   // pressure: the sensor; height: x and z of the line (y unused)
     glm::vec3 normal{0.0f};  // pressure: unit normal into the fluid, zero for a point in the fluid
     int obstacle = -1;       // force: the obstacle's index
+    bool wetted = false;     // height: the wetted length of the line, not its highest wet point
     int line = 0;            // scene file line, for messages
 };
 

@@ -30,11 +30,12 @@ TEST_CASE("probes are read with their kind, position, normal and obstacle") {
                                             "    probe { name = 'floor', kind = 'pressure', point = {0.2, 0, 0.2} },\n"
                                             "    probe { kind = 'pressure', point = {0.2, 0.1, 0.2}, normal = {0, 0, 2} },\n"
                                             "    probe { name = 'H1', kind = 'height', at = {0.5, 0.25} },\n"
-                                            "    probe { name = 'load', kind = 'force', obstacle = 'box' },\n",
+                                            "    probe { name = 'load', kind = 'force', obstacle = 'box' },\n"
+                                            "    probe { name = 'H2', kind = 'height', at = {0.5, 0.25}, reads = 'wetted' },\n",
                                             "  probe_rate = 500,\n"),
                                        "test.lua");
     const auto& p = s.desc.probes;
-    REQUIRE(p.size() == 5);
+    REQUIRE(p.size() == 6);
     CHECK(s.desc.probeRate == 500.0);
     CHECK(p[0].kind == sph::ProbeKind::Pressure);
     CHECK(p[0].normal == glm::vec3(-1, 0, 0));  // the box face towards the water
@@ -47,6 +48,8 @@ TEST_CASE("probes are read with their kind, position, normal and obstacle") {
     CHECK(p[4].kind == sph::ProbeKind::Force);
     CHECK(p[4].obstacle == 0);
     CHECK(p[4].line == 12);
+    CHECK(!p[3].wetted);
+    CHECK(p[5].wetted);
     CHECK(loadSceneFromString(tank(""), "test.lua").desc.probeRate == 0.0);
 }
 
@@ -61,6 +64,11 @@ TEST_CASE("probe mistakes name the line and the key") {
           "test.lua:7: the height probe 'height1' is outside the domain (beyond plane 5)");
     CHECK(message("    probe { kind = 'presure', point = {0.1, 0.1, 0.1} },\n") ==
           "test.lua:7: unknown probe kind 'presure' (kinds: pressure, height, force) (did you mean 'pressure'?)");
+    CHECK(message("    probe { kind = 'height', at = {0.1, 0.1}, reads = 'wet' },\n") ==
+          "test.lua:7: unknown height reading 'wet' (\"surface\": the highest wet point of the line; \"wetted\": its wet "
+          "length, as a wave gauge reads) (did you mean 'wetted'?)");
+    CHECK(message("    probe { kind = 'pressure', point = {0.2, 0.1, 0.2}, reads = 'wetted' },\n") ==
+          "test.lua:7: 'reads' is not used by a pressure probe");
     CHECK(message("    probe { kind = 'height', point = {0.1, 0.1, 0.1} },\n") ==
           "test.lua:7: 'point' is not used by a height probe");
     CHECK(message("    probe { kind = 'height', at = {0.1, 0.1} },\n    probe { name = 'height1', kind = 'height', at = {0.2, 0.1} },\n") ==

@@ -122,6 +122,41 @@ TEST_CASE("a height probe reads a thin layer's thickness and a dry floor as 0") 
     CHECK(v[0] == 0.0);
 }
 
+TEST_CASE("a wetted height probe reads standing water's depth, and a sheet above it adds its thickness") {
+    // Water 0.1 m deep on the floor and, above it, a sheet 0.04 m thick at 0.3 m (two layers
+    // and the spacing each kernel smears it by): the surface reading is the sheet's top, the
+    // wetted one the depth plus the sheet's thickness, as a resistance wave gauge reads.
+    const double s = 0.02;
+    SceneDesc sc = tank(s, {0.4f, 0.6f, 0.2f}, 0.1f);
+    FluidBlock sheet = sc.fluids[0];
+    sheet.min = {0.0f, 0.3f, 0.0f};
+    sheet.max = {0.4f, 0.34f + 1e-4f, 0.2f};
+    sc.fluids.push_back(sheet);
+    Solver solver(sc);
+    hydrostatic(solver, 0.1);
+    ProbeDesc wet = heightProbe("wet", 0.2f, 0.1f);
+    wet.wetted = true;
+    ProbeSampler probes({heightProbe("top", 0.2f, 0.1f), wet});
+    std::vector<double> v;
+    probes.sample(solver, v);
+    REQUIRE(v.size() == 2);
+    CHECK(std::abs(v[0] - 0.34) <= 0.5 * s);
+    CHECK(std::abs(v[1] - (0.1 + 0.04)) <= s);  // two surfaces, each within half a spacing
+    CHECK(v[1] > 0.1 + 0.02);
+
+    // Without the sheet the two readings agree, and a dry line reads 0 either way.
+    SceneDesc still = tank(s, {0.4f, 0.6f, 0.2f}, 0.1f);
+    Solver water(still);
+    hydrostatic(water, 0.1);
+    probes.sample(water, v);
+    CHECK(std::abs(v[0] - 0.1) <= 0.5 * s);
+    CHECK(std::abs(v[1] - v[0]) <= 1e-3);
+    for (auto& x : water.mutableParticles().position) x.x *= 0.25f;
+    probes.sample(water, v);
+    CHECK(v[0] == 0.0);
+    CHECK(v[1] == 0.0);
+}
+
 TEST_CASE("a recorder samples every step by default, or at its rate, and writes one row per sample") {
     const double s = 0.04;
     Solver solver(tank(s, {0.4f, 0.5f, 0.2f}, 0.2f));
