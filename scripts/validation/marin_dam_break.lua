@@ -7,13 +7,14 @@
 -- The experiment is z-up; this project is y-up, so its (x, y, z) is our (x, z, y). x runs from
 -- the wall the water hits (x = 0) to the wall behind the column (x = 3.22).
 --
--- The pressure solver is the solver parameter: --set solver=wcsph or --set solver=dfsph.
+-- The pressure solver is the solver parameter: --set solver=dfsph (the default) or
+-- --set solver=wcsph, which at water's viscosity needs its stabilisation or viscosity_alpha=0.1.
 
 local spacing = param("particle_spacing", 0.02, { min = 0.004, max = 0.1,
   description = "particle spacing, m (0.02: 82,350 water particles)" })
 local duration = param("duration", 6.0, { min = 0.01, max = 7.3, description = "simulated time, s" })
-local alpha = param("viscosity_alpha", 0.1, { min = 0, max = 1,
-  description = "artificial viscosity nu = alpha h c0 / 8, the water preset's rule" })
+local alpha = param("viscosity_alpha", 0, { min = 0, max = 1,
+  description = "artificial viscosity nu = alpha h c0 / 8 (the water preset's rule, 0.1 there); 0: water's own" })
 local probe_rate = param("probe_rate", 1000, { min = 1, max = 1e6,
   description = "probe samples per simulated second (the experiment: about 1 kHz)" })
 
@@ -34,6 +35,9 @@ local pressure = {
 }
 local heights = { H1 = 0.496, H2 = 0.992, H3 = 1.488, H4 = 2.638 }  -- x, on the centre line y = 0.5
 
+-- The gauges are resistance wave probes: they read the wet length of their wire, so the jet
+-- thrown over the box, which crosses H1 and H2 high up in the first two seconds, adds only its
+-- thickness (reads = "wetted"; the highest wet point read up to 0.5 m too high there).
 local probes = {}
 for _, name in ipairs({ "H1", "H2", "H3", "H4" }) do
   probes[#probes + 1] = probe { name = name, kind = "height", at = { heights[name], 0.5 }, reads = "wetted" }
@@ -55,7 +59,12 @@ scene {
     solver = "dfsph",
     dfsph_walls = "images",  -- the wall pressures and loads right (README, Pressure solvers)
     sound_speed = c0,
-    viscosity = alpha * 2 * spacing * c0 / 8,
+    -- DFSPH needs no artificial viscosity: the shear viscosity is water's own (1e-6 m^2/s).
+    -- With 0.1 (nu = 0.023 m^2/s) the surge reached P1 0.047 s late instead of 0.025 s.
+    viscosity = math.max(1e-6, alpha * 2 * spacing * c0 / 8),
+    -- The step follows DFSPH's CFL condition (about 4 ms here) rather than the water preset's
+    -- 1 ms cap: 1,509 steps for 6 s instead of 6,000.
+    max_time_step = 0.005,
     stiffness = c0 * c0,
     gravity = { 0, -g, 0 },
     use_boundary_repulsion = false,

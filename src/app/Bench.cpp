@@ -75,8 +75,8 @@ int runWaterBench(const BenchOptions& opt) {
     const int threads = omp_get_num_procs();
     fmt::print("\nWater dam break ({}^3 particles at spacing 2/94 m, nu = 0.01 m^2/s, {} s simulated, {} threads)\n",
                side, seconds, threads);
-    fmt::print("  {:>8} {:>9} {:>12} {:>9} {:>7} {:>10} {:>14} {:>14}\n", "solver", "particles", "s per sim s",
-               "ms/step", "steps", "iter/step", "mean dens. %", "max dens. %");
+    fmt::print("  {:>8} {:>9} {:>12} {:>9} {:>7} {:>10} {:>14} {:>14} {:>8}\n", "solver", "particles", "s per sim s",
+               "ms/step", "steps", "iter/step", "mean dens. %", "max dens. %", "B/part");
     for (const char* solver : {"wcsph", "dfsph"}) {
         std::unique_ptr<Simulation> sim;
         try {
@@ -105,9 +105,11 @@ int runWaterBench(const BenchOptions& opt) {
             errMax = std::max(errMax, st.densityErrorMaxOverFrame);
         }
         const double simulated = frames / sim->fps();
-        fmt::print("  {:>8} {:>9} {:>12.1f} {:>9.1f} {:>7} {:>10.1f} {:>14.3f} {:>14.2f}\n", solver,
+        const std::size_t all = sim->solver().particles().size();
+        fmt::print("  {:>8} {:>9} {:>12.1f} {:>9.1f} {:>7} {:>10.1f} {:>14.3f} {:>14.2f} {:>8.0f}\n", solver,
                    sim->solver().fluidCount(), ms / 1000.0 / simulated, steps ? ms / steps : 0.0, steps,
-                   steps ? static_cast<double>(iterations) / steps : 0.0, 100.0 * errSum / frames, 100.0 * errMax);
+                   steps ? static_cast<double>(iterations) / steps : 0.0, 100.0 * errSum / frames, 100.0 * errMax,
+                   all ? static_cast<double>(sim->solver().memoryBytes()) / all : 0.0);
         std::fflush(stdout);
     }
     return 0;

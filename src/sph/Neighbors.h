@@ -33,6 +33,7 @@ struct RangeSpan {
 struct ListSpan {
     const std::uint32_t* index;
     std::uint32_t count;
+    std::uint32_t first;  // the position of index[0] in the step's lists (for data kept per pair)
     std::uint32_t size() const { return count; }
 };
 
@@ -57,10 +58,10 @@ public:
     void forEachSpan(std::uint32_t i, const glm::vec3& x, F&& f) const {
         if (kind_ == GridKind::Hash) {
             const std::uint32_t b = hash_.listStart(i), e = hash_.listStart(i + 1);
-            if (b < e) f(ListSpan{hash_.listData() + b, e - b});
+            if (b < e) f(ListSpan{hash_.listData() + b, e - b, b});
         } else if (listsBuilt_) {
             const std::uint32_t b = start_[i], e = start_[i + 1];
-            if (b < e) f(ListSpan{list_.data() + b, e - b});
+            if (b < e) f(ListSpan{list_.data() + b, e - b, b});
         } else {
             sorted_.forEachRange(x, [&](std::uint32_t b, std::uint32_t e) { f(RangeSpan{b, e}); });
         }
@@ -93,7 +94,10 @@ public:
     const SortedGrid& sortedGrid() const { return sorted_; }
     const HashGrid& hashGrid() const { return hash_; }
     std::size_t memoryBytes() const;
-    std::size_t listEntries() const { return kind_ == GridKind::Hash ? hash_.neighborCount() : (listsBuilt_ ? list_.size() : 0); }
+    // The pairs in this step's lists (their padding past the end not counted).
+    std::size_t listEntries() const {
+        return kind_ == GridKind::Hash ? hash_.neighborCount() : (listsBuilt_ ? list_.size() - HashGrid::kListPadding : 0);
+    }
 
 private:
     GridKind kind_ = GridKind::Sorted;

@@ -39,6 +39,8 @@ public:
     // The force (N) of fluid particle i on the solid of one of its contacts at this step: the
     // reaction of what that solid's boundary terms did to i (shapes' forces and torques).
     virtual glm::vec3 contactForce(const StepContext& c, std::size_t i, const BoundaryContact& k) const = 0;
+    // The solver's own arrays (beyond SimData's), in bytes.
+    virtual std::size_t memoryBytes() const = 0;
 };
 
 std::unique_ptr<PressureSolver> makeWcsph();

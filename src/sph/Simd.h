@@ -55,6 +55,21 @@ inline vf gather(const float* p, const std::uint32_t* index) {
     return v;
 #endif
 }
+// 16-bit fixed point for data kept per pair: lanes p[0..kLanes-1] as floats (v / 32767 of a
+// scale the caller applies).
+inline vf loadFixed16(const std::int16_t* p) {
+#if defined(__AVX2__)
+    const __m256 r = _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))));
+    return reinterpret_cast<const vf&>(r);
+#elif defined(__SSE4_1__) && !defined(__AVX__)
+    const __m128 r = _mm_cvtepi32_ps(_mm_cvtepi16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))));
+    return reinterpret_cast<const vf&>(r);
+#else
+    vf v;
+    for (int k = 0; k < kLanes; ++k) v[k] = static_cast<float>(p[k]);
+    return v;
+#endif
+}
 // Bit k set where lane k of the mask is.
 inline unsigned bits(vi mask) {
 #if defined(__AVX__)

@@ -186,7 +186,7 @@ std::optional<std::string> Solver::divergence(const StepStats& s) const {
 std::size_t Solver::gridMemoryBytes() const { return neighbors_.memoryBytes(); }
 
 std::size_t Solver::memoryBytes() const {
-    std::size_t bytes = gridMemoryBytes() + data_.scratchBytes() + contacts_.memoryBytes();
+    std::size_t bytes = gridMemoryBytes() + data_.scratchBytes() + contacts_.memoryBytes() + pressure_->memoryBytes();
     data_.particles.forEachArray([&bytes](const auto& a) {
         bytes += a.capacity() * sizeof(typename std::decay_t<decltype(a)>::value_type);
     });

@@ -48,9 +48,11 @@ TEST_CASE("the Martin & Moyce surge at water's viscosity stays coherent with DFS
 
 TEST_CASE("DFSPH holds a hydrostatic column at its density tolerance, with its weight on the floor") {
     // The scene's warm start of 0.5 keeps the column from bouncing on the floor. The floor
-    // pressure averaged over the last 1.2 s reads +4.3 % (the column still breathes by a few
-    // percent); with the solids as a continuum share pushing with k_i alone it read +70 to +150 %.
-    // With the ghosts carrying the hydrostatic gradient (wall_hydrostatic) it reads +1.1 %.
+    // pressure averaged over the last 1.2 s reads +4 to +6 % (the column still breathes by a few
+    // percent, and the last bits of the sums move it: +3.9 % before the solves kept their pair
+    // gradients, +5.7 % since); with the solids as a continuum share pushing with k_i alone it
+    // read +70 to +150 %. With the ghosts carrying the hydrostatic gradient (wall_hydrostatic)
+    // it reads +1.3 to +1.6 %.
     for (const char* wallHydrostatic : {"false", "true"}) {
         const TankResult r = runTank(validationScene("hydrostatic_tank.lua"),
                                      {{"pressure_solver", "1"}, {"resolution", "12"}, {"duration", "3.0"}, {"viscosity_alpha", "0"},

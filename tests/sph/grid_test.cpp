@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <random>
 #include <set>
+#include <type_traits>
 #include <vector>
 
 #include "HashGrid.h"
+#include "Neighbors.h"
+#include "Simd.h"
 #include "ParticleSet.h"
 #include "SortedGrid.h"
 
@@ -136,5 +139,49 @@ TEST_CASE("ParticleSet::permute reorders every registered array together") {
         CHECK(ps.density[k] == 100.0f + i);
         CHECK(ps.kind[k] == i % 2);
         CHECK(ps.obstacle[k] == static_cast<int>(i) - 1);
+    }
+}
+
+TEST_CASE("list spans give their position in the step's lists, for data kept per pair") {
+    // A solver that stores a value per list entry (DFSPH's pair gradients) finds particle i's
+    // entries at span.first + k: the spans of all particles tile the lists without overlap.
+    const float h = 0.2f;
+    const auto x = cloud(800, {-0.5f, -0.5f, -0.5f}, {0.5f, 0.5f, 0.5f}, 11);
+    for (GridKind kind : {GridKind::Hash, GridKind::Sorted}) {
+        NeighborSearch nb;
+        const auto* order = nb.build(kind, x, h);
+        std::vector<glm::vec3> xs = x;
+        if (order)
+            for (std::size_t k = 0; k < x.size(); ++k) xs[k] = x[(*order)[k]];
+        std::vector<float> px(xs.size() + simd::kLanes, 1e18f), py = px, pz = px;
+        for (std::size_t k = 0; k < xs.size(); ++k) { px[k] = xs[k].x; py[k] = xs[k].y; pz[k] = xs[k].z; }
+        nb.finishBuild(px.data(), py.data(), pz.data(), xs.size(), true);
+        REQUIRE(nb.hasLists());
+        std::uint32_t next = 0;
+        std::size_t pairs = 0;
+        for (std::uint32_t i = 0; i < xs.size(); ++i) {
+            nb.forEachSpan(i, xs[i], [&](const auto& s) {
+                if constexpr (std::is_same_v<std::decay_t<decltype(s)>, ListSpan>) {
+                    CHECK(s.first == next);  // in index order, no gaps
+                    next = s.first + s.count;
+                    pairs += s.count;
+                    for (std::uint32_t k = 0; k < s.count; ++k)
+                        CHECK(glm::dot(xs[i] - xs[s.index[k]], xs[i] - xs[s.index[k]]) < h * h);
+                }
+            });
+        }
+        CHECK(pairs == nb.listEntries());
+        CHECK(pairs == bruteForce(x, h).size());
+    }
+}
+
+TEST_CASE("16-bit fixed-point lanes load as their integer values") {
+    std::int16_t v[2 * simd::kLanes];
+    for (int k = 0; k < 2 * simd::kLanes; ++k) v[k] = static_cast<std::int16_t>((k % 2 ? -1 : 1) * (k * 4093 % 32768));
+    v[0] = 32767;
+    v[1] = -32767;
+    for (int off : {0, 3}) {
+        const simd::vf f = simd::loadFixed16(v + off);
+        for (int k = 0; k < simd::kLanes; ++k) CHECK(f[k] == static_cast<float>(v[off + k]));
     }
 }

@@ -36,6 +36,7 @@
 // rejected: it pumped energy into the resting tank.
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "../Csr.h"
 #include "../PressureSolver.h"
@@ -89,16 +90,42 @@ struct FactorSums8 {
     vf sq = sx;                                   // sum over fluid |m_j grad W|^2
 };
 
+// Where the step's pair gradients go (PairGradients, below): 32767 / g_max, and the arrays.
+struct GradientStore {
+    vf inv;
+    std::int16_t *x, *y, *z;
+};
+
+// Stores lanes [0, lanes) of m_j grad W_ij in 16-bit fixed point at p[0..lanes-1], rounded
+// half away from zero (odd in g, so a pair's two entries stay exact opposites).
+inline void storeFixed16(std::int16_t* p, vf v, std::size_t lanes) {
+    using namespace simd;
+    const vf bound = splat(32767.0f);
+    v = select(v > bound, bound, select(v < -bound, -bound, v));
+    const vi q = __builtin_convertvector(v + select(v < splat(0.0f), splat(-0.5f), splat(0.5f)), vi);
+    for (std::size_t l = 0; l < lanes; ++l) p[l] = static_cast<std::int16_t>(q[l]);
+}
+
 // pweight holds the fluid mass (0 for obstacle particles), mass the effective mass of both.
+// With a store, the span's m_j grad W_ij are also kept for the solves (list spans only).
 template <class S>
 inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConstants& pc, const S& s,
-                       FactorSums8& acc) {
+                       FactorSums8& acc, const GradientStore* store) {
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
         PairGeom q;
-        if (!pairGeometry(a, p, pc, s, k, q)) continue;
+        if (!pairGeometry(a, p, pc, s, k, q)) continue;  // a list's entries stay 0
         const vf mf = load(a.pweight, s, k), mb = load(a.mass, s, k) - mf;
         const vf gx = q.g * q.dx, gy = q.g * q.dy, gz = q.g * q.dz;
+        if constexpr (std::is_same_v<S, ListSpan>) {
+            if (store) {
+                const std::size_t o = s.first + k, lanes = std::min<std::size_t>(kLanes, s.size() - k);
+                const vf w = select(q.inside, load(a.mass, s, k) * store->inv, splat(0.0f));
+                storeFixed16(store->x + o, w * gx, lanes);
+                storeFixed16(store->y + o, w * gy, lanes);
+                storeFixed16(store->z + o, w * gz, lanes);
+            }
+        }
         acc.sx += mf * gx; acc.sy += mf * gy; acc.sz += mf * gz;
         acc.bx += mb * gx; acc.by += mb * gy; acc.bz += mb * gz;
         acc.sq += mf * mf * (gx * gx + gy * gy + gz * gz);
@@ -129,6 +156,43 @@ inline void pressureSpan(const PairArrays& a, const ParticleI& p, const PassCons
         if (!pairGeometry(a, p, pc, s, k, q)) continue;
         const vf w = load(a.mass, s, k) * (p.k + load(a.pterm, s, k)) * q.g;
         ax += w * q.dx; ay += w * q.dy; az += w * q.dz;
+    }
+}
+
+// The step's pair gradients m_j grad W_ij beside the neighbour lists (entry s.first + k of
+// a list span), in 16-bit fixed point: round(32767 g / g_max), g_max the largest possible
+// |m_j grad W_ij|, and scale = g_max / 32767. Positions do not move during the solves, so
+// their passes read these instead of gathering x_j and m_j and evaluating the kernel again.
+// Rounding is odd in g, so the pair's two entries stay exact opposites (momentum is kept).
+// Measured on the resting DFSPH column of the tests (wall_hydrostatic, floor pressure error):
+// gradients stored in float +2.18 %, in this fixed point +2.17 %, in half precision (11
+// significant bits; rejected) +3.67 %.
+struct PairGradients {
+    const std::int16_t *x, *y, *z;
+    vf scale;
+};
+
+template <class S>
+inline void densityRateSpan(const PairArrays& a, const ParticleI& p, const PairGradients& g, const S& s, vf& acc) {
+    using namespace simd;
+    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
+        const std::size_t o = s.first + k;
+        const vf vr = (p.vx - load(a.vx, s, k)) * simd::loadFixed16(g.x + o) + (p.vy - load(a.vy, s, k)) * simd::loadFixed16(g.y + o) +
+                      (p.vz - load(a.vz, s, k)) * simd::loadFixed16(g.z + o);
+        acc += select(lanesIn(s, k), vr * g.scale, splat(0.0f));
+    }
+}
+
+template <class S>
+inline void pressureSpan(const PairArrays& a, const ParticleI& p, const PairGradients& g, const S& s, vf& ax, vf& ay,
+                         vf& az) {
+    using namespace simd;
+    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
+        const std::size_t o = s.first + k;
+        const vf w = select(lanesIn(s, k), (p.k + load(a.pterm, s, k)) * g.scale, splat(0.0f));
+        ax += w * simd::loadFixed16(g.x + o);
+        ay += w * simd::loadFixed16(g.y + o);
+        az += w * simd::loadFixed16(g.z + o);
     }
 }
 
@@ -169,6 +233,7 @@ public:
     double advance(const StepContext& c, double maxDt, StepStats& s) override;
     void obstacleParticleForces(const StepContext& c) const override;
     glm::vec3 contactForce(const StepContext& c, std::size_t i, const BoundaryContact& k) const override;
+    std::size_t memoryBytes() const override;
 
 private:
     void computeDensityAndFactor(const StepContext& c);
@@ -243,6 +308,19 @@ private:
     // the continuum's v_i . b - sum_c v_c . b_c.
     float withWallRate(std::size_t i, const PairArrays& a, float pairs) const;
     bool images_ = false;  // this step's dfsph_walls
+    // The solves' pair sums: over the stored gradients where the step has neighbour lists
+    // (sized here, filled by the factor pass).
+    GradientStore preparePairGradients(const StepContext& c);
+    PairGradients pairGradients() const {
+        return {gradX_.data(), gradY_.data(), gradZ_.data(), simd::splat(gradScale_)};
+    }
+    template <class S, class WithGradients, class Otherwise>
+    void pairSum(const S& s, WithGradients&& cached, Otherwise&& otherwise) const {
+        if constexpr (std::is_same_v<S, ListSpan>) cached(s);
+        else otherwise(s);
+    }
+    std::vector<std::int16_t> gradX_, gradY_, gradZ_;  // per list entry, see PairGradients
+    float gradScale_ = 1.0f;
 
     std::vector<std::uint32_t> ghostStart_, ghostCount_;
     std::vector<Ghost> ghosts_;
@@ -260,6 +338,16 @@ private:
     std::vector<float> total_;           // k accumulated over a solve
     float minNeighbors_ = 20.0f;
 };
+
+std::size_t Dfsph::memoryBytes() const {
+    std::size_t bytes = 0;
+    auto add = [&bytes](const auto& v) { bytes += v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
+    add(ghostStart_); add(ghostCount_); add(ghosts_); add(selfGhosts_); add(ghostSums_);
+    for (const auto& b : ghostBuffers_) add(b);
+    add(gradX_); add(gradY_); add(gradZ_);
+    add(invDenominator_); add(wallGradient_); add(wallFlux_); add(rate_); add(total_); add(blockSums_);
+    return bytes;
+}
 
 double Dfsph::meanOverFluid(const SimData& d, const std::vector<float>& v) {
     const double s = blockedSum(d.particles.size(), blockSums_,
@@ -435,9 +523,11 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     const PairArrays a = d.pairArrays();
     const Kernels& K = m.kernels;
     const PassConstants pc = passConstants(m);
+    const GradientStore store = preparePairGradients(c);
+    const GradientStore* keep = store.x ? &store : nullptr;
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         FactorSums8 acc;
-        spans([&](const auto& s) { factorSpan(a, p, pc, s, acc); });
+        spans([&](const auto& s) { factorSpan(a, p, pc, s, acc, keep); });
         const glm::vec3 S{simd::sum(acc.sx), simd::sum(acc.sy), simd::sum(acc.sz)};
         const glm::vec3 bObstacles{simd::sum(acc.bx), simd::sum(acc.by), simd::sum(acc.bz)};
         // The ghosts: k_i moves i by S + b + pushSelf and changes its density rate by
@@ -470,13 +560,33 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     });
 }
 
+GradientStore Dfsph::preparePairGradients(const StepContext& c) {
+    const SimData& d = c.data;
+    const NeighborSearch& nb = c.neighbors;
+    if (!nb.hasLists()) return {simd::splat(0.0f), nullptr, nullptr, nullptr};
+    const std::size_t n = d.particles.size(), entries = nb.listEntries() + HashGrid::kListPadding;
+    gradX_.assign(entries, 0);
+    gradY_.assign(entries, 0);
+    gradZ_.assign(entries, 0);
+    float mmax = 0.0f;
+    for (std::size_t i = 0; i < n; ++i) mmax = std::max(mmax, d.meff[i]);
+    // |m_j grad W_ij| = m_j |coef| (h - r)^2 <= m_max |coef| h^2.
+    const float gmax = std::max(mmax * std::abs(gradientCoef(c.model)) * c.model.kernels.h2, 1e-30f);
+    gradScale_ = gmax / 32767.0f;
+    return {simd::splat(32767.0f / gmax), gradX_.data(), gradY_.data(), gradZ_.data()};
+}
+
 template <class Finish>
 void Dfsph::computeDensityRate(const StepContext& c, Finish&& finish) {
     const PairArrays a = c.data.pairArrays();
     const PassConstants pc = passConstants(c.model);
+    const PairGradients g = pairGradients();
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         vf acc = simd::splat(0.0f);
-        spans([&](const auto& s) { densityRateSpan(a, p, pc, s, acc); });
+        spans([&](const auto& s) {
+            pairSum(s, [&](const ListSpan& l) { densityRateSpan(a, p, g, l, acc); },
+                    [&](const auto& r) { densityRateSpan(a, p, pc, r, acc); });
+        });
         finish(i, withWallRate(i, a, simd::sum(acc)));
     });
 }
@@ -489,9 +599,13 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
     const float fdt = static_cast<float>(dt);
     // Jacobi: every k is fixed during the pass, and each particle writes only its own velocity
     // (no pass reads velocities), so the update is race-free and thread-count independent.
+    const PairGradients g = pairGradients();
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         vf ax = simd::splat(0.0f), ay = ax, az = ax;
-        spans([&](const auto& s) { pressureSpan(a, p, pc, s, ax, ay, az); });
+        spans([&](const auto& s) {
+            pairSum(s, [&](const ListSpan& l) { pressureSpan(a, p, g, l, ax, ay, az); },
+                    [&](const auto& r) { pressureSpan(a, p, pc, r, ax, ay, az); });
+        });
         const glm::vec3 push =
             glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + wallPush(i, a);
         d.vx[i] -= fdt * push.x;

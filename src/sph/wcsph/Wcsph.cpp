@@ -131,6 +131,7 @@ public:
                                              d.particles.velocity[i], nu);
         return -d.particles.mass[i] * (push * k.normal + mirroredHydrostatic(c.model, k));
     }
+    std::size_t memoryBytes() const override { return drho_.capacity() * sizeof(float); }
 
 private:
     static bool stabilised(const Model& m) {
