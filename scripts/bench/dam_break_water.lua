@@ -3,6 +3,8 @@
 -- 2/94 m (46 particles a side: 97,336 particles), kinematic viscosity 0.01 m^2/s.
 local n = param("particles_per_side", 46, { min = 4, max = 200, description = "particles along each side of the cube" })
 local solver = param("pressure_solver", 1, { min = 0, max = 1, description = "0: wcsph, 1: dfsph" })
+local mach = param("sound_speed_factor", 10, { min = 2, max = 40,
+  description = "WCSPH: c0 = this x the surge speed sqrt(2 g side) (10: the water preset's Mach 0.1)" })
 local spacing = 2 / 94
 local side = n * spacing
 local pad = 1e-3 * spacing
@@ -20,6 +22,8 @@ scene {
     density = "continuity",
     artificial_viscosity = 0.1,
     courant_factor = solver == 1 and 0.3 or 0.4,
+    -- Tait's B is formed from c0; density errors scale as (v / c0)^2.
+    sound_speed = mach * vmax,
     max_time_step = 0.005,
   },
   domain = { min = { 0, 0, 0 }, max = { 4, 3, 1.5 } },

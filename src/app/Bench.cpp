@@ -75,13 +75,21 @@ int runWaterBench(const BenchOptions& opt) {
     const int threads = omp_get_num_procs();
     fmt::print("\nWater dam break ({}^3 particles at spacing 2/94 m, nu = 0.01 m^2/s, {} s simulated, {} threads)\n",
                side, seconds, threads);
-    fmt::print("  {:>8} {:>9} {:>12} {:>9} {:>7} {:>10} {:>14} {:>14} {:>8}\n", "solver", "particles", "s per sim s",
-               "ms/step", "steps", "iter/step", "mean dens. %", "max dens. %", "B/part");
-    for (const char* solver : {"wcsph", "dfsph"}) {
+    fmt::print("  {:>8} {:>7} {:>9} {:>12} {:>9} {:>7} {:>10} {:>14} {:>14} {:>8}\n", "solver", "c0 m/s", "particles",
+               "s per sim s", "ms/step", "steps", "iter/step", "mean dens. %", "max dens. %", "B/part");
+    // WCSPH at the water preset's c0 (10 x the surge speed) and at 4 x, where its mean density
+    // error is still below 1 %; DFSPH has no speed of sound.
+    struct Row {
+        const char* solver;
+        const char* soundSpeedFactor;
+    };
+    for (const Row row : {Row{"wcsph", "10"}, Row{"wcsph", "4"}, Row{"dfsph", "10"}}) {
+        const char* solver = row.solver;
         std::unique_ptr<Simulation> sim;
         try {
             sim = std::make_unique<Simulation>(scene, script::Overrides{{"particles_per_side", std::to_string(side)},
                                                                           {"pressure_solver", solver[0] == 'd' ? "1" : "0"},
+                                                                          {"sound_speed_factor", row.soundSpeedFactor},
                                                                           {"threads", std::to_string(threads)}});
         } catch (const std::exception& e) {
             std::fprintf(stderr, "sphsim bench: %s\n", e.what());
@@ -106,7 +114,9 @@ int runWaterBench(const BenchOptions& opt) {
         }
         const double simulated = frames / sim->fps();
         const std::size_t all = sim->solver().particles().size();
-        fmt::print("  {:>8} {:>9} {:>12.1f} {:>9.1f} {:>7} {:>10.1f} {:>14.3f} {:>14.2f} {:>8.0f}\n", solver,
+        const bool wcsph = solver[0] == 'w';
+        fmt::print("  {:>8} {:>7} {:>9} {:>12.1f} {:>9.1f} {:>7} {:>10.1f} {:>14.3f} {:>14.2f} {:>8.0f}\n", solver,
+                   wcsph ? fmt::format("{:.1f}", sim->solver().params().soundSpeed) : std::string("-"),
                    sim->solver().fluidCount(), ms / 1000.0 / simulated, steps ? ms / steps : 0.0, steps,
                    steps ? static_cast<double>(iterations) / steps : 0.0, 100.0 * errSum / frames, 100.0 * errMax,
                    all ? static_cast<double>(sim->solver().memoryBytes()) / all : 0.0);
