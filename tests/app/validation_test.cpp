@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "AppTestUtil.h"
+#include "MarinValidation.h"
 #include "ReferenceData.h"
 #include "Report.h"
 #include "Validation.h"
@@ -131,6 +132,27 @@ TEST_CASE("the buoyancy check weighs the fluid's force on the sphere against rho
     } catch (const std::exception& e) {
         CHECK(std::string(e.what()).find("buoyancy.lua") != std::string::npos);
     }
+}
+
+TEST_CASE("the coarse MARIN case runs its gauges and P1 against the experiment") {
+    // The report's --quick case (0.05 m, 1 s, 5,280 particles): the column stands 0.55 m at H4
+    // and falls, the surge reaches H3 and H2, and P1's first impact is found. At this spacing
+    // the arrival is 0.047 s late and the filtered peak 13 % low (0.02 m: +0.024 s, +20 %).
+    const MarinSeries ref = loadMarinReference(marinReferencePath());
+    const MarinResult r = runMarin((apptest::sourceDir() / "scripts/validation/marin_dam_break.lua").string(),
+                                   {{"threads", "1"}, {"particle_spacing", "0.05"}, {"duration", "1.0"}}, ref);
+    REQUIRE(r.cost.failure.empty());
+    CHECK(r.cost.particles == 5280);
+    REQUIRE(r.sim.values.count("H4"));
+    const auto& h4 = r.sim.values.at("H4");
+    CHECK(h4.front() == doctest::Approx(0.55).epsilon(0.05));  // the column's depth, wet from the floor
+    CHECK(h4.back() < 0.4);
+    for (const char* h : {"H1", "H2", "H3", "H4"}) {
+        INFO(h);
+        CHECK(r.heightRms.at(h) < 0.06);
+    }
+    CHECK(std::abs(r.arrivalError()) < 0.07);
+    CHECK(std::abs(r.peakError()) < 0.5);
 }
 
 TEST_CASE("the headless run exits 3 naming the cause when an absurd stiffness collapses the step") {
