@@ -96,8 +96,8 @@ struct GradientStore {
     std::int16_t *x, *y, *z;
 };
 
-// Stores lanes [0, lanes) of m_j grad W_ij in 16-bit fixed point at p[0..lanes-1], rounded
-// half away from zero (odd in g, so a pair's two entries stay exact opposites).
+// Stores lanes [0, lanes) of v in 16-bit fixed point at p[0..lanes-1], rounded half away
+// from zero (odd in v).
 inline void storeFixed16(std::int16_t* p, vf v, std::size_t lanes) {
     using namespace simd;
     const vf bound = splat(32767.0f);
@@ -114,18 +114,20 @@ inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConsta
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
         PairGeom q;
-        if (!pairGeometry(a, p, pc, s, k, q)) continue;  // a list's entries stay 0
-        const vf mf = load(a.pweight, s, k), mb = load(a.mass, s, k) - mf;
-        const vf gx = q.g * q.dx, gy = q.g * q.dy, gz = q.g * q.dz;
+        const bool any = pairGeometry(a, p, pc, s, k, q);
         if constexpr (std::is_same_v<S, ListSpan>) {
-            if (store) {
+            if (store) {  // every entry of the list is written, 0 where no pair is
                 const std::size_t o = s.first + k, lanes = std::min<std::size_t>(kLanes, s.size() - k);
-                const vf w = select(q.inside, load(a.mass, s, k) * store->inv, splat(0.0f));
-                storeFixed16(store->x + o, w * gx, lanes);
-                storeFixed16(store->y + o, w * gy, lanes);
-                storeFixed16(store->z + o, w * gz, lanes);
+                const vf zero = splat(0.0f);
+                const vf w = any ? select(q.inside, load(a.mass, s, k) * store->inv, zero) : zero;
+                storeFixed16(store->x + o, any ? w * (q.g * q.dx) : zero, lanes);
+                storeFixed16(store->y + o, any ? w * (q.g * q.dy) : zero, lanes);
+                storeFixed16(store->z + o, any ? w * (q.g * q.dz) : zero, lanes);
             }
         }
+        if (!any) continue;
+        const vf mf = load(a.pweight, s, k), mb = load(a.mass, s, k) - mf;
+        const vf gx = q.g * q.dx, gy = q.g * q.dy, gz = q.g * q.dz;
         acc.sx += mf * gx; acc.sy += mf * gy; acc.sz += mf * gz;
         acc.bx += mb * gx; acc.by += mb * gy; acc.bz += mb * gz;
         acc.sq += mf * mf * (gx * gx + gy * gy + gz * gz);
@@ -172,27 +174,27 @@ struct PairGradients {
     vf scale;
 };
 
-template <class S>
-inline void densityRateSpan(const PairArrays& a, const ParticleI& p, const PairGradients& g, const S& s, vf& acc) {
+// densityRateSpan and pressureSpan (above) over a list span, with the stored gradients.
+inline void densityRateSpan(const PairArrays& a, const ParticleI& p, const PairGradients& g, const ListSpan& s,
+                            vf& acc) {
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
         const std::size_t o = s.first + k;
-        const vf vr = (p.vx - load(a.vx, s, k)) * simd::loadFixed16(g.x + o) + (p.vy - load(a.vy, s, k)) * simd::loadFixed16(g.y + o) +
-                      (p.vz - load(a.vz, s, k)) * simd::loadFixed16(g.z + o);
+        const vf vr = (p.vx - load(a.vx, s, k)) * loadFixed16(g.x + o) + (p.vy - load(a.vy, s, k)) * loadFixed16(g.y + o) +
+                      (p.vz - load(a.vz, s, k)) * loadFixed16(g.z + o);
         acc += select(lanesIn(s, k), vr * g.scale, splat(0.0f));
     }
 }
 
-template <class S>
-inline void pressureSpan(const PairArrays& a, const ParticleI& p, const PairGradients& g, const S& s, vf& ax, vf& ay,
-                         vf& az) {
+inline void pressureSpan(const PairArrays& a, const ParticleI& p, const PairGradients& g, const ListSpan& s, vf& ax,
+                         vf& ay, vf& az) {
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
         const std::size_t o = s.first + k;
         const vf w = select(lanesIn(s, k), (p.k + load(a.pterm, s, k)) * g.scale, splat(0.0f));
-        ax += w * simd::loadFixed16(g.x + o);
-        ay += w * simd::loadFixed16(g.y + o);
-        az += w * simd::loadFixed16(g.z + o);
+        ax += w * loadFixed16(g.x + o);
+        ay += w * loadFixed16(g.y + o);
+        az += w * loadFixed16(g.z + o);
     }
 }
 
@@ -565,9 +567,9 @@ GradientStore Dfsph::preparePairGradients(const StepContext& c) {
     const NeighborSearch& nb = c.neighbors;
     if (!nb.hasLists()) return {simd::splat(0.0f), nullptr, nullptr, nullptr};
     const std::size_t n = d.particles.size(), entries = nb.listEntries() + HashGrid::kListPadding;
-    gradX_.assign(entries, 0);
-    gradY_.assign(entries, 0);
-    gradZ_.assign(entries, 0);
+    gradX_.resize(entries);  // the factor pass writes every fluid particle's entries
+    gradY_.resize(entries);
+    gradZ_.resize(entries);
     float mmax = 0.0f;
     for (std::size_t i = 0; i < n; ++i) mmax = std::max(mmax, d.meff[i]);
     // |m_j grad W_ij| = m_j |coef| (h - r)^2 <= m_max |coef| h^2.
