@@ -166,9 +166,9 @@ inline void pressureSpan(const PairArrays& a, const ParticleI& p, const PassCons
 // |m_j grad W_ij|, and scale = g_max / 32767. Positions do not move during the solves, so
 // their passes read these instead of gathering x_j and m_j and evaluating the kernel again.
 // Rounding is odd in g, so the pair's two entries stay exact opposites (momentum is kept).
-// Measured on the resting DFSPH column of the tests (wall_hydrostatic, floor pressure error):
-// gradients stored in float +2.18 %, in this fixed point +2.17 %, in half precision (11
-// significant bits; rejected) +3.67 %.
+// Measured on the resting DFSPH column of the tests (wall_hydrostatic, floor pressure error,
+// a first arrangement of these sums): gradients stored in float +2.18 %, in this fixed point
+// +2.17 %, in half precision (11 significant bits; rejected) +3.67 %.
 struct PairGradients {
     const std::int16_t *x, *y, *z;
     vf scale;
