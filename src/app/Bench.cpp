@@ -80,17 +80,18 @@ int runWaterBench(const BenchOptions& opt) {
     // WCSPH at the water preset's c0 (10 x the surge speed) and at 4 x, where its mean density
     // error is still below 1 %; DFSPH has no speed of sound.
     struct Row {
-        const char* solver;
-        const char* soundSpeedFactor;
+        bool dfsph;
+        const char* soundSpeedFactor;  // WCSPH only
     };
-    for (const Row row : {Row{"wcsph", "10"}, Row{"wcsph", "4"}, Row{"dfsph", "10"}}) {
-        const char* solver = row.solver;
+    for (const Row row : {Row{false, "10"}, Row{false, "4"}, Row{true, nullptr}}) {
+        const char* solver = row.dfsph ? "dfsph" : "wcsph";
+        script::Overrides sets{{"particles_per_side", std::to_string(side)},
+                               {"pressure_solver", row.dfsph ? "1" : "0"},
+                               {"threads", std::to_string(threads)}};
+        if (row.soundSpeedFactor) sets.push_back({"sound_speed_factor", row.soundSpeedFactor});
         std::unique_ptr<Simulation> sim;
         try {
-            sim = std::make_unique<Simulation>(scene, script::Overrides{{"particles_per_side", std::to_string(side)},
-                                                                          {"pressure_solver", solver[0] == 'd' ? "1" : "0"},
-                                                                          {"sound_speed_factor", row.soundSpeedFactor},
-                                                                          {"threads", std::to_string(threads)}});
+            sim = std::make_unique<Simulation>(scene, sets);
         } catch (const std::exception& e) {
             std::fprintf(stderr, "sphsim bench: %s\n", e.what());
             return 2;
@@ -114,9 +115,8 @@ int runWaterBench(const BenchOptions& opt) {
         }
         const double simulated = frames / sim->fps();
         const std::size_t all = sim->solver().particles().size();
-        const bool wcsph = solver[0] == 'w';
         fmt::print("  {:>8} {:>7} {:>9} {:>12.1f} {:>9.1f} {:>7} {:>10.1f} {:>14.3f} {:>14.2f} {:>8.0f}\n", solver,
-                   wcsph ? fmt::format("{:.1f}", sim->solver().params().soundSpeed) : std::string("-"),
+                   row.dfsph ? std::string("-") : fmt::format("{:.1f}", sim->solver().params().soundSpeed),
                    sim->solver().fluidCount(), ms / 1000.0 / simulated, steps ? ms / steps : 0.0, steps,
                    steps ? static_cast<double>(iterations) / steps : 0.0, 100.0 * errSum / frames, 100.0 * errMax,
                    all ? static_cast<double>(sim->solver().memoryBytes()) / all : 0.0);

@@ -56,15 +56,21 @@ public:
     // Calls f(span) for the candidate spans of particle i at position x.
     template <class F>
     void forEachSpan(std::uint32_t i, const glm::vec3& x, F&& f) const {
-        if (kind_ == GridKind::Hash) {
-            const std::uint32_t b = hash_.listStart(i), e = hash_.listStart(i + 1);
-            if (b < e) f(ListSpan{hash_.listData() + b, e - b, b});
-        } else if (listsBuilt_) {
-            const std::uint32_t b = start_[i], e = start_[i + 1];
-            if (b < e) f(ListSpan{list_.data() + b, e - b, b});
+        if (hasLists()) {
+            const ListSpan s = listSpan(i);
+            if (s.count) f(s);
         } else {
             sorted_.forEachRange(x, [&](std::uint32_t b, std::uint32_t e) { f(RangeSpan{b, e}); });
         }
+    }
+    // Particle i's neighbour list; empty when this step has no lists.
+    ListSpan listSpan(std::uint32_t i) const {
+        if (kind_ == GridKind::Hash) {
+            const std::uint32_t b = hash_.listStart(i);
+            return {hash_.listData() + b, hash_.listStart(i + 1) - b, b};
+        }
+        if (!listsBuilt_) return {list_.data(), 0, 0};
+        return {list_.data() + start_[i], start_[i + 1] - start_[i], start_[i]};
     }
     // Scalar access, one neighbour at a time (j != i, |x_i - x_j| < h): f(j, x_i - x_j, r^2).
     template <class F>

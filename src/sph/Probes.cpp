@@ -103,9 +103,9 @@ double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidat
     };
     const double bottom = hasFloor ? floorY : low - k.h;
     const double step = 0.25 * spacing;
-    // The crossing of the 0.5 level in [a, b] (frac(a) and frac(b) on either side of it).
-    auto crossing = [&](double a, double b) {
-        const bool aIn = frac(a) >= kSurfaceFraction;
+    // The crossing of the 0.5 level in [a, b] (frac(a) and frac(b) on either side of it;
+    // aIn: whether frac(a) is at least 0.5).
+    auto crossing = [&](double a, double b, bool aIn) {
         for (int it = 0; it < 12; ++it) {
             const double mid = 0.5 * (a + b);
             ((frac(mid) >= kSurfaceFraction) == aIn ? a : b) = mid;
@@ -120,7 +120,7 @@ double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidat
             const double next = std::min(y + step, top + k.h);
             const bool nextWet = frac(next) >= kSurfaceFraction;
             if (nextWet != wet) {
-                const double c = crossing(y, next);
+                const double c = crossing(y, next, wet);
                 if (wet) length += c - wetFrom;
                 else wetFrom = c;
                 wet = nextWet;
@@ -135,7 +135,7 @@ double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidat
     while (y > bottom && frac(y) < kSurfaceFraction) y -= step;
     if (y <= bottom) return hasFloor ? floorY : 0.0;
     // The surface lies in [y, y + step): frac(y) >= 0.5 > frac(y + step).
-    return crossing(y, y + step);
+    return crossing(y, y + step, true);
 }
 
 }  // namespace

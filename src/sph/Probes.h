@@ -58,8 +58,8 @@ struct ProbeDesc {
     int line = 0;            // scene file line, for messages
 };
 
-// The CSV columns after `time`: one per probe, three (name_x, _y, _z) for a force probe.
-// The columns a probe of this kind writes: 6 for a force probe (force, then torque), else 1.
+// The columns a probe of this kind writes: 6 for a force probe (force, then torque), else 1;
+// probeColumns names them, after `time`.
 int probeColumnCount(ProbeKind kind);
 std::vector<std::string> probeColumns(const std::vector<ProbeDesc>& probes);
 

@@ -107,23 +107,27 @@ inline void storeFixed16(std::int16_t* p, vf v, std::size_t lanes) {
 }
 
 // pweight holds the fluid mass (0 for obstacle particles), mass the effective mass of both.
-// With a store, the span's m_j grad W_ij are also kept for the solves (list spans only).
+// A list span's m_j grad W_ij are also kept in store for the solves.
 template <class S>
 inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConstants& pc, const S& s,
-                       FactorSums8& acc, const GradientStore* store) {
+                       FactorSums8& acc, const GradientStore& store) {
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
         PairGeom q;
         const bool any = pairGeometry(a, p, pc, s, k, q);
-        if constexpr (std::is_same_v<S, ListSpan>) {
-            if (store) {  // every entry of the list is written, 0 where no pair is
-                const std::size_t o = s.first + k, lanes = std::min<std::size_t>(kLanes, s.size() - k);
-                const vf zero = splat(0.0f);
-                const vf w = any ? select(q.inside, load(a.mass, s, k) * store->inv, zero) : zero;
-                storeFixed16(store->x + o, any ? w * (q.g * q.dx) : zero, lanes);
-                storeFixed16(store->y + o, any ? w * (q.g * q.dy) : zero, lanes);
-                storeFixed16(store->z + o, any ? w * (q.g * q.dz) : zero, lanes);
+        if constexpr (std::is_same_v<S, ListSpan>) {  // every entry is written, 0 where no pair is
+            const std::size_t o = s.first + k, lanes = std::min<std::size_t>(kLanes, s.size() - k);
+            const vf zero = splat(0.0f);
+            vf sx = zero, sy = zero, sz = zero;
+            if (any) {
+                const vf w = select(q.inside, load(a.mass, s, k) * store.inv, zero);
+                sx = w * (q.g * q.dx);
+                sy = w * (q.g * q.dy);
+                sz = w * (q.g * q.dz);
             }
+            storeFixed16(store.x + o, sx, lanes);
+            storeFixed16(store.y + o, sy, lanes);
+            storeFixed16(store.z + o, sz, lanes);
         }
         if (!any) continue;
         const vf mf = load(a.pweight, s, k), mb = load(a.mass, s, k) - mf;
@@ -131,33 +135,6 @@ inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConsta
         acc.sx += mf * gx; acc.sy += mf * gy; acc.sz += mf * gz;
         acc.bx += mb * gx; acc.by += mb * gy; acc.bz += mb * gz;
         acc.sq += mf * mf * (gx * gx + gy * gy + gz * gz);
-    }
-}
-
-// sum_j m_j (v_i - v_j) . grad W_ij: the rate of density change of i (obstacle particles move).
-template <class S>
-inline void densityRateSpan(const PairArrays& a, const ParticleI& p, const PassConstants& pc, const S& s,
-                            vf& acc) {
-    using namespace simd;
-    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
-        PairGeom q;
-        if (!pairGeometry(a, p, pc, s, k, q)) continue;
-        const vf vr = (p.vx - load(a.vx, s, k)) * q.dx + (p.vy - load(a.vy, s, k)) * q.dy +
-                      (p.vz - load(a.vz, s, k)) * q.dz;
-        acc += load(a.mass, s, k) * q.g * vr;
-    }
-}
-
-// sum_j m_j (k_i + k_j) grad W_ij (pterm holds k: 0 for obstacle particles).
-template <class S>
-inline void pressureSpan(const PairArrays& a, const ParticleI& p, const PassConstants& pc, const S& s,
-                         vf& ax, vf& ay, vf& az) {
-    using namespace simd;
-    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
-        PairGeom q;
-        if (!pairGeometry(a, p, pc, s, k, q)) continue;
-        const vf w = load(a.mass, s, k) * (p.k + load(a.pterm, s, k)) * q.g;
-        ax += w * q.dx; ay += w * q.dy; az += w * q.dz;
     }
 }
 
@@ -174,7 +151,7 @@ struct PairGradients {
     vf scale;
 };
 
-// densityRateSpan and pressureSpan (above) over a list span, with the stored gradients.
+// sum_j m_j (v_i - v_j) . grad W_ij: the rate of density change of i (obstacle particles move).
 inline void densityRateSpan(const PairArrays& a, const ParticleI& p, const PairGradients& g, const ListSpan& s,
                             vf& acc) {
     using namespace simd;
@@ -186,6 +163,7 @@ inline void densityRateSpan(const PairArrays& a, const ParticleI& p, const PairG
     }
 }
 
+// sum_j m_j (k_i + k_j) grad W_ij (pterm holds k: 0 for obstacle particles).
 inline void pressureSpan(const PairArrays& a, const ParticleI& p, const PairGradients& g, const ListSpan& s, vf& ax,
                          vf& ay, vf& az) {
     using namespace simd;
@@ -310,16 +288,11 @@ private:
     // the continuum's v_i . b - sum_c v_c . b_c.
     float withWallRate(std::size_t i, const PairArrays& a, float pairs) const;
     bool images_ = false;  // this step's dfsph_walls
-    // The solves' pair sums: over the stored gradients where the step has neighbour lists
-    // (sized here, filled by the factor pass).
+    // The solves' pair sums run over the stored gradients of the step's neighbour lists
+    // (sized here, filled by the factor pass; DFSPH always asks for lists).
     GradientStore preparePairGradients(const StepContext& c);
     PairGradients pairGradients() const {
         return {gradX_.data(), gradY_.data(), gradZ_.data(), simd::splat(gradScale_)};
-    }
-    template <class S, class WithGradients, class Otherwise>
-    void pairSum(const S& s, WithGradients&& cached, Otherwise&& otherwise) const {
-        if constexpr (std::is_same_v<S, ListSpan>) cached(s);
-        else otherwise(s);
     }
     std::vector<std::int16_t> gradX_, gradY_, gradZ_;  // per list entry, see PairGradients
     float gradScale_ = 1.0f;
@@ -526,10 +499,9 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     const Kernels& K = m.kernels;
     const PassConstants pc = passConstants(m);
     const GradientStore store = preparePairGradients(c);
-    const GradientStore* keep = store.x ? &store : nullptr;
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         FactorSums8 acc;
-        spans([&](const auto& s) { factorSpan(a, p, pc, s, acc, keep); });
+        spans([&](const auto& s) { factorSpan(a, p, pc, s, acc, store); });
         const glm::vec3 S{simd::sum(acc.sx), simd::sum(acc.sy), simd::sum(acc.sz)};
         const glm::vec3 bObstacles{simd::sum(acc.bx), simd::sum(acc.by), simd::sum(acc.bz)};
         // The ghosts: k_i moves i by S + b + pushSelf and changes its density rate by
@@ -565,7 +537,6 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
 GradientStore Dfsph::preparePairGradients(const StepContext& c) {
     const SimData& d = c.data;
     const NeighborSearch& nb = c.neighbors;
-    if (!nb.hasLists()) return {simd::splat(0.0f), nullptr, nullptr, nullptr};
     const std::size_t n = d.particles.size(), entries = nb.listEntries() + HashGrid::kListPadding;
     gradX_.resize(entries);  // the factor pass writes every fluid particle's entries
     gradY_.resize(entries);
@@ -581,33 +552,24 @@ GradientStore Dfsph::preparePairGradients(const StepContext& c) {
 template <class Finish>
 void Dfsph::computeDensityRate(const StepContext& c, Finish&& finish) {
     const PairArrays a = c.data.pairArrays();
-    const PassConstants pc = passConstants(c.model);
     const PairGradients g = pairGradients();
-    forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
+    forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&&) {
         vf acc = simd::splat(0.0f);
-        spans([&](const auto& s) {
-            pairSum(s, [&](const ListSpan& l) { densityRateSpan(a, p, g, l, acc); },
-                    [&](const auto& r) { densityRateSpan(a, p, pc, r, acc); });
-        });
+        densityRateSpan(a, p, g, c.neighbors.listSpan(static_cast<std::uint32_t>(i)), acc);
         finish(i, withWallRate(i, a, simd::sum(acc)));
     });
 }
 
 void Dfsph::applyPressure(const StepContext& c, double dt) {
-    const Model& m = c.model;
     SimData& d = c.data;
     const PairArrays a = d.pairArrays();
-    const PassConstants pc = passConstants(m);
     const float fdt = static_cast<float>(dt);
     // Jacobi: every k is fixed during the pass, and each particle writes only its own velocity
     // (no pass reads velocities), so the update is race-free and thread-count independent.
     const PairGradients g = pairGradients();
-    forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
+    forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&&) {
         vf ax = simd::splat(0.0f), ay = ax, az = ax;
-        spans([&](const auto& s) {
-            pairSum(s, [&](const ListSpan& l) { pressureSpan(a, p, g, l, ax, ay, az); },
-                    [&](const auto& r) { pressureSpan(a, p, pc, r, ax, ay, az); });
-        });
+        pressureSpan(a, p, g, c.neighbors.listSpan(static_cast<std::uint32_t>(i)), ax, ay, az);
         const glm::vec3 push =
             glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + wallPush(i, a);
         d.vx[i] -= fdt * push.x;
