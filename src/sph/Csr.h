@@ -28,7 +28,9 @@ void buildCsr(std::size_t n, std::vector<std::uint32_t>& start, std::vector<T>& 
     {
         const int t = omp_get_thread_num(), nt = omp_get_num_threads();
         const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
-        std::vector<T>& out = buffers[t];
+        // A local vector: the threads' vector objects share a cache line, and every push_back
+        // would write it.
+        std::vector<T> out = std::move(buffers[t]);
         out.clear();
         for (std::size_t i = b; i < e; ++i) {
             const std::size_t before = out.size();
@@ -44,6 +46,7 @@ void buildCsr(std::size_t n, std::vector<std::uint32_t>& start, std::vector<T>& 
             std::fill(data.begin() + start[n], data.end(), pad);
         }
         std::copy(out.begin(), out.end(), data.begin() + start[b]);
+        buffers[t] = std::move(out);
     }
 }
 

@@ -83,6 +83,33 @@ inline unsigned bits(vi mask) {
     return b;
 #endif
 }
+// Writes the lanes of index selected by mask (bit k: lane k) to out[0..popcount-1], in lane
+// order, and returns their number. All kLanes entries of out are written: the ones past the
+// count hold don't-care values.
+inline unsigned leftPack(vi index, unsigned mask, std::uint32_t* out) {
+#if defined(__AVX2__)
+    // Per 8-bit mask, the selected lanes' numbers packed to the front, as 8 bytes.
+    static constexpr auto table = [] {
+        struct T { std::uint64_t lanes[256]; } t{};
+        for (unsigned m = 0; m < 256; ++m) {
+            std::uint64_t v = 0;
+            unsigned o = 0;
+            for (unsigned k = 0; k < 8; ++k)
+                if (m & (1u << k)) v |= static_cast<std::uint64_t>(k) << (8 * o++);
+            t.lanes[m] = v;
+        }
+        return t;
+    }();
+    const __m256i perm = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(static_cast<long long>(table.lanes[mask])));
+    const __m256i packed = _mm256_permutevar8x32_epi32(reinterpret_cast<const __m256i&>(index), perm);
+    std::memcpy(out, &packed, sizeof packed);
+#else
+    unsigned o = 0;
+    for (int k = 0; k < kLanes; ++k) out[k] = static_cast<std::uint32_t>(index[k]);
+    for (unsigned m = mask; m; m &= m - 1) out[o++] = static_cast<std::uint32_t>(index[__builtin_ctz(m)]);
+#endif
+    return static_cast<unsigned>(__builtin_popcount(mask));
+}
 // True if any lane of the mask is set.
 inline bool any(vi mask) {
 #if defined(__AVX__)

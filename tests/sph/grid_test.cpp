@@ -6,6 +6,8 @@
 #include <type_traits>
 #include <vector>
 
+#include <omp.h>
+
 #include "HashGrid.h"
 #include "Neighbors.h"
 #include "Simd.h"
@@ -145,33 +147,58 @@ TEST_CASE("ParticleSet::permute reorders every registered array together") {
 TEST_CASE("list spans give their position in the step's lists, for data kept per pair") {
     // A solver that stores a value per list entry (DFSPH's pair gradients) finds particle i's
     // entries at span.first + k: the spans of all particles tile the lists without overlap.
+    // Each list holds exactly i's neighbours within h, in index order, for any thread count
+    // (the sorted grid's lists are built in per-thread blocks).
     const float h = 0.2f;
     const auto x = cloud(800, {-0.5f, -0.5f, -0.5f}, {0.5f, 0.5f, 0.5f}, 11);
-    for (GridKind kind : {GridKind::Hash, GridKind::Sorted}) {
-        NeighborSearch nb;
-        const auto* order = nb.build(kind, x, h);
-        std::vector<glm::vec3> xs = x;
-        if (order)
-            for (std::size_t k = 0; k < x.size(); ++k) xs[k] = x[(*order)[k]];
-        std::vector<float> px(xs.size() + simd::kLanes, 1e18f), py = px, pz = px;
-        for (std::size_t k = 0; k < xs.size(); ++k) { px[k] = xs[k].x; py[k] = xs[k].y; pz[k] = xs[k].z; }
-        nb.finishBuild(px.data(), py.data(), pz.data(), xs.size(), true);
-        REQUIRE(nb.hasLists());
-        std::uint32_t next = 0;
-        std::size_t pairs = 0;
-        for (std::uint32_t i = 0; i < xs.size(); ++i) {
-            nb.forEachSpan(i, xs[i], [&](const auto& s) {
-                if constexpr (std::is_same_v<std::decay_t<decltype(s)>, ListSpan>) {
-                    CHECK(s.first == next);  // in index order, no gaps
-                    next = s.first + s.count;
-                    pairs += s.count;
-                    for (std::uint32_t k = 0; k < s.count; ++k)
-                        CHECK(glm::dot(xs[i] - xs[s.index[k]], xs[i] - xs[s.index[k]]) < h * h);
-                }
-            });
+    const PairSet expected = bruteForce(x, h);
+    const int threads = omp_get_max_threads();
+    for (GridKind kind : {GridKind::Hash, GridKind::Sorted})
+        for (int t : {1, 2, 3, 7}) {
+            omp_set_num_threads(t);
+            NeighborSearch nb;
+            const auto* order = nb.build(kind, x, h);
+            std::vector<glm::vec3> xs = x;
+            std::vector<std::uint32_t> id(x.size());
+            for (std::size_t k = 0; k < x.size(); ++k) id[k] = order ? (*order)[k] : static_cast<std::uint32_t>(k);
+            for (std::size_t k = 0; k < x.size(); ++k) xs[k] = x[id[k]];
+            std::vector<float> px(xs.size() + simd::kLanes, 1e18f), py = px, pz = px;
+            for (std::size_t k = 0; k < xs.size(); ++k) { px[k] = xs[k].x; py[k] = xs[k].y; pz[k] = xs[k].z; }
+            nb.finishBuild(px.data(), py.data(), pz.data(), xs.size(), true);
+            REQUIRE(nb.hasLists());
+            std::uint32_t next = 0;
+            PairSet found;
+            bool ascending = true;
+            for (std::uint32_t i = 0; i < xs.size(); ++i) {
+                nb.forEachSpan(i, xs[i], [&](const auto& s) {
+                    if constexpr (std::is_same_v<std::decay_t<decltype(s)>, ListSpan>) {
+                        CHECK(s.first == next);  // in index order, no gaps
+                        next = s.first + s.count;
+                        for (std::uint32_t k = 0; k < s.count; ++k) {
+                            found.insert({id[i], id[s.index[k]]});
+                            if (k && s.index[k] <= s.index[k - 1]) ascending = false;
+                        }
+                    }
+                });
+            }
+            INFO("grid ", kind == GridKind::Hash ? "hash" : "sorted", ", ", t, " threads");
+            CHECK(next == nb.listEntries());
+            CHECK(found == expected);
+            if (kind == GridKind::Sorted) CHECK(ascending);
         }
-        CHECK(pairs == nb.listEntries());
-        CHECK(pairs == bruteForce(x, h).size());
+    omp_set_num_threads(threads);
+}
+
+TEST_CASE("left-packing writes the selected lanes in lane order") {
+    simd::vi index;
+    for (int k = 0; k < simd::kLanes; ++k) index[k] = 100 + 3 * k;
+    for (unsigned mask = 0; mask < (1u << simd::kLanes); ++mask) {
+        std::uint32_t out[simd::kLanes];
+        const unsigned n = simd::leftPack(index, mask, out);
+        REQUIRE(n == static_cast<unsigned>(__builtin_popcount(mask)));
+        unsigned o = 0;
+        for (int k = 0; k < simd::kLanes; ++k)
+            if (mask & (1u << k)) CHECK(out[o++] == static_cast<std::uint32_t>(100 + 3 * k));
     }
 }
 
