@@ -42,17 +42,43 @@ inline vi firstLanes(std::ptrdiff_t count) {
     return lane < (vi{} + c);
 }
 inline vf select(vi mask, vf a, vf b) { return mask ? a : b; }
-// Loads p[index[0]], ..., p[index[kLanes - 1]]: the lanes of a neighbour list.
+// Loads p[index[0]], ..., p[index[kLanes - 1]]: the lanes of a neighbour list, as scalar
+// loads. The AVX2 gather instruction was slower (AMD EPYC, water bench, 2 threads: DFSPH's
+// factor pass took 1,829 perf samples with it against 1,277, the viscosity pass 1,273 against 735).
 inline vf gather(const float* p, const std::uint32_t* index) {
-#if defined(__AVX2__)
-    __m256i idx;
-    std::memcpy(&idx, index, sizeof idx);
-    __m256 r = _mm256_i32gather_ps(p, idx, 4);
-    return reinterpret_cast<vf&>(r);
+#if defined(__AVX__)
+    const __m128 lo = _mm_setr_ps(p[index[0]], p[index[1]], p[index[2]], p[index[3]]);
+    const __m128 hi = _mm_setr_ps(p[index[4]], p[index[5]], p[index[6]], p[index[7]]);
+    const __m256 r = _mm256_insertf128_ps(_mm256_castps128_ps256(lo), hi, 1);
+    return reinterpret_cast<const vf&>(r);
 #else
     vf v;
     for (int k = 0; k < kLanes; ++k) v[k] = p[index[k]];
     return v;
+#endif
+}
+// Loads the first three of four floats at p + 4 index[k] into lane k of x, y and z: records
+// of 16 bytes (x, y, z, unused), one load each, transposed. Three gathers cost more.
+inline void gather3(const float* p, const std::uint32_t* index, vf& x, vf& y, vf& z) {
+#if defined(__AVX__)
+    auto rec = [&](int k) { return _mm_loadu_ps(p + 4 * static_cast<std::size_t>(index[k])); };
+    const __m256 t0 = _mm256_insertf128_ps(_mm256_castps128_ps256(rec(0)), rec(4), 1);
+    const __m256 t1 = _mm256_insertf128_ps(_mm256_castps128_ps256(rec(1)), rec(5), 1);
+    const __m256 t2 = _mm256_insertf128_ps(_mm256_castps128_ps256(rec(2)), rec(6), 1);
+    const __m256 t3 = _mm256_insertf128_ps(_mm256_castps128_ps256(rec(3)), rec(7), 1);
+    const __m256 u0 = _mm256_unpacklo_ps(t0, t1), u1 = _mm256_unpackhi_ps(t0, t1);
+    const __m256 u2 = _mm256_unpacklo_ps(t2, t3), u3 = _mm256_unpackhi_ps(t2, t3);
+    const __m256 X = _mm256_shuffle_ps(u0, u2, 0x44), Y = _mm256_shuffle_ps(u0, u2, 0xEE), Z = _mm256_shuffle_ps(u1, u3, 0x44);
+    x = reinterpret_cast<const vf&>(X);
+    y = reinterpret_cast<const vf&>(Y);
+    z = reinterpret_cast<const vf&>(Z);
+#else
+    for (int k = 0; k < kLanes; ++k) {
+        const float* r = p + 4 * static_cast<std::size_t>(index[k]);
+        x[k] = r[0];
+        y[k] = r[1];
+        z[k] = r[2];
+    }
 #endif
 }
 // 16-bit fixed point for data kept per pair: lanes p[0..kLanes-1] as floats (v / 32767 of a
@@ -122,10 +148,39 @@ inline bool any(vi mask) {
     return false;
 #endif
 }
+// The sum of the lanes, as a tree (halves added pairwise): a few instructions deep rather than
+// a chain of kLanes - 1 dependent additions. The per-particle sums of the pair loops were a
+// fifth of DFSPH's pressure pass as a chain.
 inline float sum(vf v) {
-    float s = 0.0f;
-    for (int k = 0; k < kLanes; ++k) s += v[k];
-    return s;
+#if defined(__AVX__)
+    __m128 s = _mm_add_ps(_mm256_castps256_ps128(reinterpret_cast<__m256&>(v)), _mm256_extractf128_ps(reinterpret_cast<__m256&>(v), 1));
+    s = _mm_add_ps(s, _mm_movehl_ps(s, s));
+    s = _mm_add_ss(s, _mm_shuffle_ps(s, s, 1));
+    return _mm_cvtss_f32(s);
+#else
+    float half[kLanes / 2];
+    for (int k = 0; k < kLanes / 2; ++k) half[k] = v[k] + v[k + kLanes / 2];
+    for (int w = kLanes / 4; w >= 1; w /= 2)
+        for (int k = 0; k < w; ++k) half[k] += half[k + w];
+    return half[0];
+#endif
+}
+// The sums of three vectors' lanes, {sum(a), sum(b), sum(c)} up to rounding order.
+struct Sum3 {
+    float x, y, z;
+};
+inline Sum3 sum3(vf a, vf b, vf c) {
+#if defined(__AVX__)
+    const __m256 ab = _mm256_hadd_ps(reinterpret_cast<__m256&>(a), reinterpret_cast<__m256&>(b));
+    const __m256 cc = _mm256_hadd_ps(reinterpret_cast<__m256&>(c), reinterpret_cast<__m256&>(c));
+    const __m256 abc = _mm256_hadd_ps(ab, cc);  // per half: a, b, c, c
+    const __m128 s = _mm_add_ps(_mm256_castps256_ps128(abc), _mm256_extractf128_ps(abc, 1));
+    alignas(16) float r[4];
+    _mm_store_ps(r, s);
+    return {r[0], r[1], r[2]};
+#else
+    return {sum(a), sum(b), sum(c)};
+#endif
 }
 inline vf sqrt(vf v) {
 #if defined(__AVX__)

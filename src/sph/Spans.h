@@ -19,3 +19,10 @@ inline std::uint32_t indexAt(const RangeSpan& s, std::uint32_t k) { return s.beg
 inline std::uint32_t indexAt(const ListSpan& s, std::uint32_t k) { return s.index[k]; }
 
 }  // namespace sph::simd
+
+namespace sph {
+
+// Three lane sums (simd::sum3) as a vector.
+inline glm::vec3 vec(simd::Sum3 s) { return {s.x, s.y, s.z}; }
+
+}  // namespace sph::simd

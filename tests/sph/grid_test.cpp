@@ -212,3 +212,36 @@ TEST_CASE("16-bit fixed-point lanes load as their integer values") {
         for (int k = 0; k < simd::kLanes; ++k) CHECK(f[k] == static_cast<float>(v[off + k]));
     }
 }
+
+TEST_CASE("lane sums and gathers give the lanes' values") {
+    simd::vf a, b, c;
+    float sa = 0.0f, sb = 0.0f, sc = 0.0f;
+    for (int k = 0; k < simd::kLanes; ++k) {
+        a[k] = static_cast<float>(k + 1);  // small integers: every summation order is exact
+        b[k] = static_cast<float>(-3 * k);
+        c[k] = static_cast<float>(k * k);
+        sa += a[k]; sb += b[k]; sc += c[k];
+    }
+    CHECK(simd::sum(a) == sa);
+    const simd::Sum3 s = simd::sum3(a, b, c);
+    CHECK(s.x == sa);
+    CHECK(s.y == sb);
+    CHECK(s.z == sc);
+    // Lists gather scattered particles: one float each, or records of four floats.
+    std::vector<float> p(64), records(4 * 64);
+    for (int k = 0; k < 64; ++k) {
+        p[k] = 0.5f * k;
+        for (int q = 0; q < 4; ++q) records[4 * k + q] = 100.0f * q + k;
+    }
+    std::uint32_t index[simd::kLanes];
+    for (int k = 0; k < simd::kLanes; ++k) index[k] = static_cast<std::uint32_t>((k * 37 + 5) % 64);
+    const simd::vf g = simd::gather(p.data(), index);
+    simd::vf x, y, z;
+    simd::gather3(records.data(), index, x, y, z);
+    for (int k = 0; k < simd::kLanes; ++k) {
+        CHECK(g[k] == p[index[k]]);
+        CHECK(x[k] == records[4 * index[k]]);
+        CHECK(y[k] == records[4 * index[k] + 1]);
+        CHECK(z[k] == records[4 * index[k] + 2]);
+    }
+}

@@ -152,13 +152,16 @@ struct PairGradients {
 };
 
 // sum_j m_j (v_i - v_j) . grad W_ij: the rate of density change of i (obstacle particles move).
-inline void densityRateSpan(const PairArrays& a, const ParticleI& p, const PairGradients& g, const ListSpan& s,
+// v4 holds the velocities as records of four floats (x, y, z, unused).
+inline void densityRateSpan(const float* v4, const ParticleI& p, const PairGradients& g, const ListSpan& s,
                             vf& acc) {
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
         const std::size_t o = s.first + k;
-        const vf vr = (p.vx - load(a.vx, s, k)) * loadFixed16(g.x + o) + (p.vy - load(a.vy, s, k)) * loadFixed16(g.y + o) +
-                      (p.vz - load(a.vz, s, k)) * loadFixed16(g.z + o);
+        vf vx, vy, vz;
+        gather3(v4, s.index + k, vx, vy, vz);
+        const vf vr = (p.vx - vx) * loadFixed16(g.x + o) + (p.vy - vy) * loadFixed16(g.y + o) +
+                      (p.vz - vz) * loadFixed16(g.z + o);
         acc += select(lanesIn(s, k), vr * g.scale, splat(0.0f));
     }
 }
@@ -311,6 +314,7 @@ private:
     std::vector<float> wallFlux_;
     std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
     std::vector<float> total_;           // k accumulated over a solve
+    std::vector<float> velocity4_;       // the rate passes' velocities, 16 bytes a particle
     float minNeighbors_ = 20.0f;
 };
 
@@ -320,7 +324,7 @@ std::size_t Dfsph::memoryBytes() const {
     add(ghostStart_); add(ghostCount_); add(ghosts_); add(selfGhosts_); add(ghostSums_);
     for (const auto& b : ghostBuffers_) add(b);
     add(gradX_); add(gradY_); add(gradZ_);
-    add(invDenominator_); add(wallGradient_); add(wallFlux_); add(rate_); add(total_); add(blockSums_);
+    add(invDenominator_); add(wallGradient_); add(wallFlux_); add(rate_); add(total_); add(velocity4_); add(blockSums_);
     return bytes;
 }
 
@@ -502,8 +506,8 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         FactorSums8 acc;
         spans([&](const auto& s) { factorSpan(a, p, pc, s, acc, store); });
-        const glm::vec3 S{simd::sum(acc.sx), simd::sum(acc.sy), simd::sum(acc.sz)};
-        const glm::vec3 bObstacles{simd::sum(acc.bx), simd::sum(acc.by), simd::sum(acc.bz)};
+        const glm::vec3 S = vec(simd::sum3(acc.sx, acc.sy, acc.sz));
+        const glm::vec3 bObstacles = vec(simd::sum3(acc.bx, acc.by, acc.bz));
         // The ghosts: k_i moves i by S + b + pushSelf and changes its density rate by
         // S + b + rateSelf per unit velocity (b: the obstacle particles; i's own images move
         // with it, mirrored); the neighbours' images move with their fluid particles, which k_i
@@ -553,9 +557,21 @@ template <class Finish>
 void Dfsph::computeDensityRate(const StepContext& c, Finish&& finish) {
     const PairArrays a = c.data.pairArrays();
     const PairGradients g = pairGradients();
+    // The velocities as 16-byte records (the padding particle's included), for one load per
+    // neighbour.
+    const std::size_t records = c.data.vx.size();
+    velocity4_.resize(4 * records);
+    float* v4 = velocity4_.data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < records; ++i) {
+        v4[4 * i] = a.vx[i];
+        v4[4 * i + 1] = a.vy[i];
+        v4[4 * i + 2] = a.vz[i];
+        v4[4 * i + 3] = 0.0f;
+    }
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&&) {
         vf acc = simd::splat(0.0f);
-        densityRateSpan(a, p, g, c.neighbors.listSpan(static_cast<std::uint32_t>(i)), acc);
+        densityRateSpan(v4, p, g, c.neighbors.listSpan(static_cast<std::uint32_t>(i)), acc);
         finish(i, withWallRate(i, a, simd::sum(acc)));
     });
 }
@@ -571,7 +587,7 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
         vf ax = simd::splat(0.0f), ay = ax, az = ax;
         pressureSpan(a, p, g, c.neighbors.listSpan(static_cast<std::uint32_t>(i)), ax, ay, az);
         const glm::vec3 push =
-            glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az)) + wallPush(i, a);
+            vec(simd::sum3(ax, ay, az)) + wallPush(i, a);
         d.vx[i] -= fdt * push.x;
         d.vy[i] -= fdt * push.y;
         d.vz[i] -= fdt * push.z;
@@ -691,7 +707,7 @@ void Dfsph::nonPressureForces(const StepContext& c) {
             vf ax = simd::splat(0.0f), ay = ax, az = ax, count = ax;
             c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
                                     [&](const auto& s) { viscositySpan(a, p, H, H2, s, ax, ay, az, count); });
-            acc += nu * K.viscLapCoef * glm::vec3(simd::sum(ax), simd::sum(ay), simd::sum(az));
+            acc += nu * K.viscLapCoef * vec(simd::sum3(ax, ay, az));
             for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k)
                 acc -= 2.0f * nu * glm::dot(vi - k->velocity, k->normal) * m.walls.laplacian(k->distance, k->curvature) * k->normal;
         }

@@ -251,9 +251,9 @@ void Wcsph::computeForces(const StepContext& c) {
         ForceSums8 acc;
         nb.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
                        [&](const auto& s) { forceSpan<Stabilised>(a, p, H, H2, E2, st, s, acc); });
-        glm::vec3 pressure{simd::sum(acc.px), simd::sum(acc.py), simd::sum(acc.pz)};
-        const glm::vec3 viscosity{simd::sum(acc.qx), simd::sum(acc.qy), simd::sum(acc.qz)};
-        const glm::vec3 artificial{simd::sum(acc.ax), simd::sum(acc.ay), simd::sum(acc.az)};
+        glm::vec3 pressure = vec(simd::sum3(acc.px, acc.py, acc.pz));
+        const glm::vec3 viscosity = vec(simd::sum3(acc.qx, acc.qy, acc.qz));
+        const glm::vec3 artificial = vec(simd::sum3(acc.ax, acc.ay, acc.az));
         // Coincident neighbours have no direction: a fixed one per pair pushes them apart. Over
         // ranges the particle itself is one of the coincident candidates.
         const float selfCount = nb.spansIncludeSelf() ? 1.0f : 0.0f;
