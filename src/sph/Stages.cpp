@@ -57,7 +57,9 @@ inline void densitySpan(const PairArrays& a, simd::vf x, simd::vf y, simd::vf z,
         const vf dx = x - load(a.x, s, k), dy = y - load(a.y, s, k), dz = z - load(a.z, s, k);
         const vf dd = H2 - (dx * dx + dy * dy + dz * dz);
         const vi inside = (dd > zero) & lanesIn(s, k);
-        if (!simd::any(inside)) continue;  // most chunks of a range hold no neighbour
+        // No branch on an empty chunk (as the force loop has): this loop is short, and the
+        // mispredictions cost more than the lanes (paper preset, 98,958 particles, 2 threads:
+        // 11,070 perf samples with the branch, 6,598 without).
         const vf mass = load(a.mass, s, k);
         const vf dm = select(inside, dd, zero);
         acc.sum += mass * dm * dm * dm;
