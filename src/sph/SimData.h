@@ -20,6 +20,9 @@ namespace sph {
 // neighbour lists point to): far away and massless, so vector loads there add nothing.
 struct PairArrays {
     const float *x, *y, *z, *vx, *vy, *vz, *mass, *volume, *pterm, *pweight, *rho;
+    // Records (x, y, z, mass) of 16 bytes per particle, padded as the arrays: filled when the
+    // step has neighbour lists, whose loads then take one record per neighbour (Spans.h).
+    const float* records;
 };
 
 struct SimData {
@@ -33,6 +36,7 @@ struct SimData {
 
     // --- scratch, refilled every step ---------------------------------------------------
     std::vector<float> px, py, pz, vx, vy, vz;  // positions and velocities (padded)
+    std::vector<float> records;  // (x, y, z, meff) per particle when lists are used (PairArrays)
     std::vector<float> meff;     // mass; 0 for obstacle particles when obstacles are off
     std::vector<float> vol;      // m / rho
     std::vector<float> pterm, pweight;  // the pressure factors of a pair (see wcsph/)
@@ -59,13 +63,13 @@ struct SimData {
     }
     PairArrays pairArrays() const {
         return {px.data(), py.data(), pz.data(), vx.data(), vy.data(), vz.data(), meff.data(),
-                vol.data(), pterm.data(), pweight.data(), rho.data()};
+                vol.data(), pterm.data(), pweight.data(), rho.data(), records.data()};
     }
     std::size_t scratchBytes() const {
         std::size_t b = 0;
         const_cast<SimData*>(this)->forEachPaddedArray([&b](const auto& a) { b += a.capacity() * sizeof(a[0]); });
         const_cast<SimData*>(this)->forEachScratchArray([&b](const auto& a) { b += a.capacity() * sizeof(a[0]); });
-        return b;
+        return b + records.capacity() * sizeof(float);
     }
 };
 

@@ -57,9 +57,9 @@ inline vf gather(const float* p, const std::uint32_t* index) {
     return v;
 #endif
 }
-// Loads the first three of four floats at p + 4 index[k] into lane k of x, y and z: records
-// of 16 bytes (x, y, z, unused), one load each, transposed. Three gathers cost more.
-inline void gather3(const float* p, const std::uint32_t* index, vf& x, vf& y, vf& z) {
+// Loads the four floats at p + 4 index[k] into lane k of x, y, z and w: records of 16 bytes,
+// one load each, transposed. Four gathers cost more.
+inline void gather4(const float* p, const std::uint32_t* index, vf& x, vf& y, vf& z, vf& w) {
 #if defined(__AVX__)
     auto rec = [&](int k) { return _mm_loadu_ps(p + 4 * static_cast<std::size_t>(index[k])); };
     const __m256 t0 = _mm256_insertf128_ps(_mm256_castps128_ps256(rec(0)), rec(4), 1);
@@ -68,18 +68,26 @@ inline void gather3(const float* p, const std::uint32_t* index, vf& x, vf& y, vf
     const __m256 t3 = _mm256_insertf128_ps(_mm256_castps128_ps256(rec(3)), rec(7), 1);
     const __m256 u0 = _mm256_unpacklo_ps(t0, t1), u1 = _mm256_unpackhi_ps(t0, t1);
     const __m256 u2 = _mm256_unpacklo_ps(t2, t3), u3 = _mm256_unpackhi_ps(t2, t3);
-    const __m256 X = _mm256_shuffle_ps(u0, u2, 0x44), Y = _mm256_shuffle_ps(u0, u2, 0xEE), Z = _mm256_shuffle_ps(u1, u3, 0x44);
+    const __m256 X = _mm256_shuffle_ps(u0, u2, 0x44), Y = _mm256_shuffle_ps(u0, u2, 0xEE);
+    const __m256 Z = _mm256_shuffle_ps(u1, u3, 0x44), W = _mm256_shuffle_ps(u1, u3, 0xEE);
     x = reinterpret_cast<const vf&>(X);
     y = reinterpret_cast<const vf&>(Y);
     z = reinterpret_cast<const vf&>(Z);
+    w = reinterpret_cast<const vf&>(W);
 #else
     for (int k = 0; k < kLanes; ++k) {
         const float* r = p + 4 * static_cast<std::size_t>(index[k]);
         x[k] = r[0];
         y[k] = r[1];
         z[k] = r[2];
+        w[k] = r[3];
     }
 #endif
+}
+// The first three floats of each record (gather4 without the fourth).
+inline void gather3(const float* p, const std::uint32_t* index, vf& x, vf& y, vf& z) {
+    vf w;
+    gather4(p, index, x, y, z, w);
 }
 // 16-bit fixed point for data kept per pair: lanes p[0..kLanes-1] as floats (v / 32767 of a
 // scale the caller applies).

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "Neighbors.h"
+#include "SimData.h"
 #include "Simd.h"
 
 namespace sph::simd {
@@ -11,6 +12,17 @@ namespace sph::simd {
 // Lanes k..k+kLanes-1 of the span's candidates.
 inline vf load(const float* a, const RangeSpan& s, std::uint32_t k) { return load(a + s.begin + k); }
 inline vf load(const float* a, const ListSpan& s, std::uint32_t k) { return gather(a, s.index + k); }
+// Lanes k..k+kLanes-1 of the candidates' positions and masses (PairArrays::mass): four loads
+// from a range, one record each from a list (PairArrays::records).
+inline void loadPositionMass(const PairArrays& a, const RangeSpan& s, std::uint32_t k, vf& x, vf& y, vf& z, vf& m) {
+    x = load(a.x, s, k);
+    y = load(a.y, s, k);
+    z = load(a.z, s, k);
+    m = load(a.mass, s, k);
+}
+inline void loadPositionMass(const PairArrays& a, const ListSpan& s, std::uint32_t k, vf& x, vf& y, vf& z, vf& m) {
+    gather4(a.records, s.index + k, x, y, z, m);
+}
 // The lanes of group k that are inside the span.
 template <class S>
 inline vi lanesIn(const S& s, std::uint32_t k) { return firstLanes(static_cast<std::ptrdiff_t>(s.size() - k)); }

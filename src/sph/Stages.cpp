@@ -15,11 +15,11 @@ void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withList
         for (std::size_t k = 0; k < order->size() && identity; ++k) identity = (*order)[k] == k;
         if (!identity) d.particles.permute(*order, scratch);
     }
-    gatherPairData(m, d);
+    gatherPairData(m, d, withLists || m.params.gridKind() == GridKind::Hash);
     nb.finishBuild(d.px.data(), d.py.data(), d.pz.data(), d.particles.size(), withLists);
 }
 
-void gatherPairData(const Model& m, SimData& d) {
+void gatherPairData(const Model& m, SimData& d, bool records) {
     // The effective mass is 0 for obstacle particles when obstacles are switched off, which
     // removes them from every sum without a branch in the loops.
     const std::size_t n = d.particles.size();
@@ -40,6 +40,17 @@ void gatherPairData(const Model& m, SimData& d) {
         d.meff[i] = (obstacles || !kind[i]) ? d.particles.mass[i] : 0.0f;
         d.rho[i] = d.particles.density[i];
     }
+    if (!records) return;
+    const std::size_t padded = d.px.size();
+    d.records.resize(4 * padded);
+    float* r = d.records.data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < padded; ++i) {
+        r[4 * i] = d.px[i];
+        r[4 * i + 1] = d.py[i];
+        r[4 * i + 2] = d.pz[i];
+        r[4 * i + 3] = d.meff[i];
+    }
 }
 
 namespace {
@@ -54,13 +65,14 @@ inline void densitySpan(const PairArrays& a, simd::vf x, simd::vf y, simd::vf z,
     using namespace simd;
     const vf zero = splat(0.0f), one = splat(1.0f);
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
-        const vf dx = x - load(a.x, s, k), dy = y - load(a.y, s, k), dz = z - load(a.z, s, k);
+        vf xj, yj, zj, mass;
+        loadPositionMass(a, s, k, xj, yj, zj, mass);
+        const vf dx = x - xj, dy = y - yj, dz = z - zj;
         const vf dd = H2 - (dx * dx + dy * dy + dz * dz);
         const vi inside = (dd > zero) & lanesIn(s, k);
         // No branch on an empty chunk (as the force loop has): this loop is short, and the
         // mispredictions cost more than the lanes (paper preset, 98,958 particles, 2 threads:
         // 11,070 perf samples with the branch, 6,598 without).
-        const vf mass = load(a.mass, s, k);
         const vf dm = select(inside, dd, zero);
         acc.sum += mass * dm * dm * dm;
         acc.count += select(inside & (mass > zero), one, zero);

@@ -3,6 +3,7 @@
 //   findNeighbors      rebuild the grid; the sorted grid re-orders every particle array; then
 //                      gatherPairData and, when asked, the neighbour lists (from those copies)
 //   gatherPairData     flat, padded copies of positions, velocities and masses for the sums
+//                      (and, for steps with lists, position-mass records: PairArrays)
 //   densitySum         sum_j m_j W_poly6 and the neighbour count, over the spans
 //   timeStepCriteria   dt = C * min(criteria), capped
 //   placeObstacles     obstacle particles at the scene's pose for time t
@@ -22,7 +23,7 @@
 namespace sph {
 
 void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, std::vector<std::byte>& permuteScratch);
-void gatherPairData(const Model& m, SimData& d);
+void gatherPairData(const Model& m, SimData& d, bool records);
 // rhoSum[i] = sum_j m_j (h^2 - r^2)^3 (times poly6Coef), neighborCount[i]; for the particles
 // [0, n) where select(i) is true.
 template <class Select>

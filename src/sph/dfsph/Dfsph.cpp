@@ -63,6 +63,7 @@ struct PassConstants {
 // One pair's gradient weight: grad W_ij = coef (h - r)^2 / r r_ij, 0 for r = 0 and r >= h.
 struct PairGeom {
     vf dx, dy, dz, g;  // r_ij and coef (h - r)^2 / r
+    vf mass;           // m_j (effective)
     vi inside;
 };
 
@@ -71,9 +72,11 @@ inline bool pairGeometry(const PairArrays& a, const ParticleI& p, const PassCons
                          std::uint32_t k, PairGeom& out) {
     const vf H = c.H, H2 = c.H2, E2 = c.E2, coef = c.coef;
     using namespace simd;
-    out.dx = p.x - load(a.x, s, k);
-    out.dy = p.y - load(a.y, s, k);
-    out.dz = p.z - load(a.z, s, k);
+    vf xj, yj, zj;
+    loadPositionMass(a, s, k, xj, yj, zj, out.mass);
+    out.dx = p.x - xj;
+    out.dy = p.y - yj;
+    out.dz = p.z - zj;
     const vf r2 = out.dx * out.dx + out.dy * out.dy + out.dz * out.dz;
     out.inside = (r2 < H2) & lanesIn(s, k);
     if (!simd::any(out.inside)) return false;
@@ -120,7 +123,7 @@ inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConsta
             const vf zero = splat(0.0f);
             vf sx = zero, sy = zero, sz = zero;
             if (any) {
-                const vf w = select(q.inside, load(a.mass, s, k) * store.inv, zero);
+                const vf w = select(q.inside, q.mass * store.inv, zero);
                 sx = w * (q.g * q.dx);
                 sy = w * (q.g * q.dy);
                 sz = w * (q.g * q.dz);
@@ -130,7 +133,7 @@ inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConsta
             storeFixed16(store.z + o, sz, lanes);
         }
         if (!any) continue;
-        const vf mf = load(a.pweight, s, k), mb = load(a.mass, s, k) - mf;
+        const vf mf = load(a.pweight, s, k), mb = q.mass - mf;
         const vf gx = q.g * q.dx, gy = q.g * q.dy, gz = q.g * q.dz;
         acc.sx += mf * gx; acc.sy += mf * gy; acc.sz += mf * gz;
         acc.bx += mb * gx; acc.by += mb * gy; acc.bz += mb * gz;
@@ -186,7 +189,9 @@ inline void viscositySpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, 
     using namespace simd;
     const vf zero = splat(0.0f), one = splat(1.0f);
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
-        const vf dx = p.x - load(a.x, s, k), dy = p.y - load(a.y, s, k), dz = p.z - load(a.z, s, k);
+        vf xj, yj, zj, mass;
+        loadPositionMass(a, s, k, xj, yj, zj, mass);
+        const vf dx = p.x - xj, dy = p.y - yj, dz = p.z - zj;
         const vf r2 = dx * dx + dy * dy + dz * dz;
         const vi inside = (r2 < H2) & lanesIn(s, k);
         if (!simd::any(inside)) continue;
@@ -194,7 +199,7 @@ inline void viscositySpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, 
         ax += w * (load(a.vx, s, k) - p.vx);
         ay += w * (load(a.vy, s, k) - p.vy);
         az += w * (load(a.vz, s, k) - p.vz);
-        count += select(inside & (load(a.mass, s, k) > zero), one, zero);
+        count += select(inside & (mass > zero), one, zero);
     }
 }
 

@@ -70,7 +70,9 @@ inline void forceSpan(const PairArrays& a, const ParticleI& p, simd::vf H, simd:
     using namespace simd;
     const vf zero = splat(0.0f), one = splat(1.0f), half = splat(0.5f), two = splat(2.0f);
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
-        const vf dx = p.x - load(a.x, s, k), dy = p.y - load(a.y, s, k), dz = p.z - load(a.z, s, k);
+        vf xj, yj, zj, mass;
+        loadPositionMass(a, s, k, xj, yj, zj, mass);
+        const vf dx = p.x - xj, dy = p.y - yj, dz = p.z - zj;
         const vf r2 = dx * dx + dy * dy + dz * dz;
         const vi inside = (r2 < H2) & lanesIn(s, k);
         // Two thirds of the 8-candidate chunks of a range hold no neighbour at all (the sphere
@@ -88,7 +90,6 @@ inline void forceSpan(const PairArrays& a, const ParticleI& p, simd::vf H, simd:
         const vf dvx = load(a.vx, s, k) - p.vx, dvy = load(a.vy, s, k) - p.vy, dvz = load(a.vz, s, k) - p.vz;
         acc.qx += sv * dvx; acc.qy += sv * dvy; acc.qz += sv * dvz;
         acc.coincident += select(inside & ~apart, one, zero);
-        const vf mass = load(a.mass, s, k);
         acc.count += select(inside & (mass > zero), one, zero);
         if constexpr (Stabilised) {
             // v_ij . r_ij with v_ij = v_i - v_j = -dv
