@@ -9,7 +9,11 @@
 // its 27 cells one by one, deduplicating keys that collide.
 //
 // Rejected alternative: keeping a neighbour list as the hash grid does costs ~4 bytes per pair
-// (150+ bytes per particle) and a write per pair, which is most of the hash grid's time.
+// (150+ bytes per particle) and a write per pair, which is most of the hash grid's time. For the
+// paper preset's WCSPH (98,958 particles) lists built per step (NeighborSearch, as DFSPH uses)
+// made the force sum 2.2x cheaper, but the build cost about what that saved: 19.5-19.8 against
+// 19.9-20.2 ms a step at 2 threads, 36 against 31 ms at 1. Packing each particle's candidates
+// within h on the fly, without storing them, was slower (22.5 against 20.1 ms).
 #pragma once
 
 #include <algorithm>
