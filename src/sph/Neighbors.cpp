@@ -32,9 +32,7 @@ void NeighborSearch::finishBuild(const float* xs, const float* ys, const float* 
     using simd::vf;
     using simd::vi;
     const vf H2 = simd::splat(h2);
-    vi lane;
-    for (int k = 0; k < simd::kLanes; ++k) lane[k] = k;
-    count_.resize(n);
+    const vi lane = simd::laneIndices();
     start_.resize(n + 1);
     const int threads = std::max(1, omp_get_max_threads());
     if (masks_.size() < static_cast<std::size_t>(threads)) masks_.resize(threads);
@@ -60,13 +58,13 @@ void NeighborSearch::finishBuild(const float* xs, const float* ys, const float* 
                     c += static_cast<std::uint32_t>(__builtin_popcount(m));
                 }
             });
-            count_[i] = c;
+            start_[i + 1] = c;  // the count, summed into the starts below
         }
 #pragma omp barrier
 #pragma omp single
         {
             start_[0] = 0;
-            for (std::size_t i = 0; i < n; ++i) start_[i + 1] = start_[i] + count_[i];
+            for (std::size_t i = 0; i < n; ++i) start_[i + 1] += start_[i];
             // Packing writes whole lane groups: the padding holds the last one's overhang.
             static_assert(HashGrid::kListPadding >= simd::kLanes);
             list_.resize(start_[n] + HashGrid::kListPadding);
@@ -93,7 +91,7 @@ void NeighborSearch::finishBuild(const float* xs, const float* ys, const float* 
 }
 
 std::size_t NeighborSearch::memoryBytes() const {
-    std::size_t bytes = (start_.capacity() + list_.capacity() + count_.capacity()) * sizeof(std::uint32_t);
+    std::size_t bytes = (start_.capacity() + list_.capacity()) * sizeof(std::uint32_t);
     for (const auto& m : masks_) bytes += m.capacity();
     return bytes + (kind_ == GridKind::Hash ? hash_.memoryBytes() : sorted_.memoryBytes());
 }

@@ -112,7 +112,6 @@ private:
     SortedGrid sorted_;
     bool listsBuilt_ = false;
     std::vector<std::uint32_t> start_, list_;  // CSR lists of the sorted grid, padded
-    std::vector<std::uint32_t> count_;
     std::vector<std::vector<std::uint8_t>> masks_;  // per thread, while building lists (finishBuild)
 };
 

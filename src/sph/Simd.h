@@ -34,10 +34,15 @@ inline vf load(const float* p) {
     std::memcpy(&v, p, sizeof v);  // unaligned load
     return v;
 }
-// Lanes 0..count-1 true (count may exceed the lane count).
-inline vi firstLanes(std::ptrdiff_t count) {
+// {0, 1, ..., kLanes - 1}.
+inline vi laneIndices() {
     vi lane;
     for (int k = 0; k < kLanes; ++k) lane[k] = k;
+    return lane;
+}
+// Lanes 0..count-1 true (count may exceed the lane count).
+inline vi firstLanes(std::ptrdiff_t count) {
+    const vi lane = laneIndices();
     const int c = count > kLanes ? kLanes : static_cast<int>(count);
     return lane < (vi{} + c);
 }
