@@ -120,7 +120,22 @@ TankResult runTank(const std::string& scene, const script::Overrides& sets) {
     const double g = gravityMagnitude(p);
     const double H0 = sceneParam(d.loaded.desc, "water_depth");
     const double sp = s.particleSpacing();
-    r.expectedPressure = p.restDensity * g * H0;  // the weight per floor area, for any EOS
+    // The weight per floor area, for any equation of state: the fluid's mass (the particles'
+    // masses keep the lattice at the rest density, which makes it 1 % less than rho0 H0 per area
+    // at h = 2 spacings) over the floor its lattice covers at the start.
+    {
+        const auto& q = s.particles();
+        double mass = 0.0;
+        glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+        for (std::size_t i = 0; i < q.size(); ++i)
+            if (q.isFluid(i)) {
+                mass += q.mass[i];
+                lo = glm::min(lo, glm::dvec3(q.position[i]));
+                hi = glm::max(hi, glm::dvec3(q.position[i]));
+            }
+        const double area = (hi.x - lo.x + sp) * (hi.z - lo.z + sp);
+        r.expectedPressure = area > 0.0 ? mass * g / area : p.restDensity * g * H0;
+    }
     r.expectedDepth = settledDepth(p, g, H0);
     const int frames = d.loaded.desc.output.frames;
     const int firstAveraged = static_cast<int>(std::ceil(0.6 * frames));

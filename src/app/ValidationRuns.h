@@ -52,7 +52,7 @@ DamBreakResult runDamBreak(const std::string& scene, const script::Overrides& se
 // Hydrostatic tank (scripts/validation/hydrostatic_tank.lua), averaged over the last 40 %.
 struct TankResult {
     RunCost cost;
-    double bottomPressure = 0.0, expectedPressure = 0.0;  // Pa; expected = rho0 g H0
+    double bottomPressure = 0.0, expectedPressure = 0.0;  // Pa; expected: the weight per floor area
     double depth = 0.0, expectedDepth = 0.0;              // m; expected from the EOS
     double densityErrorMean = 0.0;
     double pressureError() const { return bottomPressure / expectedPressure - 1.0; }

@@ -92,6 +92,12 @@ std::vector<ParamInfo> makeTable() {
                "DFSPH: planes and shapes as a continuum share pushing with the particle's own pressure "
                "(fast; flows), or as mirror images of the particle and its neighbours (resting pressures "
                "and loads right at walls: the floor carries the hydrostatic pressure)."),
+        boolean("dfsph_renormalise", "dfsph", &S::dfsphRenormalise,
+                "DFSPH: divide each pair's pressure gradient by the mean of its two particles' gradient "
+                "moments (how much of a linear field's gradient their neighbourhoods recover), so that "
+                "the pressure stays consistent as the particles leave the scene's lattice. Off: the "
+                "gradient is corrected for the cubic lattice alone, and a settled column's pressure "
+                "reads 3-4 % high."),
         real("dfsph_warm_start", "dfsph", "", &S::dfsphWarmStart, 0.0, 1.0,
              "DFSPH: share of the last step's pressure its constant-density solve starts from. 1 takes "
              "the fewest iterations; below 1 a fluid resting on a floor stops bouncing (0.5: about twice "

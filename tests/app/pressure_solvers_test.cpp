@@ -47,30 +47,40 @@ TEST_CASE("the Martin & Moyce surge at water's viscosity stays coherent with DFS
 }
 
 TEST_CASE("DFSPH holds a hydrostatic column at its density tolerance, with its weight on the floor") {
-    // The scene's warm start of 0.5 keeps the column from bouncing on the floor. The floor
-    // pressure averaged over the last 1.2 s reads +4 to +6 % (the column still breathes by a few
-    // percent, and the last bits of the sums move it: +3.9 % before the solves kept their pair
-    // gradients, +5.7 % since); with the solids as a continuum share pushing with k_i alone it
-    // read +70 to +150 %. With the ghosts carrying the hydrostatic gradient (wall_hydrostatic)
-    // it reads +1.3 to +1.6 %.
-    for (const char* wallHydrostatic : {"false", "true"}) {
-        const TankResult r = runTank(validationScene("hydrostatic_tank.lua"),
-                                     {{"pressure_solver", "1"}, {"resolution", "12"}, {"duration", "3.0"}, {"viscosity_alpha", "0"},
-                                      {"kinematic_viscosity", "0.01"}, {"wall_hydrostatic", wallHydrostatic}});
-        INFO("wall_hydrostatic ", wallHydrostatic, ": floor pressure error ", 100.0 * r.pressureError(),
-             " %, mean density error ", 100.0 * r.densityErrorMean, " %, ", r.cost.failure);
+    // The floor pressure is compared with the weight per floor area. The scene's warm start of
+    // 0.5 keeps the column from bouncing on the floor; at the default tolerance (0.05 %) the
+    // solve stops before the pressure is hydrostatic (the column breathes: frame-to-frame spread
+    // 4 % at res 12, 66 % at res 20), so the resting case converges it to 0.005 %. Averaged over
+    // the last 1.2 s at res 20: +3.6 % with the gradient corrected for the cubic lattice alone
+    // (the settled particles are off the lattice, where that gradient recovers 0.966 of a
+    // linear field's), +0.3 % renormalised. Without the ghosts' hydrostatic gradient
+    // (wall_hydrostatic off) it reads +4 to +6 % at res 12.
+    auto run = [](const sph::script::Overrides& sets) {
+        sph::script::Overrides all{{"pressure_solver", "1"}, {"duration", "3.0"}, {"viscosity_alpha", "0"},
+                                   {"kinematic_viscosity", "0.01"}};
+        all.insert(all.end(), sets.begin(), sets.end());
+        const TankResult r = runTank(validationScene("hydrostatic_tank.lua"), all);
+        INFO("floor pressure error ", 100.0 * r.pressureError(), " %, mean density error ", 100.0 * r.densityErrorMean,
+             " %, ", r.cost.failure);
         REQUIRE(r.cost.failure.empty());
         CHECK(r.densityErrorMean <= 0.0005);
-        CHECK(std::abs(r.pressureError()) < (std::string(wallHydrostatic) == "true" ? 0.03 : 0.15));
         CHECK(std::abs(r.depthError()) < 0.05);
-    }
+        return r.pressureError();
+    };
+    const sph::script::Overrides converged{{"resolution", "20"}, {"wall_hydrostatic", "true"}, {"dfsph_density_tolerance", "0.005"}};
+    sph::script::Overrides latticeOnly = converged;
+    latticeOnly.push_back({"dfsph_renormalise", "false"});
+    CHECK(std::abs(run(converged)) < 0.01);
+    CHECK(run(latticeOnly) > 0.02);
+    CHECK(std::abs(run({{"resolution", "12"}, {"wall_hydrostatic", "false"}})) < 0.15);
 }
 
 TEST_CASE("the stabilised WCSPH rests on the floor with its hydrostatic pressure when the walls carry the gradient") {
     // The continuity density's pressure is smooth at rest, and a particle at a wall feels only its
     // fluid neighbours' part of the gradient: the pressure must grow faster than rho g near the
-    // floor for the column to rest (+7.7 % there at res 20). With wall_hydrostatic the mirrored
-    // fluid carries the rest: +0.7 %.
+    // floor for the column to rest (+8.7 % of the weight there at res 20). With wall_hydrostatic
+    // the mirrored fluid carries the rest: +1.7 % (+0.7 % of rho0 g H0: the lattice's masses make
+    // the fluid 1 % lighter than rho0 H0 per floor area).
     const sph::script::Overrides common{{"threads", "1"}, {"summation_density", "0"}, {"monaghan_alpha", "0.1"}};
     auto floorError = [&](const char* wallHydrostatic) {
         sph::script::Overrides sets = common;
@@ -80,6 +90,6 @@ TEST_CASE("the stabilised WCSPH rests on the floor with its hydrostatic pressure
         REQUIRE(r.cost.failure.empty());
         return r.pressureError();
     };
-    CHECK(std::abs(floorError("true")) < 0.01);
+    CHECK(std::abs(floorError("true")) < 0.025);
     CHECK(floorError("false") > 0.04);
 }

@@ -236,12 +236,15 @@ TEST_CASE("lane sums and gathers give the lanes' values") {
     std::uint32_t index[simd::kLanes];
     for (int k = 0; k < simd::kLanes; ++k) index[k] = static_cast<std::uint32_t>((k * 37 + 5) % 64);
     const simd::vf g = simd::gather(p.data(), index);
-    simd::vf x, y, z;
+    simd::vf x, y, z, u, w;
     simd::gather3(records.data(), index, x, y, z);
+    simd::gather2(records.data(), index, u, w);  // records of two floats
     for (int k = 0; k < simd::kLanes; ++k) {
         CHECK(g[k] == p[index[k]]);
         CHECK(x[k] == records[4 * index[k]]);
         CHECK(y[k] == records[4 * index[k] + 1]);
         CHECK(z[k] == records[4 * index[k] + 2]);
+        CHECK(u[k] == records[2 * index[k]]);
+        CHECK(w[k] == records[2 * index[k] + 1]);
     }
 }

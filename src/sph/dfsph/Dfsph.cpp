@@ -90,7 +90,8 @@ inline bool pairGeometry(const PairArrays& a, const ParticleI& p, const PassCons
 struct FactorSums8 {
     vf sx = simd::splat(0.0f), sy = sx, sz = sx;  // sum over fluid m_j grad W
     vf bx = sx, by = sx, bz = sx;                 // sum over obstacle particles m_b grad W
-    vf sq = sx;                                   // sum over fluid |m_j grad W|^2
+    vf sq = sx;                                   // sum over fluid |m_j grad W|^2 (times f_ij)
+    vf ux = sx, uy = sx, uz = sx;                 // dfsph_renormalise: sum over all f_ij m_j grad W
 };
 
 // Where the step's pair gradients go (PairGradients, below): 32767 / g_max, and the arrays.
@@ -111,9 +112,11 @@ inline void storeFixed16(std::int16_t* p, vf v, std::size_t lanes) {
 
 // pweight holds the fluid mass (0 for obstacle particles), mass the effective mass of both.
 // A list span's m_j grad W_ij are also kept in store for the solves.
+// corr (null when off): the particles' renormalisation c; the pair's push gradient is
+// f_ij grad W_ij with f_ij = (c_i + c_j) / 2, ci = c_i (its rate gradient stays grad W_ij).
 template <class S>
 inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConstants& pc, const S& s,
-                       FactorSums8& acc, const GradientStore& store) {
+                       FactorSums8& acc, const GradientStore& store, const float* corr, vf ci) {
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
         PairGeom q;
@@ -137,7 +140,13 @@ inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConsta
         const vf gx = q.g * q.dx, gy = q.g * q.dy, gz = q.g * q.dz;
         acc.sx += mf * gx; acc.sy += mf * gy; acc.sz += mf * gz;
         acc.bx += mb * gx; acc.by += mb * gy; acc.bz += mb * gz;
-        acc.sq += mf * mf * (gx * gx + gy * gy + gz * gz);
+        if (corr) {
+            const vf f = splat(0.5f) * (ci + load(corr, s, k)), mass = f * q.mass;
+            acc.ux += mass * gx; acc.uy += mass * gy; acc.uz += mass * gz;
+            acc.sq += f * mf * mf * (gx * gx + gy * gy + gz * gz);
+        } else {
+            acc.sq += mf * mf * (gx * gx + gy * gy + gz * gz);
+        }
     }
 }
 
@@ -166,6 +175,23 @@ inline void densityRateSpan(const float* v4, const ParticleI& p, const PairGradi
         const vf vr = (p.vx - vx) * loadFixed16(g.x + o) + (p.vy - vy) * loadFixed16(g.y + o) +
                       (p.vz - vz) * loadFixed16(g.z + o);
         acc += select(lanesIn(s, k), vr * g.scale, splat(0.0f));
+    }
+}
+
+// sum_j m_j (k_i + k_j) f_ij grad W_ij, f_ij = (c_i + c_j) / 2 (dfsph_renormalise): kc holds
+// (k, c) per particle, ci = c_i / 2.
+inline void renormalisedPressureSpan(const float* kc, const ParticleI& p, vf ci, const PairGradients& g,
+                                     const ListSpan& s, vf& ax, vf& ay, vf& az) {
+    using namespace simd;
+    const vf half = splat(0.5f);
+    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
+        const std::size_t o = s.first + k;
+        vf kj, cj;
+        gather2(kc, s.index + k, kj, cj);
+        const vf w = select(lanesIn(s, k), (p.k + kj) * (ci + half * cj) * g.scale, splat(0.0f));
+        ax += w * loadFixed16(g.x + o);
+        ay += w * loadFixed16(g.y + o);
+        az += w * loadFixed16(g.z + o);
     }
 }
 
@@ -200,6 +226,29 @@ inline void viscositySpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, 
         ay += w * (load(a.vy, s, k) - p.vy);
         az += w * (load(a.vz, s, k) - p.vz);
         count += select(inside & (mass > zero), one, zero);
+    }
+}
+
+// The density sum (densitySum's, in the same order) and the gradient moment sum_j m_j (h - r)^2 r
+// of the renormalisation.
+template <class S>
+inline void densityMomentSpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, const S& s, vf& sum, vf& count,
+                              vf& moment) {
+    using namespace simd;
+    const vf zero = splat(0.0f), one = splat(1.0f);
+    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
+        vf xj, yj, zj, mass;
+        loadPositionMass(a, s, k, xj, yj, zj, mass);
+        const vf dx = p.x - xj, dy = p.y - yj, dz = p.z - zj;
+        const vf r2 = dx * dx + dy * dy + dz * dz;
+        const vf dd = H2 - r2;
+        const vi inside = (dd > zero) & lanesIn(s, k);
+        const vf dm = select(inside, dd, zero);
+        sum += mass * dm * dm * dm;
+        count += select(inside & (mass > zero), one, zero);
+        const vf r = simd::sqrt(select(inside, r2, zero));
+        const vf hr = select(inside, H - r, zero);
+        moment += mass * hr * hr * r;
     }
 }
 
@@ -269,10 +318,14 @@ private:
     struct Ghost {
         std::uint32_t j;     // the fluid particle imaged
         std::uint32_t mask;  // the contacts of i it is reflected in (bit c: the c-th contact)
-        glm::vec3 grad;      // m_j grad_i W(x_i - x_ghost)
-        glm::vec3 gradR;     // R^T grad, with the ghost's velocity R v_j + o
+        glm::vec3 grad;      // m_j grad_i W(x_i - x_ghost): the push's, renormalised (f_ij grad)
+        glm::vec3 gradR;     // R^T grad (the rate's, not renormalised), with the ghost's velocity R v_j + o
+        float offset;        // o . grad
+        float hydro;         // wall_hydrostatic: the ghost's excess g . (x_g - x_j) / rho0 over k_j
     };
     static constexpr int kMaxImagePlanes = 3;
+    // The renormalisation's bounds on L: a free-surface particle's moment falls to about half.
+    static constexpr float kMinMoment = 0.8f, kMaxMoment = 1.25f;
     // Per particle, the sums over its ghosts that do not change during the solves:
     //   push  sum_g (k_i + k_j) grad_g = k_i pushSelf + sum_(j != i) k_j grad_g
     //   rate  sum_g (v_i - v_g) . grad_g = v_i . rateSelf - sum_(j != i) v_j . gradR_g - offset
@@ -282,6 +335,7 @@ private:
         float offset = 0.0f;       // sum_g o_g . grad_g (moving solids)
         float density = 0.0f;      // sum_g m_j W
         float othersSq = 0.0f;     // sum over the neighbours' images of |grad_g|^2
+        float moment = 0.0f;       // sum_g m_j (h - r)^2 r, for the renormalisation
         // wall_hydrostatic: the push sum_g dk_g grad_g of the ghosts' hydrostatic excess
         // dk_g = g . (x_g - x_j) / rho0 over k_j, per contact (a ghost imaged in several planes
         // split among them): contactForce's reaction, and their sum the step's fixed push.
@@ -289,7 +343,12 @@ private:
     };
     template <class F>
     void forEachImage(const StepContext& c, std::size_t i, F&& f) const;
+    // The ghosts and their density and moment; sumGhosts then renormalises their gradients and
+    // sums them (GhostSums) once the particles' corrections are known.
     void buildGhosts(const StepContext& c);
+    void sumGhosts(const StepContext& c);
+    // The density sums and the particles' gradient moments (moment_), for the renormalisation.
+    void densityAndMoments(const StepContext& c);
     // The solids' push on i with k in pterm: images sum_g (k_i + k_j) grad_g, continuum k_i b.
     glm::vec3 wallPush(std::size_t i, const PairArrays& a) const;
     // i's density rate, the pairs' part given: plus images sum_g (v_i - v_g) . grad_g, or
@@ -320,6 +379,11 @@ private:
     std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
     std::vector<float> total_;           // k accumulated over a solve
     std::vector<float> velocity4_;       // the rate passes' velocities, 16 bytes a particle
+    // dfsph_renormalise: the pair gradient of i and j is scaled by (c_i + c_j) / 2, with
+    // c_i = 1 / L_i (1 for obstacle particles) and L_i = tr sum_j V_j (x_j - x_i) grad W_ij / 3.
+    std::vector<float> moment_;          // the pairs' part of L_i
+    std::vector<float> correction_;      // c_i, per record (the padding's included); empty when off
+    std::vector<float> kc_;              // (k_i, c_i) for the pressure pass
     float minNeighbors_ = 20.0f;
 };
 
@@ -329,6 +393,7 @@ std::size_t Dfsph::memoryBytes() const {
     add(ghostStart_); add(ghostCount_); add(ghosts_); add(selfGhosts_); add(ghostSums_);
     for (const auto& b : ghostBuffers_) add(b);
     add(gradX_); add(gradY_); add(gradZ_);
+    add(moment_); add(correction_); add(kc_);
     add(invDenominator_); add(wallGradient_); add(wallFlux_); add(rate_); add(total_); add(velocity4_); add(blockSums_);
     return bytes;
 }
@@ -431,32 +496,77 @@ void Dfsph::buildGhosts(const StepContext& c) {
             const float mj = d.meff[j];
             const glm::vec3 grad = rl > 1e-6f * K.h ? mj * coef * (K.h - rl) * (K.h - rl) / rl * r : glm::vec3(0.0f);
             const glm::vec3 gradR = glm::transpose(R) * grad;
-            if (hydrostatic) {
-                const glm::vec3 push = glm::dot(gOverRho, g - d.particles.position[j]) * grad;
-                const float planes = static_cast<float>(__builtin_popcount(mask));
-                for (int b = 0; b < kMaxImagePlanes; ++b)
-                    if (mask & (1u << b)) sum.hydrostaticContact[b] += push / planes;
-            }
+            const float hydro = hydrostatic ? glm::dot(gOverRho, g - d.particles.position[j]) : 0.0f;
             sum.density += mj * K.poly6(r2);
-            sum.offset += glm::dot(o, grad);
-            sum.pushSelf += grad;
-            sum.rateSelf += grad;
-            if (j == i) {
-                sum.pushSelf += grad;
-                sum.rateSelf -= gradR;
-                out.push_back(Ghost{j, mask, grad, gradR});  // i is imaged first: its images lead
-                ++self;
-                return;
-            }
-            sum.othersSq += glm::dot(grad, grad);
-            out.push_back(Ghost{j, mask, grad, gradR});
+            sum.moment += mj * (K.h - rl) * (K.h - rl) * rl;
+            if (j == i) ++self;  // i is imaged first: its images lead
+            out.push_back(Ghost{j, mask, grad, gradR, glm::dot(o, grad), hydro});
         });
         selfGhosts_[i] = static_cast<std::uint8_t>(self);
     });
 }
 
+void Dfsph::sumGhosts(const StepContext& c) {
+    const std::size_t n = c.data.particles.size();
+    const float* corr = correction_.empty() ? nullptr : correction_.data();
+    const bool hydrostatic = c.model.params.wallHydrostatic != 0;
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        GhostSums& sum = ghostSums_[i];
+        const std::uint32_t own = ghostStart_[i] + selfGhosts_[i];
+        for (std::uint32_t k = ghostStart_[i]; k < ghostStart_[i + 1]; ++k) {
+            Ghost& g = ghosts_[k];
+            const glm::vec3 rate = g.grad;  // the rate's gradient
+            if (corr) g.grad *= 0.5f * (corr[i] + corr[g.j]);
+            if (hydrostatic) {
+                const glm::vec3 push = g.hydro * g.grad;
+                const float planes = static_cast<float>(__builtin_popcount(g.mask));
+                for (int b = 0; b < kMaxImagePlanes; ++b)
+                    if (g.mask & (1u << b)) sum.hydrostaticContact[b] += push / planes;
+            }
+            sum.offset += g.offset;
+            sum.pushSelf += g.grad;
+            sum.rateSelf += rate;
+            if (k < own) {
+                sum.pushSelf += g.grad;
+                sum.rateSelf -= g.gradR;
+            } else {
+                sum.othersSq += glm::dot(rate, g.grad);
+            }
+        }
+    }
+}
+
+void Dfsph::densityAndMoments(const StepContext& c) {
+    const Model& m = c.model;
+    SimData& d = c.data;
+    const std::size_t n = d.particles.size();
+    const PairArrays a = d.pairArrays();
+    const bool self = c.neighbors.spansIncludeSelf();
+    const float h2 = m.kernels.h2, coef = m.kernels.poly6Coef;
+    const vf H = simd::splat(m.kernels.h), H2 = simd::splat(h2);
+    moment_.resize(n);
+#pragma omp parallel for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!m.params.useObstacles && d.particles.kind[i]) {
+            d.rhoSum[i] = d.neighborCount[i] = moment_[i] = 0.0f;
+            continue;
+        }
+        const ParticleI p = particle(a, i);
+        vf sum = simd::splat(0.0f), count = sum, moment = sum;
+        c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
+                                [&](const auto& s) { densityMomentSpan(a, p, H, H2, s, sum, count, moment); });
+        float rho = simd::sum(sum), neighbours = simd::sum(count);
+        if (self) neighbours -= a.mass[i] > 0.0f ? 1.0f : 0.0f;
+        else rho += a.mass[i] * h2 * h2 * h2;
+        d.rhoSum[i] = coef * rho;
+        d.neighborCount[i] = neighbours;
+        moment_[i] = simd::sum(moment);
+    }
+}
+
 glm::vec3 Dfsph::wallPush(std::size_t i, const PairArrays& a) const {
-    if (!images_) return a.pterm[i] * wallGradient_[i];
+    if (!images_) return a.pterm[i] * (correction_.empty() ? 1.0f : correction_[i]) * wallGradient_[i];
     glm::vec3 push = a.pterm[i] * ghostSums_[i].pushSelf;
     for (std::uint32_t g = ghostStart_[i] + selfGhosts_[i]; g < ghostStart_[i + 1]; ++g)
         push += a.pterm[ghosts_[g].j] * ghosts_[g].grad;
@@ -477,7 +587,9 @@ float Dfsph::withWallRate(std::size_t i, const PairArrays& a, float pairs) const
 void Dfsph::computeDensityAndFactor(const StepContext& c) {
     const Model& m = c.model;
     SimData& d = c.data;
-    densitySumAll(m, d, c.neighbors);
+    const bool renormalise = m.params.dfsphRenormalise != 0;
+    if (renormalise) densityAndMoments(c);
+    else densitySumAll(m, d, c.neighbors);
     const std::size_t n = d.particles.size();
     images_ = m.params.dfsphWallModel() == DfsphWalls::Images;
     const bool images = images_;
@@ -491,6 +603,13 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     rate_.assign(n, 0.0f);
     total_.assign(n, 0.0f);
     const float rho0 = m.rho0();
+    // dfsph_renormalise: L_i = sum_j V_j |grad W_ij| r_ij / 3 with V_j = m_j / rho0 (the solves
+    // keep the density there), the solids' share included: the images' sum, or for the
+    // continuum the moments of a lattice beyond the contact. c_i = 1 / L_i, L_i clamped.
+    if (renormalise) correction_.assign(d.vx.size(), 1.0f);
+    else correction_.clear();
+    const float momentCoef = std::abs(gradientCoef(m)) / (3.0f * rho0);
+    const float latticeVolume = static_cast<float>(m.spacing * m.spacing * m.spacing);  // the tables'
     // pweight: the fluid mass (the obstacle particles' share of the sums is kept apart).
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
@@ -503,16 +622,31 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
         d.vol[i] = d.meff[i] / rho;
         d.pweight[i] = fluid ? d.meff[i] : 0.0f;
         d.pterm[i] = 0.0f;
+        if (renormalise && fluid) {
+            float L = momentCoef * moment_[i];
+            if (images) L += momentCoef * ghostSums_[i].moment;
+            else
+                for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k)
+                    L += m.gradientCorrection * d.meff[i] / (rho0 * latticeVolume) *
+                         (m.walls.latticeMomentNormal(k->distance, k->curvature) +
+                          2.0f * m.walls.latticeMomentTangent(k->distance, k->curvature)) / 3.0f;
+            correction_[i] = 1.0f / std::clamp(L, kMinMoment, kMaxMoment);
+        }
     }
+    if (images) sumGhosts(c);
     const PairArrays a = d.pairArrays();
     const Kernels& K = m.kernels;
     const PassConstants pc = passConstants(m);
     const GradientStore store = preparePairGradients(c);
+    const float* corr = renormalise ? correction_.data() : nullptr;
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         FactorSums8 acc;
-        spans([&](const auto& s) { factorSpan(a, p, pc, s, acc, store); });
+        const vf ci = simd::splat(corr ? corr[i] : 1.0f);
+        spans([&](const auto& s) { factorSpan(a, p, pc, s, acc, store, corr, ci); });
         const glm::vec3 S = vec(simd::sum3(acc.sx, acc.sy, acc.sz));
         const glm::vec3 bObstacles = vec(simd::sum3(acc.bx, acc.by, acc.bz));
+        // The push's pair gradients (renormalised), S + b without the renormalisation.
+        const glm::vec3 U = corr ? vec(simd::sum3(acc.ux, acc.uy, acc.uz)) : S + bObstacles;
         // The ghosts: k_i moves i by S + b + pushSelf and changes its density rate by
         // S + b + rateSelf per unit velocity (b: the obstacle particles; i's own images move
         // with it, mirrored); the neighbours' images move with their fluid particles, which k_i
@@ -523,7 +657,7 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
             // Where the two directions disagree (a particle short of neighbours at a wall) the
             // product is dropped: the diagonal stays positive and the Jacobi step under-relaxed.
             const GhostSums& gs = ghostSums_[i];
-            denominator = std::max(0.0f, glm::dot(S + b + gs.rateSelf, S + b + gs.pushSelf)) + simd::sum(acc.sq) + gs.othersSq;
+            denominator = std::max(0.0f, glm::dot(S + b + gs.rateSelf, U + gs.pushSelf)) + simd::sum(acc.sq) + gs.othersSq;
         } else {
             // The continuum: the solids' share rho0 (1 - inside) has the gradient -rho0 G(d) n
             // per contact (G: the Spiky gradient's integral beyond the contact's half-space).
@@ -537,7 +671,8 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
             b += bWalls;
             wallGradient_[i] = bWalls;
             wallFlux_[i] = flux;
-            denominator = glm::dot(S + b, S + b) + simd::sum(acc.sq);
+            // The push of the continuum is renormalised with i's own c (its mirror's).
+            denominator = glm::dot(S + b, U + (corr ? corr[i] : 1.0f) * bWalls) + simd::sum(acc.sq);
         }
         invDenominator_[i] = denominator > 1e-9f * rho0 * rho0 / (K.h2) ? 1.0f / denominator : 0.0f;
     });
@@ -588,9 +723,25 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
     // Jacobi: every k is fixed during the pass, and each particle writes only its own velocity
     // (no pass reads velocities), so the update is race-free and thread-count independent.
     const PairGradients g = pairGradients();
+    // dfsph_renormalise: (k, c) as 8-byte records (the padding particle's included), one load
+    // per neighbour.
+    const float* kc = nullptr;
+    if (!correction_.empty()) {
+        const std::size_t records = correction_.size();
+        kc_.resize(2 * records);
+        float* r = kc_.data();
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < records; ++i) {
+            r[2 * i] = a.pterm[i];
+            r[2 * i + 1] = correction_[i];
+        }
+        kc = r;
+    }
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&&) {
         vf ax = simd::splat(0.0f), ay = ax, az = ax;
-        pressureSpan(a, p, g, c.neighbors.listSpan(static_cast<std::uint32_t>(i)), ax, ay, az);
+        const ListSpan s = c.neighbors.listSpan(static_cast<std::uint32_t>(i));
+        if (kc) renormalisedPressureSpan(kc, p, simd::splat(0.5f * correction_[i]), g, s, ax, ay, az);
+        else pressureSpan(a, p, g, s, ax, ay, az);
         const glm::vec3 push =
             vec(simd::sum3(ax, ay, az)) + wallPush(i, a);
         d.vx[i] -= fdt * push.x;
@@ -801,7 +952,8 @@ void Dfsph::obstacleParticleForces(const StepContext& c) const {
             const glm::vec3 rib = -rbi;
             const float hr = K.h - r;
             const float k = d.particles.kappa[i] + d.particles.kappaV[i];
-            const glm::vec3 gradW = coef * hr * hr / r * rib;
+            const float pair = correction_.empty() ? 1.0f : 0.5f * (correction_[i] + correction_[b]);
+            const glm::vec3 gradW = pair * coef * hr * hr / r * rib;
             glm::vec3 fi = d.particles.mass[i] * mb * k * gradW;
             fi -= d.particles.mass[i] * nu * K.viscLapCoef * (mb / m.rho0()) * hr *
                   (d.particles.velocity[b] - d.particles.velocity[i]);
@@ -833,7 +985,8 @@ glm::vec3 Dfsph::contactForce(const StepContext& c, std::size_t i, const Boundar
         }
         push += ghostSums_[i].hydrostaticContact[index];  // 0 unless wall_hydrostatic
     } else {
-        push = -ki * m.rho0() * m.walls.gradient(k.distance, k.curvature) * k.normal;
+        const float f = correction_.empty() ? 1.0f : correction_[i];
+        push = -ki * f * m.rho0() * m.walls.gradient(k.distance, k.curvature) * k.normal;
     }
     const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
     const glm::vec3 vi = d.particles.velocity[i];
