@@ -58,6 +58,7 @@ scene {
   params = {
     solver = "dfsph",
     dfsph_walls = "images",  -- the wall pressures and loads right (README, Pressure solvers)
+    dfsph_renormalise = true,  -- and the pressure consistent off the lattice (the same)
     sound_speed = c0,
     -- DFSPH needs no artificial viscosity: the shear viscosity is water's own (1e-6 m^2/s).
     -- With 0.1 (nu = 0.023 m^2/s) the surge reached P1 0.047 s late instead of 0.025 s.

@@ -11,7 +11,8 @@
 -- surge at water's viscosity blows up after it hits the far wall (res 20 and 30); at 0.2 it runs
 -- to the end. opts.warm_start sets DFSPH's warm start (dfsph_warm_start; the default, 1, is the
 -- cheapest for flows, 0.5 keeps a resting tank from bouncing on its floor) and opts.walls its
--- wall model (dfsph_walls: "continuum", the default, for flows; "images" for pressures at walls).
+-- wall model (dfsph_walls: "continuum", the default, for flows; "images" for pressures at walls,
+-- which also renormalises DFSPH's pressure gradient: dfsph_renormalise).
 return function(spacing, c0, g, opts)
   local dfsph = opts.solver == 1
   local stabilised = not dfsph and not opts.summation
@@ -28,5 +29,6 @@ return function(spacing, c0, g, opts)
     use_boundary_repulsion = false,
     dfsph_warm_start = dfsph and opts.warm_start or nil,
     dfsph_walls = dfsph and opts.walls or nil,
+    dfsph_renormalise = dfsph and opts.walls == "images" or nil,
   }
 end

@@ -95,9 +95,9 @@ std::vector<ParamInfo> makeTable() {
         boolean("dfsph_renormalise", "dfsph", &S::dfsphRenormalise,
                 "DFSPH: divide each pair's pressure gradient by the mean of its two particles' gradient "
                 "moments (how much of a linear field's gradient their neighbourhoods recover), so that "
-                "the pressure stays consistent as the particles leave the scene's lattice. Off: the "
-                "gradient is corrected for the cubic lattice alone, and a settled column's pressure "
-                "reads 3-4 % high."),
+                "the pressure stays consistent as the particles leave the scene's lattice (resting "
+                "pressures and loads; off, a settled column's floor reads 3-4 % high). Off by default: "
+                "in violent flows at water's viscosity it throws more spray."),
         real("dfsph_warm_start", "dfsph", "", &S::dfsphWarmStart, 0.0, 1.0,
              "DFSPH: share of the last step's pressure its constant-density solve starts from. 1 takes "
              "the fewest iterations; below 1 a fluid resting on a floor stops bouncing (0.5: about twice "

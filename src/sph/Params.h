@@ -49,7 +49,7 @@ struct SolverParams {
     int dfsphDivergenceSolve = 1;
     double dfsphWarmStart = 1.0;             // share of the last step's pressure the solve starts from
     int dfsphWalls = static_cast<int>(DfsphWalls::Continuum);
-    int dfsphRenormalise = 1;                // per-particle gradient renormalisation (Dfsph.cpp)
+    int dfsphRenormalise = 0;                // per-particle gradient renormalisation (Dfsph.cpp)
 
     // Time step (section 4.2)
     double courantFactor = 1.0;
