@@ -64,6 +64,7 @@ TEST_CASE("the dam break is bit-identical for 1, 2 and 3 threads with either gri
 TEST_CASE("DFSPH and the stabilised WCSPH are bit-identical for 1, 2 and 3 threads") {
     const std::vector<std::pair<const char*, sph::script::Overrides>> solvers = {
         {"dfsph", {{"solver", "dfsph"}}},
+        {"dfsph images renormalised", {{"solver", "dfsph"}, {"dfsph_walls", "images"}, {"dfsph_renormalise", "true"}}},
         {"wcsph continuity", {{"density", "continuity"}, {"artificial_viscosity", "0.05"}}},
     };
     for (const auto& [name, sets] : solvers) {
