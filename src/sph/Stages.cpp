@@ -56,11 +56,13 @@ void gatherPairData(const Model& m, SimData& d, bool records) {
 namespace {
 
 struct DensitySums {
-    simd::vf sum = simd::splat(0.0f), count = simd::splat(0.0f);
+    simd::vf sum = simd::splat(0.0f), count = simd::splat(0.0f), moment = simd::splat(0.0f);
 };
 
-template <class S>
-inline void densitySpan(const PairArrays& a, simd::vf x, simd::vf y, simd::vf z, simd::vf H2, const S& s,
+// Moments: also sum_j m_j (h - r)^2 r, the Spiky gradient's first moment (DFSPH's
+// renormalisation).
+template <bool Moments, class S>
+inline void densitySpan(const PairArrays& a, simd::vf x, simd::vf y, simd::vf z, simd::vf H, simd::vf H2, const S& s,
                         DensitySums& acc) {
     using namespace simd;
     const vf zero = splat(0.0f), one = splat(1.0f);
@@ -68,7 +70,8 @@ inline void densitySpan(const PairArrays& a, simd::vf x, simd::vf y, simd::vf z,
         vf xj, yj, zj, mass;
         loadPositionMass(a, s, k, xj, yj, zj, mass);
         const vf dx = x - xj, dy = y - yj, dz = z - zj;
-        const vf dd = H2 - (dx * dx + dy * dy + dz * dz);
+        const vf r2 = dx * dx + dy * dy + dz * dz;
+        const vf dd = H2 - r2;
         const vi inside = (dd > zero) & lanesIn(s, k);
         // No branch on an empty chunk (as the force loop has): this loop is short, and the
         // mispredictions cost more than the lanes (paper preset, 98,958 particles, 2 threads:
@@ -76,15 +79,20 @@ inline void densitySpan(const PairArrays& a, simd::vf x, simd::vf y, simd::vf z,
         const vf dm = select(inside, dd, zero);
         acc.sum += mass * dm * dm * dm;
         acc.count += select(inside & (mass > zero), one, zero);
+        if constexpr (Moments) {
+            const vf r = simd::sqrt(select(inside, r2, zero));
+            const vf hr = select(inside, H - r, zero);
+            acc.moment += mass * hr * hr * r;
+        }
     }
 }
 
 }  // namespace
 
 template <class Select>
-void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& selected) {
+void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& selected, float* moments) {
     const std::size_t n = d.particles.size();
-    const simd::vf H2 = simd::splat(m.kernels.h2);
+    const simd::vf H = simd::splat(m.kernels.h), H2 = simd::splat(m.kernels.h2);
     const PairArrays a = d.pairArrays();
     const bool self = nb.spansIncludeSelf();
     const float h2 = m.kernels.h2, coef = m.kernels.poly6Coef;
@@ -94,12 +102,19 @@ void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& s
         if (!m.params.useObstacles && d.particles.kind[i]) {
             d.rhoSum[i] = 0.0f;
             d.neighborCount[i] = 0.0f;
+            if (moments) moments[i] = 0.0f;
             continue;
         }
         const simd::vf x = simd::splat(a.x[i]), y = simd::splat(a.y[i]), z = simd::splat(a.z[i]);
         DensitySums acc;
-        nb.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
-                       [&](const auto& s) { densitySpan(a, x, y, z, H2, s, acc); });
+        if (moments) {
+            nb.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
+                           [&](const auto& s) { densitySpan<true>(a, x, y, z, H, H2, s, acc); });
+            moments[i] = simd::sum(acc.moment);
+        } else {
+            nb.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
+                           [&](const auto& s) { densitySpan<false>(a, x, y, z, H, H2, s, acc); });
+        }
         float sum = simd::sum(acc.sum), count = simd::sum(acc.count);
         if (self) count -= a.mass[i] > 0.0f ? 1.0f : 0.0f;  // the particle itself was in its range
         else sum += a.mass[i] * h2 * h2 * h2;                 // r = 0
@@ -108,13 +123,13 @@ void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& s
     }
 }
 
-void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb) {
-    densitySum(m, d, nb, [](std::size_t) { return true; });
+void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb, float* moments) {
+    densitySum(m, d, nb, [](std::size_t) { return true; }, moments);
 }
 
 void densitySumObstacles(const Model& m, SimData& d, const NeighborSearch& nb) {
     const auto& kind = d.particles.kind;
-    densitySum(m, d, nb, [&kind](std::size_t i) { return kind[i] != 0; });
+    densitySum(m, d, nb, [&kind](std::size_t i) { return kind[i] != 0; }, nullptr);
 }
 
 float insideFraction(const Model& m, const BoundaryContacts& c, std::size_t i) {

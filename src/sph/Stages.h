@@ -27,8 +27,10 @@ void gatherPairData(const Model& m, SimData& d, bool records);
 // rhoSum[i] = sum_j m_j (h^2 - r^2)^3 (times poly6Coef), neighborCount[i]; for the particles
 // [0, n) where select(i) is true.
 template <class Select>
-void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& select);
-void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb);
+void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& select, float* moments);
+// moments (when given): per particle also sum_j m_j (h - r)^2 r, the Spiky gradient's first
+// moment up to its coefficient (DFSPH's dfsph_renormalise).
+void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb, float* moments = nullptr);
 void densitySumObstacles(const Model& m, SimData& d, const NeighborSearch& nb);
 
 // The fraction of particle i's kernel left inside the fluid by the solids within h (the

@@ -229,29 +229,6 @@ inline void viscositySpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, 
     }
 }
 
-// The density sum (densitySum's, in the same order) and the gradient moment sum_j m_j (h - r)^2 r
-// of the renormalisation.
-template <class S>
-inline void densityMomentSpan(const PairArrays& a, const ParticleI& p, vf H, vf H2, const S& s, vf& sum, vf& count,
-                              vf& moment) {
-    using namespace simd;
-    const vf zero = splat(0.0f), one = splat(1.0f);
-    for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
-        vf xj, yj, zj, mass;
-        loadPositionMass(a, s, k, xj, yj, zj, mass);
-        const vf dx = p.x - xj, dy = p.y - yj, dz = p.z - zj;
-        const vf r2 = dx * dx + dy * dy + dz * dz;
-        const vf dd = H2 - r2;
-        const vi inside = (dd > zero) & lanesIn(s, k);
-        const vf dm = select(inside, dd, zero);
-        sum += mass * dm * dm * dm;
-        count += select(inside & (mass > zero), one, zero);
-        const vf r = simd::sqrt(select(inside, r2, zero));
-        const vf hr = select(inside, H - r, zero);
-        moment += mass * hr * hr * r;
-    }
-}
-
 // The pressure gradient of every pair: the Spiky gradient (as the WCSPH solver's), corrected to
 // a consistent gradient on the scene's lattice. Measured and rejected: the gradient of the
 // Poly6 kernel (consistent with the density sum) left a resting tank no quieter.
@@ -347,8 +324,6 @@ private:
     // sums them (GhostSums) once the particles' corrections are known.
     void buildGhosts(const StepContext& c);
     void sumGhosts(const StepContext& c);
-    // The density sums and the particles' gradient moments (moment_), for the renormalisation.
-    void densityAndMoments(const StepContext& c);
     // The solids' push on i with k in pterm: images sum_g (k_i + k_j) grad_g, continuum k_i b.
     glm::vec3 wallPush(std::size_t i, const PairArrays& a) const;
     // i's density rate, the pairs' part given: plus images sum_g (v_i - v_g) . grad_g, or
@@ -537,34 +512,6 @@ void Dfsph::sumGhosts(const StepContext& c) {
     }
 }
 
-void Dfsph::densityAndMoments(const StepContext& c) {
-    const Model& m = c.model;
-    SimData& d = c.data;
-    const std::size_t n = d.particles.size();
-    const PairArrays a = d.pairArrays();
-    const bool self = c.neighbors.spansIncludeSelf();
-    const float h2 = m.kernels.h2, coef = m.kernels.poly6Coef;
-    const vf H = simd::splat(m.kernels.h), H2 = simd::splat(h2);
-    moment_.resize(n);
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-        if (!m.params.useObstacles && d.particles.kind[i]) {
-            d.rhoSum[i] = d.neighborCount[i] = moment_[i] = 0.0f;
-            continue;
-        }
-        const ParticleI p = particle(a, i);
-        vf sum = simd::splat(0.0f), count = sum, moment = sum;
-        c.neighbors.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
-                                [&](const auto& s) { densityMomentSpan(a, p, H, H2, s, sum, count, moment); });
-        float rho = simd::sum(sum), neighbours = simd::sum(count);
-        if (self) neighbours -= a.mass[i] > 0.0f ? 1.0f : 0.0f;
-        else rho += a.mass[i] * h2 * h2 * h2;
-        d.rhoSum[i] = coef * rho;
-        d.neighborCount[i] = neighbours;
-        moment_[i] = simd::sum(moment);
-    }
-}
-
 glm::vec3 Dfsph::wallPush(std::size_t i, const PairArrays& a) const {
     if (!images_) return a.pterm[i] * (correction_.empty() ? 1.0f : correction_[i]) * wallGradient_[i];
     glm::vec3 push = a.pterm[i] * ghostSums_[i].pushSelf;
@@ -588,9 +535,9 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     const Model& m = c.model;
     SimData& d = c.data;
     const bool renormalise = m.params.dfsphRenormalise != 0;
-    if (renormalise) densityAndMoments(c);
-    else densitySumAll(m, d, c.neighbors);
     const std::size_t n = d.particles.size();
+    if (renormalise) moment_.resize(n);
+    densitySumAll(m, d, c.neighbors, renormalise ? moment_.data() : nullptr);
     images_ = m.params.dfsphWallModel() == DfsphWalls::Images;
     const bool images = images_;
     // Only the arrays of the scene's wall model are filled; the passes read only those.
