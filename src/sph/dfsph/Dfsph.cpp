@@ -14,7 +14,9 @@
 //   7. density     make rho*_i = rho_i + dt D rho_i / Dt equal rho0 (compressions only) (BK17 alg. 3)
 //   8. integrate   x += dt v*
 // Pressure: a velocity change -dt sum_j m_j (k_i + k_j) grad W_ij with k = p / rho^2. Both solves
-// are warm-started from the previous step's k.
+// are warm-started from the previous step's k. With dfsph_renormalise the push's gradient is
+// (c_i + c_j) / 2 grad W_ij, c = 1 / the particle's gradient moment (correction_), so that the
+// pressure stays consistent off the lattice; the density rate keeps grad W_ij.
 //
 // Planes and shapes, two models (dfsph_walls):
 //   continuum  the solids' share rho0 (1 - inside) of the density (WallIntegrals.h), its
