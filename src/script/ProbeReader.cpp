@@ -84,7 +84,8 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
                                     std::to_string(k + 1) + ")");
             for (const auto& o : d.obstacles) {
                 const glm::vec3 rel = glm::abs(probe.point - o.position);
-                if (rel.x < o.halfExtents.x - tol && rel.y < o.halfExtents.y - tol && rel.z < o.halfExtents.z - tol)
+                if (o.shape ? sph::shapeContactAtRest(o, probe.point).distance < -tol
+                            : rel.x < o.halfExtents.x - tol && rel.y < o.halfExtents.y - tol && rel.z < o.halfExtents.z - tol)
                     p.fail("point", "the pressure probe '" + probe.name + "' is inside the obstacle '" + o.name +
                                         "' (put it on a face)");
             }

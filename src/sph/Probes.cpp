@@ -177,6 +177,10 @@ std::string probeFileWithSuffix(const std::string& path, int n) {
     return out.string();
 }
 
+shapes::Contact shapeContactAtRest(const ObstacleDesc& o, const glm::vec3& point) {
+    return shapes::contactAt(*o.shape, shapes::RigidPose{o.position, o.rotation, glm::vec3(0.0f), glm::vec3(0.0f)}, point);
+}
+
 glm::vec3 surfaceNormalAt(const glm::vec3& point, const std::vector<Plane>& planes,
                           const std::vector<ObstacleDesc>& obstacles, float tolerance) {
     float best = tolerance;
@@ -186,6 +190,11 @@ glm::vec3 surfaceNormalAt(const glm::vec3& point, const std::vector<Plane>& plan
         if (d <= best) { best = d; normal = pl.normal; }
     }
     for (const ObstacleDesc& o : obstacles) {
+        if (o.shape) {  // a shaped solid, at its declared pose
+            const shapes::Contact k = shapeContactAtRest(o, point);
+            if (std::abs(k.distance) <= best) { best = std::abs(k.distance); normal = k.normal; }
+            continue;
+        }
         const glm::vec3 rel = point - o.position;
         for (int a = 0; a < 3; ++a) {
             bool within = true;  // inside the face's extent on the other two axes

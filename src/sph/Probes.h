@@ -38,6 +38,8 @@
 
 #include <glm/glm.hpp>
 
+#include "shapes/Shape.h"
+
 namespace sph {
 
 class Solver;
@@ -63,8 +65,12 @@ struct ProbeDesc {
 int probeColumnCount(ProbeKind kind);
 std::vector<std::string> probeColumns(const std::vector<ProbeDesc>& probes);
 
+// A shaped obstacle (o.shape set) at its declared pose, seen from point.
+shapes::Contact shapeContactAtRest(const ObstacleDesc& o, const glm::vec3& point);
+
 // The outward unit normal of the plane or obstacle face that point lies on (within tolerance),
-// or zero when it lies on none. Planes' normals point into the fluid already.
+// or zero when it lies on none. Planes' normals point into the fluid already. A shaped
+// obstacle is taken at its declared pose.
 glm::vec3 surfaceNormalAt(const glm::vec3& point, const std::vector<Plane>& planes,
                           const std::vector<ObstacleDesc>& obstacles, float tolerance);
 

@@ -79,3 +79,25 @@ TEST_CASE("probe mistakes name the line and the key") {
     CHECK(message("    probe { name = 'x' },\n") == "test.lua:7: a probe needs 'kind' = \"pressure\", \"height\" or \"force\"");
     CHECK(message("    block { min = {0, 0, 0}, max = {1, 1, 1}, count = 1 },\n").find("test.lua:7:") == 0);
 }
+
+TEST_CASE("a pressure probe on a shaped obstacle takes the shape's own surface and normal") {
+    // A sphere of radius 0.15 at (0.5, 0.5, 0.25): the point on its surface towards -x, which
+    // lies within the 0.1 half size a box obstacle defaults to, is on its face; its centre is
+    // inside it.
+    auto scene = [](const std::string& point) {
+        return std::string("scene {\n"
+                           "  preset = 'water',\n"
+                           "  domain = { min = {0, 0, 0}, max = {1, 1, 0.5} },\n"
+                           "  fluid = { block { min = {0, 0, 0}, max = {0.3, 0.3, 0.5}, spacing = 0.05 } },\n"
+                           "  obstacles = { sphere { name = 'ball', position = {0.5, 0.5, 0.25}, radius = 0.15 } },\n"
+                           "  probes = {\n    probe { name = 'P', kind = 'pressure', point = ") +
+               point + " },\n  },\n}\n";
+    };
+    const auto s = loadSceneFromString(scene("{0.35, 0.5, 0.25}"), "test.lua");
+    REQUIRE(s.desc.probes.size() == 1);
+    const glm::vec3 n = s.desc.probes[0].normal;
+    CHECK(n.x == doctest::Approx(-1.0f).epsilon(1e-4));
+    CHECK(n.y == doctest::Approx(0.0f).epsilon(1e-4));
+    CHECK(std::string(loadError(scene("{0.45, 0.5, 0.25}")).what()) ==
+          std::string("test.lua:7: the pressure probe 'P' is inside the obstacle 'ball' (put it on a face)"));
+}
