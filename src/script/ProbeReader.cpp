@@ -83,9 +83,7 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
                 p.fail("point", "the pressure probe '" + probe.name + "' is outside the domain (beyond plane " +
                                     std::to_string(k + 1) + ")");
             for (const auto& o : d.obstacles) {
-                const glm::vec3 rel = glm::abs(probe.point - o.position);
-                if (o.shape ? sph::shapeContactAtRest(o, probe.point).distance < -tol
-                            : rel.x < o.halfExtents.x - tol && rel.y < o.halfExtents.y - tol && rel.z < o.halfExtents.z - tol)
+                if (sph::insideObstacleAtRest(o, probe.point, tol))
                     p.fail("point", "the pressure probe '" + probe.name + "' is inside the obstacle '" + o.name +
                                         "' (put it on a face)");
             }

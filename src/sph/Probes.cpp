@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "Solver.h"
+#include "shapes/Shape.h"
 
 namespace sph {
 
@@ -177,8 +178,17 @@ std::string probeFileWithSuffix(const std::string& path, int n) {
     return out.string();
 }
 
+namespace {
+// A shaped obstacle (o.shape set) at its declared pose, seen from point.
 shapes::Contact shapeContactAtRest(const ObstacleDesc& o, const glm::vec3& point) {
     return shapes::contactAt(*o.shape, shapes::RigidPose{o.position, o.rotation, glm::vec3(0.0f), glm::vec3(0.0f)}, point);
+}
+}  // namespace
+
+bool insideObstacleAtRest(const ObstacleDesc& o, const glm::vec3& point, float tolerance) {
+    if (o.shape) return shapeContactAtRest(o, point).distance < -tolerance;
+    const glm::vec3 rel = glm::abs(point - o.position);
+    return rel.x < o.halfExtents.x - tolerance && rel.y < o.halfExtents.y - tolerance && rel.z < o.halfExtents.z - tolerance;
 }
 
 glm::vec3 surfaceNormalAt(const glm::vec3& point, const std::vector<Plane>& planes,

@@ -38,8 +38,6 @@
 
 #include <glm/glm.hpp>
 
-#include "shapes/Shape.h"
-
 namespace sph {
 
 class Solver;
@@ -65,8 +63,9 @@ struct ProbeDesc {
 int probeColumnCount(ProbeKind kind);
 std::vector<std::string> probeColumns(const std::vector<ProbeDesc>& probes);
 
-// A shaped obstacle (o.shape set) at its declared pose, seen from point.
-shapes::Contact shapeContactAtRest(const ObstacleDesc& o, const glm::vec3& point);
+// Whether point lies inside obstacle o at its declared pose, deeper than tolerance (a box of
+// particles by its half size, a shaped one by its own surface).
+bool insideObstacleAtRest(const ObstacleDesc& o, const glm::vec3& point, float tolerance);
 
 // The outward unit normal of the plane or obstacle face that point lies on (within tolerance),
 // or zero when it lies on none. Planes' normals point into the fluid already. A shaped

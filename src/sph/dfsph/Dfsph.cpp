@@ -114,9 +114,9 @@ inline void storeFixed16(std::int16_t* p, vf v, std::size_t lanes) {
 
 // pweight holds the fluid mass (0 for obstacle particles), mass the effective mass of both.
 // A list span's m_j grad W_ij are also kept in store for the solves.
-// corr (null when off): the particles' renormalisation c; the pair's push gradient is
+// Renormalised (dfsph_renormalise): corr holds the particles' c, and the pair's push gradient is
 // f_ij grad W_ij with f_ij = (c_i + c_j) / 2, ci = c_i (its rate gradient stays grad W_ij).
-template <class S>
+template <bool Renormalised, class S>
 inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConstants& pc, const S& s,
                        FactorSums8& acc, const GradientStore& store, const float* corr, vf ci) {
     using namespace simd;
@@ -142,7 +142,7 @@ inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConsta
         const vf gx = q.g * q.dx, gy = q.g * q.dy, gz = q.g * q.dz;
         acc.sx += mf * gx; acc.sy += mf * gy; acc.sz += mf * gz;
         acc.bx += mb * gx; acc.by += mb * gy; acc.bz += mb * gz;
-        if (corr) {
+        if constexpr (Renormalised) {
             const vf f = splat(0.5f) * (ci + load(corr, s, k)), mass = f * q.mass;
             acc.ux += mass * gx; acc.uy += mass * gy; acc.uz += mass * gz;
             acc.sq += f * mf * mf * (gx * gx + gy * gy + gz * gz);
@@ -360,6 +360,7 @@ private:
     // c_i = 1 / L_i (1 for obstacle particles) and L_i = tr sum_j V_j (x_j - x_i) grad W_ij / 3.
     std::vector<float> moment_;          // the pairs' part of L_i
     std::vector<float> correction_;      // c_i, per record (the padding's included); empty when off
+    float correction(std::size_t i) const { return correction_.empty() ? 1.0f : correction_[i]; }
     std::vector<float> kc_;              // (k_i, c_i) for the pressure pass
     float minNeighbors_ = 20.0f;
 };
@@ -515,7 +516,7 @@ void Dfsph::sumGhosts(const StepContext& c) {
 }
 
 glm::vec3 Dfsph::wallPush(std::size_t i, const PairArrays& a) const {
-    if (!images_) return a.pterm[i] * (correction_.empty() ? 1.0f : correction_[i]) * wallGradient_[i];
+    if (!images_) return a.pterm[i] * correction(i) * wallGradient_[i];
     glm::vec3 push = a.pterm[i] * ghostSums_[i].pushSelf;
     for (std::uint32_t g = ghostStart_[i] + selfGhosts_[i]; g < ghostStart_[i + 1]; ++g)
         push += a.pterm[ghosts_[g].j] * ghosts_[g].grad;
@@ -590,8 +591,9 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     const float* corr = renormalise ? correction_.data() : nullptr;
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&& spans) {
         FactorSums8 acc;
-        const vf ci = simd::splat(corr ? corr[i] : 1.0f);
-        spans([&](const auto& s) { factorSpan(a, p, pc, s, acc, store, corr, ci); });
+        const vf ci = simd::splat(correction(i));
+        if (corr) spans([&](const auto& s) { factorSpan<true>(a, p, pc, s, acc, store, corr, ci); });
+        else spans([&](const auto& s) { factorSpan<false>(a, p, pc, s, acc, store, corr, ci); });
         const glm::vec3 S = vec(simd::sum3(acc.sx, acc.sy, acc.sz));
         const glm::vec3 bObstacles = vec(simd::sum3(acc.bx, acc.by, acc.bz));
         // The push's pair gradients (renormalised), S + b without the renormalisation.
@@ -621,7 +623,7 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
             wallGradient_[i] = bWalls;
             wallFlux_[i] = flux;
             // The push of the continuum is renormalised with i's own c (its mirror's).
-            denominator = glm::dot(S + b, U + (corr ? corr[i] : 1.0f) * bWalls) + simd::sum(acc.sq);
+            denominator = glm::dot(S + b, U + correction(i) * bWalls) + simd::sum(acc.sq);
         }
         invDenominator_[i] = denominator > 1e-9f * rho0 * rho0 / (K.h2) ? 1.0f / denominator : 0.0f;
     });
@@ -901,7 +903,7 @@ void Dfsph::obstacleParticleForces(const StepContext& c) const {
             const glm::vec3 rib = -rbi;
             const float hr = K.h - r;
             const float k = d.particles.kappa[i] + d.particles.kappaV[i];
-            const float pair = correction_.empty() ? 1.0f : 0.5f * (correction_[i] + correction_[b]);
+            const float pair = 0.5f * (correction(i) + correction(b));
             const glm::vec3 gradW = pair * coef * hr * hr / r * rib;
             glm::vec3 fi = d.particles.mass[i] * mb * k * gradW;
             fi -= d.particles.mass[i] * nu * K.viscLapCoef * (mb / m.rho0()) * hr *
@@ -934,8 +936,7 @@ glm::vec3 Dfsph::contactForce(const StepContext& c, std::size_t i, const Boundar
         }
         push += ghostSums_[i].hydrostaticContact[index];  // 0 unless wall_hydrostatic
     } else {
-        const float f = correction_.empty() ? 1.0f : correction_[i];
-        push = -ki * f * m.rho0() * m.walls.gradient(k.distance, k.curvature) * k.normal;
+        push = -ki * correction(i) * m.rho0() * m.walls.gradient(k.distance, k.curvature) * k.normal;
     }
     const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
     const glm::vec3 vi = d.particles.velocity[i];
