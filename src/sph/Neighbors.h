@@ -7,18 +7,23 @@
 //   hash grid     ListSpan: the paper's per-particle neighbour list (pairs closer than h, the
 //                 particle itself excluded).
 //   lists         ListSpan over per-step neighbour lists built once from the sorted grid, for
-//                 solvers that run their pair sums many times a step (DFSPH's iterations):
-//                 about 4 bytes a pair, against ~6 candidates tested per neighbour on ranges.
+//                 solvers that run their pair sums many times a step (DFSPH's iterations) or
+//                 that need a sum over the candidates anyway (the density by summation, which
+//                 the lists' one pass computes as it goes): about 4 bytes a pair, against ~6
+//                 candidates tested per neighbour on ranges.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <omp.h>
 
 #include "HashGrid.h"
 #include "Params.h"
+#include "Simd.h"
 #include "SortedGrid.h"
 
 namespace sph {
@@ -48,6 +53,14 @@ public:
     // entries (SimData's pair arrays). The hash grid always has lists. Lists are padded with
     // the index n (the padding particle).
     void finishBuild(const float* x, const float* y, const float* z, std::size_t n, bool withLists);
+    // The sorted grid's lists, as finishBuild builds them, with a sum over the same candidates
+    // folded in: for each particle i, sums = makeSums(i) sees every group of kLanes candidates
+    // of its ranges, sums.group(k, dx, dy, dz, r2, inside) (candidates k..k+kLanes-1, x_i - x_j,
+    // inside: the lanes with h^2 - r^2 > 0, the particle itself included, which its list leaves
+    // out), then sums.finish(). The density needs no pass of its own (Stages.cpp). Sorted grid
+    // only.
+    template <class MakeSums>
+    void buildLists(const float* x, const float* y, const float* z, std::size_t n, MakeSums&& makeSums);
 
     // Whether spans include the particle itself (ranges do, lists do not).
     bool spansIncludeSelf() const { return !hasLists(); }
@@ -70,13 +83,23 @@ public:
             return {hash_.listData() + b, hash_.listStart(i + 1) - b, b};
         }
         if (!listsBuilt_) return {list_.data(), 0, 0};
-        return {list_.data() + start_[i], start_[i + 1] - start_[i], start_[i]};
+        return {list_.data() + start_[i], count_[i], start_[i]};
     }
     // Scalar access, one neighbour at a time (j != i, |x_i - x_j| < h): f(j, x_i - x_j, r^2).
     template <class F>
     void forEachNeighbor(std::uint32_t i, const glm::vec3* pos, F&& f) const {
-        if (kind_ == GridKind::Hash) hash_.forEachNeighbor(i, pos, f);
-        else sorted_.forEachNeighbor(i, pos, f);
+        if (kind_ == GridKind::Hash) {
+            hash_.forEachNeighbor(i, pos, f);
+        } else if (listsBuilt_) {
+            const glm::vec3 xi = pos[i];
+            const std::uint32_t* l = list_.data() + start_[i];
+            for (std::uint32_t k = 0; k < count_[i]; ++k) {
+                const glm::vec3 d = xi - pos[l[k]];
+                f(l[k], d, glm::dot(d, d));
+            }
+        } else {
+            sorted_.forEachNeighbor(i, pos, f);
+        }
     }
     // Neighbours of an arbitrary point (probes, obstacle forces): f(j, x - x_j, r^2) for every
     // particle within h of x, using the grid of the last build.
@@ -100,7 +123,8 @@ public:
     const SortedGrid& sortedGrid() const { return sorted_; }
     const HashGrid& hashGrid() const { return hash_; }
     std::size_t memoryBytes() const;
-    // The pairs in this step's lists (their padding past the end not counted).
+    // The size of this step's list storage, less its padding past the end: every span's
+    // entries lie in [0, listEntries()), the sorted grid's with gaps between the threads' blocks.
     std::size_t listEntries() const {
         return kind_ == GridKind::Hash ? hash_.neighborCount() : (listsBuilt_ ? list_.size() - HashGrid::kListPadding : 0);
     }
@@ -110,9 +134,83 @@ private:
     float h_ = 1.0f;
     HashGrid hash_;
     SortedGrid sorted_;
+    // Sizes list_ for the blocks of n particles and fills blockBegin_ (from blockNeed_).
+    void reserveBlocks(std::size_t n, std::size_t blocks);
+    void padBlocks(std::size_t n);
+
     bool listsBuilt_ = false;
-    std::vector<std::uint32_t> start_, list_;  // CSR lists of the sorted grid, padded
-    std::vector<std::vector<std::uint8_t>> masks_;  // per thread, while building lists (finishBuild)
+    // The sorted grid's lists: particle i's at list_[start_[i]], count_[i] entries. Each
+    // thread's particles fill one block of list_ (blockBegin_[t], sized from the last step's
+    // count), each block's lists followed by kListPadding entries of the padding index.
+    std::vector<std::uint32_t> start_, count_, list_;
+    std::vector<std::size_t> blockBegin_, blockNeed_, blockUsed_;
 };
+
+template <class MakeSums>
+void NeighborSearch::buildLists(const float* xs, const float* ys, const float* zs, std::size_t n, MakeSums&& makeSums) {
+    // One pass over each particle's ranges: the candidates within h are packed straight into
+    // the thread's block. A block too small for its lists (the first step, or a flow that
+    // gathers) is noticed at its end, and the pass runs again with every block's exact size;
+    // the sums are recomputed, to the same values. Each list is in index order, the same for
+    // any thread count.
+    using simd::vf;
+    using simd::vi;
+    listsBuilt_ = false;
+    const vf H2 = simd::splat(h_ * h_), zero = simd::splat(0.0f);
+    const vi lane = simd::laneIndices();
+    // More blocks than threads, taken in turn as threads come free: the particles of a block
+    // differ in cost (dense and sparse regions).
+    const std::size_t blocks = 4 * static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+    start_.resize(n);
+    count_.resize(n);
+    if (blockNeed_.size() != blocks) blockNeed_.assign(blocks, 0);
+    blockUsed_.resize(blocks);
+    for (;;) {
+        reserveBlocks(n, blocks);
+        bool overflow = false;
+        std::uint32_t* const out = list_.data();
+#pragma omp parallel for schedule(dynamic, 1) reduction(|| : overflow)
+        for (std::size_t t = 0; t < blocks; ++t) {
+            const std::size_t b = n * t / blocks, e = n * (t + 1) / blocks;
+            // A pack writes kLanes entries; the block's padding must fit after its last list.
+            const std::size_t room = blockBegin_[t + 1] - HashGrid::kListPadding;
+            std::size_t pos = blockBegin_[t];
+            for (std::size_t i = b; i < e; ++i) {
+                // The ranges first, then plain loops over them: no state of the loop lives in
+                // memory that the packing's stores could overwrite.
+                std::uint32_t rb[27], re[27];
+                int ranges = 0;
+                sorted_.forEachRange(glm::vec3(xs[i], ys[i], zs[i]), [&rb, &re, &ranges](std::uint32_t b0, std::uint32_t e0) {
+                    rb[ranges] = b0;
+                    re[ranges++] = e0;
+                });
+                auto sums = makeSums(i);
+                const vf x = simd::splat(xs[i]), y = simd::splat(ys[i]), z = simd::splat(zs[i]);
+                const auto self = static_cast<std::uint32_t>(i);
+                const std::size_t first = pos;
+                for (int r = 0; r < ranges; ++r)
+                    for (std::uint32_t k = rb[r]; k < re[r]; k += simd::kLanes) {
+                        const vf dx = x - simd::load(xs + k), dy = y - simd::load(ys + k), dz = z - simd::load(zs + k);
+                        const vf r2 = dx * dx + dy * dy + dz * dz;
+                        const vi inside = ((H2 - r2) > zero) & simd::firstLanes(static_cast<std::ptrdiff_t>(re[r] - k));
+                        sums.group(k, dx, dy, dz, r2, inside);
+                        unsigned m = simd::bits(inside);
+                        if (self - k < static_cast<std::uint32_t>(simd::kLanes)) m &= ~(1u << (self - k));
+                        if (pos <= room) simd::leftPack(lane + static_cast<int>(k), m, out + pos);
+                        pos += static_cast<unsigned>(__builtin_popcount(m));
+                    }
+                sums.finish();
+                start_[i] = static_cast<std::uint32_t>(first);
+                count_[i] = static_cast<std::uint32_t>(pos - first);
+            }
+            blockUsed_[t] = pos - blockBegin_[t];
+            if (pos > room) overflow = true;
+        }
+        if (!overflow) break;
+        blockNeed_ = blockUsed_;
+    }
+    padBlocks(n);
+    listsBuilt_ = true;
+}
 
 }  // namespace sph

@@ -1,19 +1,17 @@
 // The fast neighbour search: particles are re-sorted by cell every step (a counting sort), so
 // the particles of a cell are contiguous in memory and a row of three neighbouring cells
 // along x is one contiguous index range. A particle's 27 neighbour cells are then 9 ranges,
-// visited directly by the density and force loops: no per-particle neighbour list is stored.
+// visited directly by the pair loops, or once a step to build neighbour lists (below).
 //
 // Cell keys are linear indices in the bounding box of the particles when that box has at most
 // a few cells per particle ("dense"); otherwise (particles scattered far apart) keys are a hash
 // of the cell coordinates into a table of ~2N entries ("hashed"), where each particle visits
 // its 27 cells one by one, deduplicating keys that collide.
 //
-// Rejected alternative: keeping a neighbour list as the hash grid does costs ~4 bytes per pair
-// (150+ bytes per particle) and a write per pair, which is most of the hash grid's time. For the
-// paper preset's WCSPH (98,958 particles) lists built per step (NeighborSearch, as DFSPH uses)
-// made the force sum 2.2x cheaper, but the build cost about what that saved: 19.5-19.8 against
-// 19.9-20.2 ms a step at 2 threads, 36 against 31 ms at 1. Packing each particle's candidates
-// within h on the fly, without storing them, was slower (22.5 against 20.1 ms).
+// Per-step neighbour lists (NeighborSearch) are built from these ranges in one pass that also
+// sums the density. A list build of its own, in two passes (count, then pack), cost about what
+// the cheaper force sum over lists saved; packing each particle's candidates within h on the
+// fly, without storing them, was slower still.
 #pragma once
 
 #include <algorithm>

@@ -8,7 +8,12 @@
 
 namespace sph {
 
-void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, std::vector<std::byte>& scratch) {
+namespace {
+void densityInListBuild(const Model& m, SimData& d, NeighborSearch& nb, bool moments);
+}
+
+void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, bool moments,
+                   std::vector<std::byte>& scratch) {
     const auto* order = nb.build(m.params.gridKind(), d.particles.position, m.kernels.h);
     if (order) {
         bool identity = true;
@@ -16,7 +21,8 @@ void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withList
         if (!identity) d.particles.permute(*order, scratch);
     }
     gatherPairData(m, d, withLists || m.params.gridKind() == GridKind::Hash);
-    nb.finishBuild(d.px.data(), d.py.data(), d.pz.data(), d.particles.size(), withLists);
+    d.densityInLists = d.momentsInLists = false;
+    if (withLists && m.params.gridKind() == GridKind::Sorted) densityInListBuild(m, d, nb, moments);
 }
 
 void gatherPairData(const Model& m, SimData& d, bool records) {
@@ -59,77 +65,121 @@ struct DensitySums {
     simd::vf sum = simd::splat(0.0f), count = simd::splat(0.0f), moment = simd::splat(0.0f);
 };
 
-// Moments: also sum_j m_j (h - r)^2 r, the Spiky gradient's first moment (DFSPH's
-// renormalisation).
+// One group of candidates: inside holds the lanes with h^2 - r^2 > 0. Moments: also
+// sum_j m_j (h - r)^2 r, the Spiky gradient's first moment (DFSPH's renormalisation).
+template <bool Moments>
+inline void densityGroup(simd::vf mass, simd::vf r2, simd::vi inside, simd::vf H, simd::vf H2, DensitySums& acc) {
+    using namespace simd;
+    const vf zero = splat(0.0f), one = splat(1.0f);
+    // No branch on an empty group (as the force loop has): this loop is short, and the
+    // mispredictions cost more than the lanes (paper preset, 98,958 particles, 2 threads:
+    // 11,070 perf samples with the branch, 6,598 without).
+    const vf dm = select(inside, H2 - r2, zero);
+    acc.sum += mass * dm * dm * dm;
+    acc.count += select(inside & (mass > zero), one, zero);
+    if constexpr (Moments) {
+        const vf r = simd::sqrt(select(inside, r2, zero));
+        const vf hr = select(inside, H - r, zero);
+        acc.moment += mass * hr * hr * r;
+    }
+}
+
 template <bool Moments, class S>
 inline void densitySpan(const PairArrays& a, simd::vf x, simd::vf y, simd::vf z, simd::vf H, simd::vf H2, const S& s,
                         DensitySums& acc) {
     using namespace simd;
-    const vf zero = splat(0.0f), one = splat(1.0f);
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
         vf xj, yj, zj, mass;
         loadPositionMass(a, s, k, xj, yj, zj, mass);
         const vf dx = x - xj, dy = y - yj, dz = z - zj;
         const vf r2 = dx * dx + dy * dy + dz * dz;
-        const vf dd = H2 - r2;
-        const vi inside = (dd > zero) & lanesIn(s, k);
-        // No branch on an empty chunk (as the force loop has): this loop is short, and the
-        // mispredictions cost more than the lanes (paper preset, 98,958 particles, 2 threads:
-        // 11,070 perf samples with the branch, 6,598 without).
-        const vf dm = select(inside, dd, zero);
-        acc.sum += mass * dm * dm * dm;
-        acc.count += select(inside & (mass > zero), one, zero);
-        if constexpr (Moments) {
-            const vf r = simd::sqrt(select(inside, r2, zero));
-            const vf hr = select(inside, H - r, zero);
-            acc.moment += mass * hr * hr * r;
-        }
+        const vi inside = ((H2 - r2) > splat(0.0f)) & lanesIn(s, k);
+        densityGroup<Moments>(mass, r2, inside, H, H2, acc);
     }
+}
+
+// A particle's sums, finished: the particle itself (in its ranges, or not in its list) and the
+// obstacle particles of a scene with obstacles off (no density).
+inline void storeDensity(const Model& m, SimData& d, std::size_t i, bool selfIncluded, const DensitySums& acc,
+                         bool moments) {
+    const float mi = d.meff[i];
+    if (!m.params.useObstacles && d.particles.kind[i]) {
+        d.rhoSum[i] = 0.0f;
+        d.neighborCount[i] = 0.0f;
+        if (moments) d.moment[i] = 0.0f;
+        return;
+    }
+    float sum = simd::sum(acc.sum), count = simd::sum(acc.count);
+    if (selfIncluded) count -= mi > 0.0f ? 1.0f : 0.0f;
+    else sum += mi * m.kernels.h2 * m.kernels.h2 * m.kernels.h2;  // r = 0
+    d.rhoSum[i] = m.kernels.poly6Coef * sum;
+    d.neighborCount[i] = count;
+    if (moments) d.moment[i] = simd::sum(acc.moment);
+}
+
+template <bool Moments>
+void densityInListBuildT(const Model& m, SimData& d, NeighborSearch& nb) {
+    struct Sums {
+        const Model& m;
+        SimData& d;
+        const float* mass;
+        std::size_t i;
+        simd::vf H, H2;
+        DensitySums acc;
+        void group(std::uint32_t k, simd::vf, simd::vf, simd::vf, simd::vf r2, simd::vi inside) {
+            densityGroup<Moments>(simd::load(mass + k), r2, inside, H, H2, acc);
+        }
+        void finish() { storeDensity(m, d, i, true, acc, Moments); }
+    };
+    const simd::vf H = simd::splat(m.kernels.h), H2 = simd::splat(m.kernels.h2);
+    nb.buildLists(d.px.data(), d.py.data(), d.pz.data(), d.particles.size(),
+                  [&](std::size_t i) { return Sums{m, d, d.meff.data(), i, H, H2, {}}; });
+}
+
+void densityInListBuild(const Model& m, SimData& d, NeighborSearch& nb, bool moments) {
+    if (moments) {
+        d.moment.resize(d.particles.size());
+        densityInListBuildT<true>(m, d, nb);
+    } else {
+        densityInListBuildT<false>(m, d, nb);
+    }
+    d.densityInLists = true;
+    d.momentsInLists = moments;
 }
 
 }  // namespace
 
 template <class Select>
-void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& selected, float* moments) {
+void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& selected, bool moments) {
     const std::size_t n = d.particles.size();
     const simd::vf H = simd::splat(m.kernels.h), H2 = simd::splat(m.kernels.h2);
     const PairArrays a = d.pairArrays();
     const bool self = nb.spansIncludeSelf();
-    const float h2 = m.kernels.h2, coef = m.kernels.poly6Coef;
+    if (moments) d.moment.resize(n);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (!selected(i)) continue;
-        if (!m.params.useObstacles && d.particles.kind[i]) {
-            d.rhoSum[i] = 0.0f;
-            d.neighborCount[i] = 0.0f;
-            if (moments) moments[i] = 0.0f;
-            continue;
-        }
         const simd::vf x = simd::splat(a.x[i]), y = simd::splat(a.y[i]), z = simd::splat(a.z[i]);
         DensitySums acc;
-        if (moments) {
+        if (moments)
             nb.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
                            [&](const auto& s) { densitySpan<true>(a, x, y, z, H, H2, s, acc); });
-            moments[i] = simd::sum(acc.moment);
-        } else {
+        else
             nb.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
                            [&](const auto& s) { densitySpan<false>(a, x, y, z, H, H2, s, acc); });
-        }
-        float sum = simd::sum(acc.sum), count = simd::sum(acc.count);
-        if (self) count -= a.mass[i] > 0.0f ? 1.0f : 0.0f;  // the particle itself was in its range
-        else sum += a.mass[i] * h2 * h2 * h2;                 // r = 0
-        d.rhoSum[i] = coef * sum;
-        d.neighborCount[i] = count;
+        storeDensity(m, d, i, self, acc, moments);
     }
 }
 
-void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb, float* moments) {
+void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb, bool moments) {
+    if (d.densityInLists && (d.momentsInLists || !moments)) return;
     densitySum(m, d, nb, [](std::size_t) { return true; }, moments);
 }
 
 void densitySumObstacles(const Model& m, SimData& d, const NeighborSearch& nb) {
+    if (d.densityInLists) return;
     const auto& kind = d.particles.kind;
-    densitySum(m, d, nb, [&kind](std::size_t i) { return kind[i] != 0; }, nullptr);
+    densitySum(m, d, nb, [&kind](std::size_t i) { return kind[i] != 0; }, false);
 }
 
 float insideFraction(const Model& m, const BoundaryContacts& c, std::size_t i) {

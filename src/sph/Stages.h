@@ -1,7 +1,8 @@
 // The stages every pressure solver shares, as free functions of (model, data, neighbours).
 // In order of execution within a step (Solver.h lists the whole step):
 //   findNeighbors      rebuild the grid; the sorted grid re-orders every particle array; then
-//                      gatherPairData and, when asked, the neighbour lists (from those copies)
+//                      gatherPairData and, when asked, the neighbour lists (from those copies),
+//                      with the density sums folded into the lists' pass
 //   gatherPairData     flat, padded copies of positions, velocities and masses for the sums
 //                      (and, for steps with lists, position-mass records: PairArrays)
 //   densitySum         sum_j m_j W_poly6 and the neighbour count, over the spans
@@ -22,15 +23,19 @@
 
 namespace sph {
 
-void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, std::vector<std::byte>& permuteScratch);
+// withLists: build per-step neighbour lists; the sorted grid's pass over the candidates then
+// also sums the density of every particle (densitySumAll, with the moments when asked).
+void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, bool moments,
+                   std::vector<std::byte>& permuteScratch);
 void gatherPairData(const Model& m, SimData& d, bool records);
 // rhoSum[i] = sum_j m_j (h^2 - r^2)^3 (times poly6Coef), neighborCount[i]; for the particles
 // [0, n) where select(i) is true.
 template <class Select>
-void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& select, float* moments);
-// moments (when given): per particle also sum_j m_j (h - r)^2 r, the Spiky gradient's first
-// moment up to its coefficient (DFSPH's dfsph_renormalise).
-void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb, float* moments = nullptr);
+void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& select, bool moments);
+// moments: per particle also d.moment[i] = sum_j m_j (h - r)^2 r, the Spiky gradient's first
+// moment up to its coefficient (DFSPH's dfsph_renormalise). Nothing to do when this step's
+// list build summed them (SimData::densityInLists).
+void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb, bool moments = false);
 void densitySumObstacles(const Model& m, SimData& d, const NeighborSearch& nb);
 
 // The fraction of particle i's kernel left inside the fluid by the solids within h (the

@@ -146,9 +146,9 @@ TEST_CASE("ParticleSet::permute reorders every registered array together") {
 
 TEST_CASE("list spans give their position in the step's lists, for data kept per pair") {
     // A solver that stores a value per list entry (DFSPH's pair gradients) finds particle i's
-    // entries at span.first + k: the spans of all particles tile the lists without overlap.
-    // Each list holds exactly i's neighbours within h, in index order, for any thread count
-    // (the sorted grid's lists are built in per-thread blocks).
+    // entries at span.first + k: the spans of all particles lie in [0, listEntries()) in
+    // particle order without overlap (the sorted grid's with gaps between its blocks). Each
+    // list holds exactly i's neighbours within h, in index order, for any thread count.
     const float h = 0.2f;
     const auto x = cloud(800, {-0.5f, -0.5f, -0.5f}, {0.5f, 0.5f, 0.5f}, 11);
     const PairSet expected = bruteForce(x, h);
@@ -172,7 +172,8 @@ TEST_CASE("list spans give their position in the step's lists, for data kept per
             for (std::uint32_t i = 0; i < xs.size(); ++i) {
                 nb.forEachSpan(i, xs[i], [&](const auto& s) {
                     if constexpr (std::is_same_v<std::decay_t<decltype(s)>, ListSpan>) {
-                        CHECK(s.first == next);  // in index order, no gaps
+                        if (kind == GridKind::Hash) CHECK(s.first == next);  // no gaps
+                        else CHECK(s.first >= next);                         // no overlap
                         next = s.first + s.count;
                         for (std::uint32_t k = 0; k < s.count; ++k) {
                             found.insert({id[i], id[s.index[k]]});
@@ -182,11 +183,53 @@ TEST_CASE("list spans give their position in the step's lists, for data kept per
                 });
             }
             INFO("grid ", kind == GridKind::Hash ? "hash" : "sorted", ", ", t, " threads");
-            CHECK(next == nb.listEntries());
+            if (kind == GridKind::Hash) CHECK(next == nb.listEntries());
+            else CHECK(next <= nb.listEntries());
             CHECK(found == expected);
             if (kind == GridKind::Sorted) CHECK(ascending);
         }
     omp_set_num_threads(threads);
+}
+
+TEST_CASE("the sorted grid's lists stay exact when the fluid gathers beyond the room of the last build") {
+    // The list blocks are sized from the previous build: a cloud squeezed into a small box has
+    // ~35 times the neighbours, the blocks overflow, and the pass runs again with their real
+    // sizes. The sums folded into the pass see each candidate group exactly once in the result.
+    const float h = 0.2f;
+    NeighborSearch nb;
+    for (float half : {0.5f, 0.15f, 0.5f}) {
+        const auto x = cloud(600, {-half, -half, -half}, {half, half, half}, 5);
+        const auto* order = nb.build(GridKind::Sorted, x, h);
+        REQUIRE(order);
+        std::vector<glm::vec3> xs(x.size());
+        for (std::size_t k = 0; k < x.size(); ++k) xs[k] = x[(*order)[k]];
+        std::vector<float> px(xs.size() + simd::kLanes, 1e18f), py = px, pz = px;
+        for (std::size_t k = 0; k < xs.size(); ++k) { px[k] = xs[k].x; py[k] = xs[k].y; pz[k] = xs[k].z; }
+        std::vector<int> inside(xs.size(), 0);
+        struct Count {
+            int& total;
+            int sum = 0;
+            void group(std::uint32_t, simd::vf, simd::vf, simd::vf, simd::vf, simd::vi in) {
+                for (int l = 0; l < simd::kLanes; ++l) sum += in[l] ? 1 : 0;
+            }
+            void finish() { total = sum; }
+        };
+        nb.buildLists(px.data(), py.data(), pz.data(), xs.size(), [&](std::size_t i) { return Count{inside[i]}; });
+        const PairSet expected = bruteForce(xs, h);
+        PairSet found;
+        std::vector<int> perParticle(xs.size(), 0);
+        for (const auto& p : expected) ++perParticle[p.first];
+        for (std::uint32_t i = 0; i < xs.size(); ++i) {
+            const ListSpan s = nb.listSpan(i);
+            for (std::uint32_t k = 0; k < s.count; ++k) found.insert({i, s.index[k]});
+            // A whole lane group past a list's end holds valid indices (the padding particle's
+            // after a block's last list): vector loads there are safe.
+            for (int l = 0; l < simd::kLanes; ++l) CHECK(s.index[s.count + l] <= xs.size());
+            CHECK(inside[i] == perParticle[i] + 1);  // the particle itself is inside, not listed
+        }
+        INFO("cloud of half size ", half);
+        CHECK(found == expected);
+    }
 }
 
 TEST_CASE("left-packing writes the selected lanes in lane order") {

@@ -245,7 +245,8 @@ class Dfsph final : public PressureSolver {
 public:
     SolverKind kind() const override { return SolverKind::Dfsph; }
     // Measured on the water dam break (27k particles, 1 thread): lists 3.7 s, ranges 5.0 s.
-    bool wantsNeighborLists() const override { return true; }
+    bool wantsNeighborLists(const Model&) const override { return true; }
+    bool wantsGradientMoments(const Model& m) const override { return m.params.dfsphRenormalise != 0; }
     double advance(const StepContext& c, double maxDt, StepStats& s) override;
     void obstacleParticleForces(const StepContext& c) const override;
     glm::vec3 contactForce(const StepContext& c, std::size_t i, const BoundaryContact& k) const override;
@@ -358,7 +359,6 @@ private:
     std::vector<float> velocity4_;       // the rate passes' velocities, 16 bytes a particle
     // dfsph_renormalise: the pair gradient of i and j is scaled by (c_i + c_j) / 2, with
     // c_i = 1 / L_i (1 for obstacle particles) and L_i = tr sum_j V_j (x_j - x_i) grad W_ij / 3.
-    std::vector<float> moment_;          // the pairs' part of L_i
     std::vector<float> correction_;      // c_i, per record (the padding's included); empty when off
     float correction(std::size_t i) const { return correction_.empty() ? 1.0f : correction_[i]; }
     std::vector<float> kc_;              // (k_i, c_i) for the pressure pass
@@ -371,7 +371,7 @@ std::size_t Dfsph::memoryBytes() const {
     add(ghostStart_); add(ghostCount_); add(ghosts_); add(selfGhosts_); add(ghostSums_);
     for (const auto& b : ghostBuffers_) add(b);
     add(gradX_); add(gradY_); add(gradZ_);
-    add(moment_); add(correction_); add(kc_);
+    add(correction_); add(kc_);
     add(invDenominator_); add(wallGradient_); add(wallFlux_); add(rate_); add(total_); add(velocity4_); add(blockSums_);
     return bytes;
 }
@@ -539,8 +539,7 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     SimData& d = c.data;
     const bool renormalise = m.params.dfsphRenormalise != 0;
     const std::size_t n = d.particles.size();
-    if (renormalise) moment_.resize(n);
-    densitySumAll(m, d, c.neighbors, renormalise ? moment_.data() : nullptr);
+    densitySumAll(m, d, c.neighbors, renormalise);
     images_ = m.params.dfsphWallModel() == DfsphWalls::Images;
     const bool images = images_;
     // Only the arrays of the scene's wall model are filled; the passes read only those.
@@ -573,7 +572,7 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
         d.pweight[i] = fluid ? d.meff[i] : 0.0f;
         d.pterm[i] = 0.0f;
         if (renormalise && fluid) {
-            float L = momentCoef * moment_[i];
+            float L = momentCoef * d.moment[i];
             if (images) L += momentCoef * ghostSums_[i].moment;
             else
                 for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k)

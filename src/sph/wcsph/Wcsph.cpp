@@ -53,6 +53,20 @@ struct Stabilisation {
     simd::vf hydroX, hydroY, hydroZ;  // rho0 g / c0^2: the hydrostatic density gradient
 };
 
+// The neighbours' velocities and pressure terms (pterm): four loads from a range, one 16-byte
+// record each (vp: vx, vy, vz, pterm) from a list.
+inline void loadVelocityPressure(const PairArrays& a, const float*, const RangeSpan& s, std::uint32_t k, simd::vf& vx,
+                                 simd::vf& vy, simd::vf& vz, simd::vf& P) {
+    vx = simd::load(a.vx, s, k);
+    vy = simd::load(a.vy, s, k);
+    vz = simd::load(a.vz, s, k);
+    P = simd::load(a.pterm, s, k);
+}
+inline void loadVelocityPressure(const PairArrays&, const float* vp, const ListSpan& s, std::uint32_t k, simd::vf& vx,
+                                 simd::vf& vy, simd::vf& vz, simd::vf& P) {
+    simd::gather4(vp, s.index + k, vx, vy, vz, P);
+}
+
 // The pair terms of section 4.1 (and the stabilisation), with V_j = m_j / rho_j and
 // grad W_ij = spikyGradCoef (h - r)^2 r_ij / r:
 //   pressure:    (pterm_i + pterm_j) pweight_j (h - r)^2 r_ij / r
@@ -64,8 +78,9 @@ struct Stabilisation {
 //   continuity:  m_j (h - r)^2 / r (v_ij . r_ij)         -> drho_i/dt += coef * sum
 //   diffusion:   V_j 2 (rho_j - rho_i - (rho_j - rho_i)_hydrostatic) (h - r)^2 r / (r^2 + eta^2)
 //                                                       -> drho_i/dt += delta h c0 |coef| * sum
-template <bool Stabilised, class S>
-inline void forceSpan(const PairArrays& a, const ParticleI& p, simd::vf H, simd::vf H2, simd::vf E2,
+// Symmetric: pweight is the mass (the records' fourth float), else the volume.
+template <bool Stabilised, bool Symmetric, class S>
+inline void forceSpan(const PairArrays& a, const float* vp, const ParticleI& p, simd::vf H, simd::vf H2, simd::vf E2,
                       const Stabilisation& st, const S& s, ForceSums8& acc) {
     using namespace simd;
     const vf zero = splat(0.0f), one = splat(1.0f), half = splat(0.5f), two = splat(2.0f);
@@ -82,12 +97,14 @@ inline void forceSpan(const PairArrays& a, const ParticleI& p, simd::vf H, simd:
         const vf r = simd::sqrt(select(apart, r2, one));
         const vf hr = select(inside, H - r, zero);
         const vf V = load(a.volume, s, k);
+        vf vxj, vyj, vzj, Pj;
+        loadVelocityPressure(a, vp, s, k, vxj, vyj, vzj, Pj);
         const vf hr2r = select(apart, hr * hr / r, zero);
-        const vf sp = (p.P + load(a.pterm, s, k)) * load(a.pweight, s, k) * hr2r;
+        const vf sp = (p.P + Pj) * (Symmetric ? mass : V) * hr2r;
         acc.px += sp * dx; acc.py += sp * dy; acc.pz += sp * dz;
         // Coincident neighbours (r = 0) still feel viscosity: (h - 0) weights their velocity.
         const vf sv = V * select(inside & ~apart, H, hr);
-        const vf dvx = load(a.vx, s, k) - p.vx, dvy = load(a.vy, s, k) - p.vy, dvz = load(a.vz, s, k) - p.vz;
+        const vf dvx = vxj - p.vx, dvy = vyj - p.vy, dvz = vzj - p.vz;
         acc.qx += sv * dvx; acc.qy += sv * dvy; acc.qz += sv * dvz;
         acc.coincident += select(inside & ~apart, one, zero);
         acc.count += select(inside & (mass > zero), one, zero);
@@ -110,12 +127,19 @@ inline void forceSpan(const PairArrays& a, const ParticleI& p, simd::vf H, simd:
 class Wcsph final : public PressureSolver {
 public:
     SolverKind kind() const override { return SolverKind::Wcsph; }
-    bool wantsNeighborLists() const override { return false; }
+    // With the density by summation, the lists' pass over the candidates sums it too
+    // (findNeighbors), and the force sum over the lists costs half of one over the ranges: the
+    // paper preset's step at 98,958 particles and 2 threads took 11.9 ms against 13.0. The
+    // continuity density needs no sum, and the lists would cost what they save.
+    bool wantsNeighborLists(const Model& m) const override {
+        return m.params.densityMode() == DensityMode::Summation;
+    }
 
     double advance(const StepContext& c, double maxDt, StepStats& s) override {
         computeDensityPressure(c);
-        if (stabilised(c.model)) computeForces<true>(c);
-        else computeForces<false>(c);
+        const bool symmetric = c.model.params.pressureForm() == PressureForce::Symmetric;
+        if (stabilised(c.model)) symmetric ? computeForces<true, true>(c) : computeForces<true, false>(c);
+        else symmetric ? computeForces<false, true>(c) : computeForces<false, false>(c);
         const DtCriteria crit = criteria(c, s);
         const double dt = chooseTimeStep(c.model.params, crit, maxDt, s);
         integrate(c, dt);
@@ -132,20 +156,21 @@ public:
                                              d.particles.velocity[i], nu);
         return -d.particles.mass[i] * (push * k.normal + mirroredHydrostatic(c.model, k));
     }
-    std::size_t memoryBytes() const override { return drho_.capacity() * sizeof(float); }
+    std::size_t memoryBytes() const override { return (drho_.capacity() + vp_.capacity()) * sizeof(float); }
 
 private:
     static bool stabilised(const Model& m) {
         return m.params.densityMode() == DensityMode::Continuity || m.params.artificialViscosity > 0.0;
     }
     void computeDensityPressure(const StepContext& c);
-    template <bool Stabilised> void computeForces(const StepContext& c);
+    template <bool Stabilised, bool Symmetric> void computeForces(const StepContext& c);
     glm::vec3 finishAcceleration(const StepContext& c, std::size_t i, const glm::vec3& pressure,
                                  const glm::vec3& viscosity, const glm::vec3& artificial) const;
     DtCriteria criteria(const StepContext& c, StepStats& s) const;
     void integrate(const StepContext& c, double dt);
 
     std::vector<float> drho_;  // continuity density: drho/dt of the step
+    std::vector<float> vp_;    // steps with lists: (vx, vy, vz, pterm) records, padded as PairArrays
 };
 
 void Wcsph::computeDensityPressure(const StepContext& c) {
@@ -182,6 +207,19 @@ void Wcsph::computeDensityPressure(const StepContext& c) {
         } else {
             d.pterm[i] = P;
             d.pweight[i] = d.vol[i];
+        }
+    }
+    if (c.neighbors.hasLists()) {
+        // The padding entries past n too: lists point at the padding particle.
+        const std::size_t padded = d.vx.size();
+        vp_.resize(4 * padded);
+        float* r = vp_.data();
+#pragma omp parallel for schedule(static)
+        for (std::size_t i = 0; i < padded; ++i) {
+            r[4 * i] = d.vx[i];
+            r[4 * i + 1] = d.vy[i];
+            r[4 * i + 2] = d.vz[i];
+            r[4 * i + 3] = d.pterm[i];
         }
     }
 }
@@ -225,7 +263,7 @@ glm::vec3 Wcsph::finishAcceleration(const StepContext& c, std::size_t i, const g
     return a;
 }
 
-template <bool Stabilised>
+template <bool Stabilised, bool Symmetric>
 void Wcsph::computeForces(const StepContext& c) {
     const Model& m = c.model;
     SimData& d = c.data;
@@ -243,6 +281,7 @@ void Wcsph::computeForces(const StepContext& c) {
     const float coef = m.kernels.spikyGradCoef * m.gradientCorrection;
     const float diffusion = static_cast<float>(m.params.densityDiffusion) * h * c0 * std::abs(coef);
     if (continuity) drho_.assign(n, 0.0f);
+    const float* vp = nb.hasLists() ? vp_.data() : nullptr;
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (d.particles.kind[i]) { d.particles.acceleration[i] = glm::vec3(0.0f); continue; }
@@ -251,7 +290,7 @@ void Wcsph::computeForces(const StepContext& c) {
                           splat(a.vz[i]), splat(a.pterm[i]), splat(a.rho[i])};
         ForceSums8 acc;
         nb.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
-                       [&](const auto& s) { forceSpan<Stabilised>(a, p, H, H2, E2, st, s, acc); });
+                       [&](const auto& s) { forceSpan<Stabilised, Symmetric>(a, vp, p, H, H2, E2, st, s, acc); });
         glm::vec3 pressure = vec(simd::sum3(acc.px, acc.py, acc.pz));
         const glm::vec3 viscosity = vec(simd::sum3(acc.qx, acc.qy, acc.qz));
         const glm::vec3 artificial = vec(simd::sum3(acc.ax, acc.ay, acc.az));
@@ -344,7 +383,7 @@ void Wcsph::obstacleParticleForces(const StepContext& c) const {
     for (std::size_t b = 0; b < n; ++b) {
         if (!d.particles.kind[b]) continue;
         glm::dvec3 f(0.0);
-        c.neighbors.forEachNear(x[b], x, [&](std::uint32_t i, const glm::vec3& rbi, float r2) {
+        c.neighbors.forEachNeighbor(static_cast<std::uint32_t>(b), x, [&](std::uint32_t i, const glm::vec3& rbi, float r2) {
             if (d.particles.kind[i]) return;
             const float r = std::sqrt(r2);
             if (r <= 1e-6f * K.h) return;
