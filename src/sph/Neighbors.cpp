@@ -27,18 +27,18 @@ void NeighborSearch::finishBuild(const float* xs, const float* ys, const float* 
 }
 
 void NeighborSearch::reserveBlocks(std::size_t n, std::size_t blocks) {
-    // Room for the last step's count and an eighth more, so that a flow that gathers rarely
+    // Room for the last step's count and a sixteenth more, so that a flow that gathers rarely
     // needs the second pass; at the first build, for 32 neighbours a particle (26 on the
-    // scenes' lattices, h = 2 spacings). Storage grows by a quarter more than it needs, so
-    // that it is seldom moved.
+    // scenes' lattices, h = 2 spacings). Storage grows by a sixteenth more than it needs, so
+    // that it is seldom moved (new memory costs its page faults: 30 ms for 14 MB here).
     blockBegin_.resize(blocks + 1);
     blockBegin_[0] = 0;
     for (std::size_t t = 0; t < blocks; ++t) {
         const std::size_t need = blockNeed_[t] ? blockNeed_[t] : 32 * (n * (t + 1) / blocks - n * t / blocks);
-        blockBegin_[t + 1] = blockBegin_[t] + need + need / 8 + 1024 + HashGrid::kListPadding;
+        blockBegin_[t + 1] = blockBegin_[t] + need + need / 16 + 1024 + HashGrid::kListPadding;
     }
     const std::size_t size = blockBegin_[blocks] + HashGrid::kListPadding;
-    if (size > list_.capacity()) list_.reserve(size + size / 4);
+    if (size > list_.capacity()) list_.reserve(size + size / 16);
     list_.resize(size);
 }
 
