@@ -46,16 +46,18 @@ void gatherPairData(const Model& m, SimData& d, bool records) {
         d.meff[i] = (obstacles || !kind[i]) ? d.particles.mass[i] : 0.0f;
         d.rho[i] = d.particles.density[i];
     }
-    if (!records) return;
-    const std::size_t padded = d.px.size();
-    d.records.resize(4 * padded);
-    float* r = d.records.data();
+    if (records) packRecords(d.records, d.px.size(), d.px.data(), d.py.data(), d.pz.data(), d.meff.data());
+}
+
+void packRecords(std::vector<float>& out, std::size_t n, const float* x, const float* y, const float* z, const float* w) {
+    out.resize(4 * n);
+    float* r = out.data();
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < padded; ++i) {
-        r[4 * i] = d.px[i];
-        r[4 * i + 1] = d.py[i];
-        r[4 * i + 2] = d.pz[i];
-        r[4 * i + 3] = d.meff[i];
+    for (std::size_t i = 0; i < n; ++i) {
+        r[4 * i] = x[i];
+        r[4 * i + 1] = y[i];
+        r[4 * i + 2] = z[i];
+        r[4 * i + 3] = w ? w[i] : 0.0f;
     }
 }
 

@@ -28,6 +28,9 @@ namespace sph {
 void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, bool moments,
                    std::vector<std::byte>& permuteScratch);
 void gatherPairData(const Model& m, SimData& d, bool records);
+// out = n records of 16 bytes (x[k], y[k], z[k], w[k]), w = 0 where it is null: four arrays
+// that a list's loads read with one load per neighbour (simd::gather4).
+void packRecords(std::vector<float>& out, std::size_t n, const float* x, const float* y, const float* z, const float* w);
 // rhoSum[i] = sum_j m_j (h^2 - r^2)^3 (times poly6Coef), neighborCount[i]; for the particles
 // [0, n) where select(i) is true.
 template <class Select>

@@ -649,16 +649,8 @@ void Dfsph::computeDensityRate(const StepContext& c, Finish&& finish) {
     const PairGradients g = pairGradients();
     // The velocities as 16-byte records (the padding particle's included), for one load per
     // neighbour.
-    const std::size_t records = c.data.vx.size();
-    velocity4_.resize(4 * records);
-    float* v4 = velocity4_.data();
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < records; ++i) {
-        v4[4 * i] = a.vx[i];
-        v4[4 * i + 1] = a.vy[i];
-        v4[4 * i + 2] = a.vz[i];
-        v4[4 * i + 3] = 0.0f;
-    }
+    packRecords(velocity4_, c.data.vx.size(), a.vx, a.vy, a.vz, nullptr);
+    const float* v4 = velocity4_.data();
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&&) {
         vf acc = simd::splat(0.0f);
         densityRateSpan(v4, p, g, c.neighbors.listSpan(static_cast<std::uint32_t>(i)), acc);

@@ -209,19 +209,8 @@ void Wcsph::computeDensityPressure(const StepContext& c) {
             d.pweight[i] = d.vol[i];
         }
     }
-    if (c.neighbors.hasLists()) {
-        // The padding entries past n too: lists point at the padding particle.
-        const std::size_t padded = d.vx.size();
-        vp_.resize(4 * padded);
-        float* r = vp_.data();
-#pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < padded; ++i) {
-            r[4 * i] = d.vx[i];
-            r[4 * i + 1] = d.vy[i];
-            r[4 * i + 2] = d.vz[i];
-            r[4 * i + 3] = d.pterm[i];
-        }
-    }
+    // The padding entries past n too: lists point at the padding particle.
+    if (c.neighbors.hasLists()) packRecords(vp_, d.vx.size(), d.vx.data(), d.vy.data(), d.vz.data(), d.pterm.data());
 }
 
 glm::vec3 Wcsph::finishAcceleration(const StepContext& c, std::size_t i, const glm::vec3& pressure,
