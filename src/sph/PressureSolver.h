@@ -30,8 +30,8 @@ public:
     virtual SolverKind kind() const = 0;
     // Whether the pair sums run often enough per step to pay for per-step neighbour lists.
     virtual bool wantsNeighborLists(const Model& m) const = 0;
-    // Whether the density pass must also sum the gradient moments (densitySumAll).
-    virtual bool wantsGradientMoments(const Model&) const { return false; }
+    // Whether the sorted grid's list pass should sum the density as it goes (findNeighbors).
+    virtual bool densityInListPass(const Model&) const { return false; }
     // Density, pressure, forces, the time step (never longer than maxDt) and the integration
     // of the fluid to t + dt. Returns dt; fills the solver's diagnostics in s.
     virtual double advance(const StepContext& c, double maxDt, StepStats& s) = 0;

@@ -44,9 +44,9 @@ struct SimData {
     std::vector<float> rhoSum;   // sum_j m_j W_poly6, the particle itself included
     std::vector<float> neighborCount;  // neighbours within h (fluid and obstacle)
     std::vector<float> moment;   // sum_j m_j (h - r)^2 r, when a solver asks (densitySumAll)
-    // Whether this step's list build has summed the density (and the moments) already
-    // (findNeighbors): densitySumAll then has nothing left to do.
-    bool densityInLists = false, momentsInLists = false;
+    // Whether this step's list build has summed the density already (findNeighbors):
+    // densitySumAll then has nothing left to do.
+    bool densityInLists = false;
     std::vector<double> energy, error;  // per-particle values summed in a fixed order
     std::vector<double> statBlocks;     // their block sums (blockedSum), not per particle
     std::vector<glm::dvec3> particleForce;  // obstacle particles: the fluid's force on each

@@ -114,7 +114,7 @@ StepStats Solver::step(double maxDt) {
     s.solver = model_.params.solver;
     // 1. obstacles are already at time t: placed at the end of the previous step (or at setup)
     const auto tGrid = Clock::now();
-    findNeighbors(model_, data_, neighbors_, pressure_->wantsNeighborLists(model_), pressure_->wantsGradientMoments(model_),
+    findNeighbors(model_, data_, neighbors_, pressure_->wantsNeighborLists(model_), pressure_->densityInListPass(model_),
                   permuteScratch_);  // 2.
     s.neighborMs = msSince(tGrid);
     const float contactRange = static_cast<float>(std::max(

@@ -9,10 +9,10 @@
 namespace sph {
 
 namespace {
-void densityInListBuild(const Model& m, SimData& d, NeighborSearch& nb, bool moments);
+void densityInListBuild(const Model& m, SimData& d, NeighborSearch& nb);
 }
 
-void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, bool moments,
+void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, bool densityInPass,
                    std::vector<std::byte>& scratch) {
     const auto* order = nb.build(m.params.gridKind(), d.particles.position, m.kernels.h);
     if (order) {
@@ -21,8 +21,9 @@ void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withList
         if (!identity) d.particles.permute(*order, scratch);
     }
     gatherPairData(m, d, withLists || m.params.gridKind() == GridKind::Hash);
-    d.densityInLists = d.momentsInLists = false;
-    if (withLists && m.params.gridKind() == GridKind::Sorted) densityInListBuild(m, d, nb, moments);
+    d.densityInLists = false;
+    if (withLists && densityInPass && m.params.gridKind() == GridKind::Sorted) densityInListBuild(m, d, nb);
+    else nb.finishBuild(d.px.data(), d.py.data(), d.pz.data(), d.particles.size(), withLists);
 }
 
 void gatherPairData(const Model& m, SimData& d, bool records) {
@@ -119,8 +120,7 @@ inline void storeDensity(const Model& m, SimData& d, std::size_t i, bool selfInc
     if (moments) d.moment[i] = simd::sum(acc.moment);
 }
 
-template <bool Moments>
-void densityInListBuildT(const Model& m, SimData& d, NeighborSearch& nb) {
+void densityInListBuild(const Model& m, SimData& d, NeighborSearch& nb) {
     struct Sums {
         const Model& m;
         SimData& d;
@@ -129,24 +129,14 @@ void densityInListBuildT(const Model& m, SimData& d, NeighborSearch& nb) {
         simd::vf H, H2;
         DensitySums acc;
         void group(std::uint32_t k, simd::vf, simd::vf, simd::vf, simd::vf r2, simd::vi inside) {
-            densityGroup<Moments>(simd::load(mass + k), r2, inside, H, H2, acc);
+            densityGroup<false>(simd::load(mass + k), r2, inside, H, H2, acc);
         }
-        void finish() { storeDensity(m, d, i, true, acc, Moments); }
+        void finish() { storeDensity(m, d, i, true, acc, false); }
     };
     const simd::vf H = simd::splat(m.kernels.h), H2 = simd::splat(m.kernels.h2);
     nb.buildLists(d.px.data(), d.py.data(), d.pz.data(), d.particles.size(),
                   [&](std::size_t i) { return Sums{m, d, d.meff.data(), i, H, H2, {}}; });
-}
-
-void densityInListBuild(const Model& m, SimData& d, NeighborSearch& nb, bool moments) {
-    if (moments) {
-        d.moment.resize(d.particles.size());
-        densityInListBuildT<true>(m, d, nb);
-    } else {
-        densityInListBuildT<false>(m, d, nb);
-    }
     d.densityInLists = true;
-    d.momentsInLists = moments;
 }
 
 }  // namespace
@@ -174,7 +164,7 @@ void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& s
 }
 
 void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb, bool moments) {
-    if (d.densityInLists && (d.momentsInLists || !moments)) return;
+    if (d.densityInLists && !moments) return;
     densitySum(m, d, nb, [](std::size_t) { return true; }, moments);
 }
 

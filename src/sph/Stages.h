@@ -2,7 +2,7 @@
 // In order of execution within a step (Solver.h lists the whole step):
 //   findNeighbors      rebuild the grid; the sorted grid re-orders every particle array; then
 //                      gatherPairData and, when asked, the neighbour lists (from those copies),
-//                      with the density sums folded into the lists' pass
+//                      with the density sums folded into the lists' pass when asked
 //   gatherPairData     flat, padded copies of positions, velocities and masses for the sums
 //                      (and, for steps with lists, position-mass records: PairArrays)
 //   densitySum         sum_j m_j W_poly6 and the neighbour count, over the spans
@@ -23,9 +23,9 @@
 
 namespace sph {
 
-// withLists: build per-step neighbour lists; the sorted grid's pass over the candidates then
-// also sums the density of every particle (densitySumAll, with the moments when asked).
-void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, bool moments,
+// withLists: build per-step neighbour lists; densityInPass: the sorted grid's pass over the
+// candidates then also sums the density of every particle (densitySumAll's values).
+void findNeighbors(const Model& m, SimData& d, NeighborSearch& nb, bool withLists, bool densityInPass,
                    std::vector<std::byte>& permuteScratch);
 void gatherPairData(const Model& m, SimData& d, bool records);
 // out = n records of 16 bytes (x[k], y[k], z[k], w[k]), w = 0 where it is null: four arrays
@@ -37,7 +37,7 @@ template <class Select>
 void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& select, bool moments);
 // moments: per particle also d.moment[i] = sum_j m_j (h - r)^2 r, the Spiky gradient's first
 // moment up to its coefficient (DFSPH's dfsph_renormalise). Nothing to do when this step's
-// list build summed them (SimData::densityInLists).
+// list build summed the density (SimData::densityInLists; never with moments).
 void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb, bool moments = false);
 void densitySumObstacles(const Model& m, SimData& d, const NeighborSearch& nb);
 

@@ -246,7 +246,12 @@ public:
     SolverKind kind() const override { return SolverKind::Dfsph; }
     // Measured on the water dam break (27k particles, 1 thread): lists 3.7 s, ranges 5.0 s.
     bool wantsNeighborLists(const Model&) const override { return true; }
-    bool wantsGradientMoments(const Model& m) const override { return m.params.dfsphRenormalise != 0; }
+    // Its density is summed over its lists (computeDensityAndFactor), not in the list pass.
+    // Measured: summed in the list pass (the same terms in another order, the same neighbour
+    // counts at the first step), the Martin & Moyce surge at water's viscosity (res 20, seven
+    // viscosities from 0.97e-6 to 1.03e-6 m^2/s) read front RMS 0.056-0.070 a against
+    // 0.050-0.063 a, with about twice the spray, worse in each of the seven pairs. Why is not
+    // found; the list pass would save about 3 % of a step.
     double advance(const StepContext& c, double maxDt, StepStats& s) override;
     void obstacleParticleForces(const StepContext& c) const override;
     glm::vec3 contactForce(const StepContext& c, std::size_t i, const BoundaryContact& k) const override;

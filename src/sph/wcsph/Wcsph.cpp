@@ -134,6 +134,7 @@ public:
     bool wantsNeighborLists(const Model& m) const override {
         return m.params.densityMode() == DensityMode::Summation;
     }
+    bool densityInListPass(const Model& m) const override { return wantsNeighborLists(m); }
 
     double advance(const StepContext& c, double maxDt, StepStats& s) override {
         computeDensityPressure(c);
