@@ -8,10 +8,11 @@
 // of the cell coordinates into a table of ~2N entries ("hashed"), where each particle visits
 // its 27 cells one by one, deduplicating keys that collide.
 //
-// Per-step neighbour lists (NeighborSearch) are built from these ranges in one pass that also
-// sums the density. A list build of its own, in two passes (count, then pack), cost about what
-// the cheaper force sum over lists saved; packing each particle's candidates within h on the
-// fly, without storing them, was slower still.
+// Per-step neighbour lists (NeighborSearch) are built from these ranges in one pass, which for
+// the paper preset's WCSPH also sums the density. For that solver a list build of its own, in
+// two passes (count, then pack), cost about what the cheaper force sum over lists saved;
+// packing each particle's candidates within h on the fly, without storing them, was slower
+// still.
 #pragma once
 
 #include <algorithm>
