@@ -49,7 +49,6 @@ void NeighborSearch::padBlocks(std::size_t n) {
         std::fill(b, b + HashGrid::kListPadding, static_cast<std::uint32_t>(n));
     }
     std::fill(list_.begin() + static_cast<std::ptrdiff_t>(blockBegin_[blocks]), list_.end(), static_cast<std::uint32_t>(n));
-    blockNeed_ = blockUsed_;
 }
 
 std::size_t NeighborSearch::memoryBytes() const {

@@ -86,16 +86,22 @@ public:
         return {list_.data() + start_[i], count_[i], start_[i]};
     }
     // Scalar access, one neighbour at a time (j != i, |x_i - x_j| < h): f(j, x_i - x_j, r^2).
+    // Over lists, the pairs of the last build that are still within h at pos (a caller after the
+    // particles moved, such as the obstacle forces, gets no pair beyond h).
     template <class F>
     void forEachNeighbor(std::uint32_t i, const glm::vec3* pos, F&& f) const {
+        const float h2 = h_ * h_;
+        auto within = [&](std::uint32_t j, const glm::vec3& d, float r2) {
+            if (r2 < h2) f(j, d, r2);
+        };
         if (kind_ == GridKind::Hash) {
-            hash_.forEachNeighbor(i, pos, f);
+            hash_.forEachNeighbor(i, pos, within);
         } else if (listsBuilt_) {
             const glm::vec3 xi = pos[i];
             const std::uint32_t* l = list_.data() + start_[i];
             for (std::uint32_t k = 0; k < count_[i]; ++k) {
                 const glm::vec3 d = xi - pos[l[k]];
-                f(l[k], d, glm::dot(d, d));
+                within(l[k], d, glm::dot(d, d));
             }
         } else {
             sorted_.forEachNeighbor(i, pos, f);
@@ -165,9 +171,9 @@ void NeighborSearch::buildLists(const float* xs, const float* ys, const float* z
     count_.resize(n);
     if (blockNeed_.size() != blocks) blockNeed_.assign(blocks, 0);
     blockUsed_.resize(blocks);
-    for (;;) {
+    for (bool overflow = true; overflow;) {
         reserveBlocks(n, blocks);
-        bool overflow = false;
+        overflow = false;
         std::uint32_t* const out = list_.data();
 #pragma omp parallel for schedule(dynamic, 1) reduction(|| : overflow)
         for (std::size_t t = 0; t < blocks; ++t) {
@@ -206,8 +212,7 @@ void NeighborSearch::buildLists(const float* xs, const float* ys, const float* z
             blockUsed_[t] = pos - blockBegin_[t];
             if (pos > room) overflow = true;
         }
-        if (!overflow) break;
-        blockNeed_ = blockUsed_;
+        blockNeed_ = blockUsed_;  // the next build's (or the rerun's) sizes
     }
     padBlocks(n);
     listsBuilt_ = true;

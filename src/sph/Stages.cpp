@@ -103,10 +103,13 @@ inline void densitySpan(const PairArrays& a, simd::vf x, simd::vf y, simd::vf z,
 
 // A particle's sums, finished: the particle itself (in its ranges, or not in its list) and the
 // obstacle particles of a scene with obstacles off (no density).
+inline bool withoutDensity(const Model& m, const SimData& d, std::size_t i) {
+    return !m.params.useObstacles && d.particles.kind[i];
+}
 inline void storeDensity(const Model& m, SimData& d, std::size_t i, bool selfIncluded, const DensitySums& acc,
                          bool moments) {
     const float mi = d.meff[i];
-    if (!m.params.useObstacles && d.particles.kind[i]) {
+    if (withoutDensity(m, d, i)) {
         d.rhoSum[i] = 0.0f;
         d.neighborCount[i] = 0.0f;
         if (moments) d.moment[i] = 0.0f;
@@ -153,6 +156,10 @@ void densitySum(const Model& m, SimData& d, const NeighborSearch& nb, Select&& s
         if (!selected(i)) continue;
         const simd::vf x = simd::splat(a.x[i]), y = simd::splat(a.y[i]), z = simd::splat(a.z[i]);
         DensitySums acc;
+        if (withoutDensity(m, d, i)) {  // no sum to walk: storeDensity gives it none
+            storeDensity(m, d, i, self, acc, moments);
+            continue;
+        }
         if (moments)
             nb.forEachSpan(static_cast<std::uint32_t>(i), d.particles.position[i],
                            [&](const auto& s) { densitySpan<true>(a, x, y, z, H, H2, s, acc); });
@@ -169,7 +176,6 @@ void densitySumAll(const Model& m, SimData& d, const NeighborSearch& nb, bool mo
 }
 
 void densitySumObstacles(const Model& m, SimData& d, const NeighborSearch& nb) {
-    if (d.densityInLists) return;
     const auto& kind = d.particles.kind;
     densitySum(m, d, nb, [&kind](std::size_t i) { return kind[i] != 0; }, false);
 }

@@ -232,6 +232,36 @@ TEST_CASE("the sorted grid's lists stay exact when the fluid gathers beyond the 
     }
 }
 
+TEST_CASE("scalar neighbour visits over lists give no pair beyond h once the particles have moved") {
+    // The obstacle forces walk the step's lists after the fluid has moved: a pair of the build
+    // that has since separated beyond h must not be visited (its kernel terms would be wrong).
+    const float h = 0.2f;
+    for (GridKind kind : {GridKind::Hash, GridKind::Sorted}) {
+        auto x = cloud(500, {-0.4f, -0.4f, -0.4f}, {0.4f, 0.4f, 0.4f}, 9);
+        NeighborSearch nb;
+        if (const auto* order = nb.build(kind, x, h)) {
+            std::vector<glm::vec3> sorted(x.size());
+            for (std::size_t k = 0; k < x.size(); ++k) sorted[k] = x[(*order)[k]];
+            x = sorted;
+        }
+        std::vector<float> px(x.size() + simd::kLanes, 1e18f), py = px, pz = px;
+        for (std::size_t k = 0; k < x.size(); ++k) { px[k] = x[k].x; py[k] = x[k].y; pz[k] = x[k].z; }
+        nb.finishBuild(px.data(), py.data(), pz.data(), x.size(), true);
+        REQUIRE(nb.hasLists());
+        std::vector<glm::vec3> moved = x;
+        for (std::size_t k = 0; k < moved.size(); ++k) moved[k] *= 1.5f;  // every pair 1.5x apart
+        std::size_t visited = 0, beyond = 0;
+        for (std::uint32_t i = 0; i < moved.size(); ++i)
+            nb.forEachNeighbor(i, moved.data(), [&](std::uint32_t, const glm::vec3&, float r2) {
+                ++visited;
+                if (r2 >= h * h) ++beyond;
+            });
+        INFO((kind == GridKind::Hash ? "hash" : "sorted"));
+        CHECK(visited > 0);
+        CHECK(beyond == 0);
+    }
+}
+
 TEST_CASE("left-packing writes the selected lanes in lane order") {
     simd::vi index;
     for (int k = 0; k < simd::kLanes; ++k) index[k] = 100 + 3 * k;

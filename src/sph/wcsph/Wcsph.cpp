@@ -129,8 +129,9 @@ public:
     SolverKind kind() const override { return SolverKind::Wcsph; }
     // With the density by summation, the lists' pass over the candidates sums it too
     // (findNeighbors), and the force sum over the lists costs half of one over the ranges: the
-    // paper preset's step at 98,958 particles and 2 threads took 11.9 ms against 13.0. The
-    // continuity density needs no sum, and the lists would cost what they save.
+    // paper preset's step at 98,958 particles and 2 threads took 12.0-12.7 ms against
+    // 12.5-13.1 in the bench's first 0.2 s, 16.4 against 20.2 over a 2-s run. The continuity
+    // density needs no sum, and the lists would cost what they save (13.8 against 13.6 ms).
     bool wantsNeighborLists(const Model& m) const override {
         return m.params.densityMode() == DensityMode::Summation;
     }
