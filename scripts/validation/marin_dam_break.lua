@@ -26,6 +26,15 @@ local c0 = 10 * vmax
 -- A block holds floor(size / spacing) particles per axis: the pad keeps rounding from
 -- dropping a layer.
 local pad = 1e-3 * spacing
+-- The column holds the whole number of layers nearest its length and height, against the wall
+-- behind it, and as many as fit across: at 0.02 m, 61 x 28 x 50 (1.22 x 0.56 x 1.0 m) rather
+-- than the 27 layers (0.54 m, 2.5 % of the water short) that fit under its top. The water's
+-- depth sets the speed of the surge and of the waves (H4 read the reflected wave late).
+local column_length, tank_length, tank_width = 1.228, 3.22, 1.0
+local function layers(size) return math.max(1, math.floor(size / spacing + 0.5)) end
+local column_min_x = tank_length - layers(column_length) * spacing - pad
+local column_top = layers(column_height) * spacing + pad
+local column_width = math.floor(tank_width / spacing + 1e-6) * spacing + pad  -- as many as fit across
 
 -- Sensor positions in the experiment's coordinates (x, y across, z up).
 local sensor_y = 0.471   -- 0.176 m from one side edge of the box
@@ -59,6 +68,11 @@ scene {
     solver = "dfsph",
     dfsph_walls = "images",  -- the wall pressures and loads right (README, Pressure solvers)
     dfsph_renormalise = true,  -- and the pressure consistent off the lattice (the same)
+    -- Half of the last step's pressure as the solve's start, as the hydrostatic scene: with all
+    -- of it the column, held up against gravity from rest, ratchets its floor pressure up until
+    -- the bottom layers burst (at 0.02 m: 4.6 m/s and a 78 % density error at 0.04 s, and the
+    -- filtered peak at P1 +31 % against -0.4 %; README, MARIN).
+    dfsph_warm_start = 0.5,
     sound_speed = c0,
     -- DFSPH needs no artificial viscosity: the shear viscosity is water's own (1e-6 m^2/s).
     -- With 0.1 (nu = 0.023 m^2/s) the surge reached P1 0.047 s late instead of 0.025 s.
@@ -70,8 +84,8 @@ scene {
     gravity = { 0, -g, 0 },
     use_boundary_repulsion = false,
   },
-  domain = { min = { 0, 0, 0 }, max = { 3.22, 1.0, 1.0 } },
-  fluid = { block { min = { 1.992, 0, 0 }, max = { 3.22, column_height + pad, 1.0 }, spacing = spacing } },
+  domain = { min = { 0, 0, 0 }, max = { tank_length, 1.0, tank_width } },
+  fluid = { block { min = { column_min_x, 0, 0 }, max = { tank_length, column_top, column_width }, spacing = spacing } },
   obstacles = { box { name = "box", min = { 0.6635, 0, 0.2985 }, max = { 0.8245, 0.161, 0.7015 } } },
   probes = probes,
   probe_rate = probe_rate,

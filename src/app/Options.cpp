@@ -31,6 +31,21 @@ const CLI::Validator kCount(
     },
     "COUNT");
 
+// NAME=VALUE texts into pairs; false (with a message naming the option) for one without a name
+// or an '='.
+bool splitSets(const std::vector<std::string>& texts, const char* option,
+               std::vector<std::pair<std::string, std::string>>& out) {
+    for (const std::string& s : texts) {
+        const auto eq = s.find('=');
+        if (eq == std::string::npos || eq == 0) {
+            std::cerr << "sphsim: " << option << " expects NAME=VALUE, not '" << s << "'\n";
+            return false;
+        }
+        out.emplace_back(s.substr(0, eq), s.substr(eq + 1));
+    }
+    return true;
+}
+
 }  // namespace
 
 std::string dataDir() {
@@ -89,6 +104,10 @@ CommandLine parseCommandLine(int argc, char** argv) {
     report->add_flag("--marin-only", cl.report.marinOnly, "Run only the MARIN dam break over a box (SPHERIC Test 2)");
     report->add_flag("--no-marin", cl.report.noMarin, "Run everything but the MARIN dam break (its full case takes the longest)")
         ->excludes("--marin-only");
+    std::vector<std::string> marinSets;
+    report->add_option("--marin-set", marinSets,
+                       "Override a parameter of the MARIN case: NAME=VALUE (repeatable), e.g. particle_spacing=0.0175")
+        ->allow_extra_args(false);
 
     try {
         app.parse(argc, argv);
@@ -99,17 +118,26 @@ CommandLine parseCommandLine(int argc, char** argv) {
         return cl;
     }
     if (bench->parsed()) { cl.command = Command::Bench; return cl; }
-    if (report->parsed()) { cl.command = Command::Report; return cl; }
-
-    for (const std::string& s : sets) {
-        const auto eq = s.find('=');
-        if (eq == std::string::npos || eq == 0) {
-            std::cerr << "sphsim: --set expects NAME=VALUE, not '" << s << "'\n";
+    if (report->parsed()) {
+        if (!splitSets(marinSets, "--marin-set", cl.report.marinSets)) {
             cl.command = Command::Exit;
             cl.exitCode = 2;
             return cl;
         }
-        r.sets.emplace_back(s.substr(0, eq), s.substr(eq + 1));
+        if (cl.report.noMarin && !cl.report.marinSets.empty()) {
+            std::cerr << "sphsim report: --marin-set sets the MARIN case, which --no-marin leaves out\n";
+            cl.command = Command::Exit;
+            cl.exitCode = 2;
+            return cl;
+        }
+        cl.command = Command::Report;
+        return cl;
+    }
+
+    if (!splitSets(sets, "--set", r.sets)) {
+        cl.command = Command::Exit;
+        cl.exitCode = 2;
+        return cl;
     }
     if (threads >= 0) r.sets.emplace_back("threads", std::to_string(threads));
     if (r.scene.empty()) {

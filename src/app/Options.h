@@ -40,6 +40,7 @@ struct ReportOptions {
     bool quick = false;
     bool marinOnly = false;  // only the MARIN dam break
     bool noMarin = false;    // everything but the MARIN dam break
+    script::Overrides marinSets;  // --marin-set NAME=VALUE: replace the report's own settings of the MARIN case
     std::string outDir = "out/report";
 };
 

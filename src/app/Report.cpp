@@ -1,5 +1,6 @@
 #include "Report.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -76,11 +77,12 @@ std::string targetLine(const char* what, double value, double target, const char
 
 }  // namespace
 
-// The MARIN case at the resolution its targets are stated for, on 2 threads; --quick: coarse,
-// and only the first impact.
+// The MARIN case at the resolution its targets are stated for, on 2 threads: 1/60 m, so that
+// 33 layers make the column's 0.55 m and 60 the tank's width (146,520 particles); --quick:
+// coarse, and only the first impact.
 script::Overrides marinSettings(bool quick) {
     if (quick) return {{"threads", "2"}, {"particle_spacing", "0.05"}, {"duration", "1"}};
-    return {{"threads", "2"}, {"particle_spacing", "0.02"}, {"duration", "6"}};
+    return {{"threads", "2"}, {"particle_spacing", "0.0166666666667"}, {"duration", "6"}};
 }
 
 // Only the MARIN case (report --marin-only).
@@ -312,7 +314,22 @@ int runReport(const ReportOptions& options) {
     ReportConfig cfg;
     cfg.outDir = options.outDir;
     cfg.scriptsDir = (fs::path(dataDir()) / "scripts" / "validation").string();
-    if (options.marinOnly) return runMarinReport(cfg.scriptsDir, marinSettings(options.quick), cfg.outDir);
+    script::Overrides marinSets = marinSettings(options.quick);
+    for (const auto& [name, value] : options.marinSets) {
+        auto it = std::find_if(marinSets.begin(), marinSets.end(), [&](const auto& s) { return s.first == name; });
+        if (it != marinSets.end()) it->second = value;
+        else marinSets.emplace_back(name, value);
+    }
+    if (!options.marinSets.empty()) {
+        // The MARIN case runs after the sweep: a bad --marin-set is refused before it starts.
+        try {
+            script::loadScene((fs::path(cfg.scriptsDir) / "marin_dam_break.lua").string(), marinSets);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "sphsim report: --marin-set: %s\n", e.what());
+            return 2;
+        }
+    }
+    if (options.marinOnly) return runMarinReport(cfg.scriptsDir, marinSets, cfg.outDir);
     cfg.sweep = options.quick ? quickSweep() : fullSweep();
     fmt::print("sphsim report: {} settings ({} sweep), dam break and hydrostatic tank each, solver on 1 thread\n",
                cfg.sweep.size(), options.quick ? "quick" : "full");
@@ -320,7 +337,7 @@ int runReport(const ReportOptions& options) {
     // other load more than on the settings; one thread keeps the rows comparable.
     for (auto& s : cfg.sweep) s.sets.insert(s.sets.begin(), {"threads", "1"});
     cfg.marin = !options.noMarin;
-    cfg.marinSets = marinSettings(options.quick);
+    cfg.marinSets = marinSets;
     return writeReport(cfg);
 }
 

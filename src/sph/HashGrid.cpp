@@ -2,9 +2,20 @@
 
 #include "Kernels.h"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace sph {
+
+void checkListEntries(std::size_t entries, std::size_t n) {
+    const std::size_t limit = std::min<std::size_t>(kMaxMeanNeighbors * std::max<std::size_t>(n, 1), 0xe0000000u);
+    if (entries <= limit) return;
+    const double mean = static_cast<double>(entries) / static_cast<double>(std::max<std::size_t>(n, 1));
+    throw NeighborOverflow(mean, "the particles have " + std::to_string(std::lround(mean)) +
+                                     " neighbours each on average (the neighbour lists hold at most " +
+                                     std::to_string(kMaxMeanNeighbors) + ")");
+}
 
 HashGrid::~HashGrid() {
     for (Cell* c : allCells_) delete c;
@@ -126,7 +137,12 @@ void HashGrid::build(const std::vector<glm::vec3>& position, float h) {
         visit(p, [&](std::uint32_t) { ++count; });
         start_[p + 1] = count;
     }
-    for (std::size_t p = 0; p < n; ++p) start_[p + 1] += start_[p];
+    std::size_t entries = 0;  // the prefix sums, counted wide so that the check sees any overflow
+    for (std::size_t p = 0; p < n; ++p) {
+        entries += start_[p + 1];
+        start_[p + 1] = static_cast<std::uint32_t>(entries);
+    }
+    checkListEntries(entries, n);
     // Padded past the end with the index of the padding particle (n: far away and massless in
     // the solver's pair arrays), so vector loads of a whole lane group stay in bounds.
     list_.assign(start_[n] + kListPadding, static_cast<std::uint32_t>(n));

@@ -7,7 +7,10 @@
 // empty cells are unlinked and returned to a pool, and a neighbour list per particle is built.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -15,6 +18,18 @@
 #include "Kernels.h"
 
 namespace sph {
+
+// The per-step neighbour lists' bound: at most kMaxMeanNeighbors entries a particle on average
+// (the scenes' lattices have 26, the paper's soft fluid at its most compressed 65), and at most
+// 7/8 of 2^32 in all (their index type, with the sorted grid's room between blocks). A flow that collapses further would only grow the lists
+// until memory runs out: the build stops the run with this error first.
+struct NeighborOverflow : std::runtime_error {
+    NeighborOverflow(double mean, const std::string& what) : std::runtime_error(what), meanNeighbors(mean) {}
+    double meanNeighbors;  // the lists' entries a particle that the build would have needed
+};
+inline constexpr std::size_t kMaxMeanNeighbors = 1024;
+// Throws NeighborOverflow when entries list entries for n particles exceed the bound.
+void checkListEntries(std::size_t entries, std::size_t n);
 
 class HashGrid {
 public:

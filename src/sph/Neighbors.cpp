@@ -33,10 +33,13 @@ void NeighborSearch::reserveBlocks(std::size_t n, std::size_t blocks) {
     // that it is seldom moved (new memory costs its page faults: 30 ms for 14 MB here).
     blockBegin_.resize(blocks + 1);
     blockBegin_[0] = 0;
+    std::size_t needs = 0;
     for (std::size_t t = 0; t < blocks; ++t) {
         const std::size_t need = blockNeed_[t] ? blockNeed_[t] : 32 * (n * (t + 1) / blocks - n * t / blocks);
         blockBegin_[t + 1] = blockBegin_[t] + need + need / 16 + 1024 + HashGrid::kListPadding;
+        needs += need;
     }
+    checkListEntries(needs, n);
     const std::size_t size = blockBegin_[blocks] + HashGrid::kListPadding;
     if (size > list_.capacity()) list_.reserve(size + size / 16);
     list_.resize(size);

@@ -114,8 +114,19 @@ StepStats Solver::step(double maxDt) {
     s.solver = model_.params.solver;
     // 1. obstacles are already at time t: placed at the end of the previous step (or at setup)
     const auto tGrid = Clock::now();
-    findNeighbors(model_, data_, neighbors_, pressure_->wantsNeighborLists(model_), pressure_->densityInListPass(model_),
-                  permuteScratch_);  // 2.
+    try {
+        findNeighbors(model_, data_, neighbors_, pressure_->wantsNeighborLists(model_), pressure_->densityInListPass(model_),
+                      permuteScratch_);  // 2.
+    } catch (const NeighborOverflow& e) {
+        // The fluid has collapsed: the step does not run (the state is the last step's, its
+        // particles in the grid's order), and divergence() names the cause.
+        s.neighborOverflow = true;
+        s.neighborsPerParticle = e.meanNeighbors;
+        s.time = data_.time;
+        s.neighborMs = msSince(tGrid);
+        last_ = s;
+        return s;
+    }
     s.neighborMs = msSince(tGrid);
     const float contactRange = static_cast<float>(std::max(
         static_cast<double>(model_.kernels.h),
@@ -160,6 +171,14 @@ std::optional<std::string> Solver::divergence(const StepStats& s) const {
     char buf[320];
     if (s.nanCount > 0) {
         std::snprintf(buf, sizeof buf, "%zu fluid particles have a NaN or infinite position or velocity", s.nanCount);
+        return std::string(buf);
+    }
+    if (s.neighborOverflow) {
+        std::snprintf(buf, sizeof buf,
+                      "the particles gathered %.0f neighbours each on average (the neighbour search holds at most "
+                      "%zu): the fluid has collapsed (pressure stiffness too low, or the time step too large for it), or "
+                      "the smoothing radius spans too many particle spacings",
+                      s.neighborsPerParticle, kMaxMeanNeighbors);
         return std::string(buf);
     }
     if (s.escaped > 0) {

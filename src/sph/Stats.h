@@ -23,6 +23,9 @@ struct StepStats {
     int pressureIterations = 0, divergenceIterations = 0;
     double solverResidual = 0.0;
     bool dtCollapsed = false;  // the criteria asked for less than min_time_step
+    // The neighbour search stopped the step before it began: the particles had gathered beyond
+    // what its lists hold (kMaxMeanNeighbors; neighborsPerParticle then holds what they needed).
+    bool neighborOverflow = false;
     double neighborMs = 0.0, simulateMs = 0.0;
 };
 

@@ -177,6 +177,29 @@ TEST_CASE("minor promises: messages for bad counts, ignored options said, the fa
     CHECK(std::stod(rows.back()[total]) > 0.0);
 }
 
+TEST_CASE("the report's --marin-set is checked before anything runs and sets the MARIN case") {
+    TempDir dir("hostile-marin-set");
+    Ran r = runSphsim(dir, {"report", "--marin-set", "particle_spacing"});
+    CHECK(r.code == 2);
+    CHECK(has(r.err, "--marin-set expects NAME=VALUE, not 'particle_spacing'"));
+    r = runSphsim(dir, {"report", "--no-marin", "--marin-set", "particle_spacing=0.05"});
+    CHECK(r.code == 2);
+    CHECK(has(r.err, "--no-marin"));
+    // The full report runs the MARIN case last: a bad value is refused before the sweep.
+    r = runSphsim(dir, {"report", "--out", (dir / "r").string(), "--marin-set", "particle_spacing=0.5"});
+    CHECK(r.code == 2);
+    CHECK(has(r.err, "particle_spacing"));
+    CHECK(has(r.err, "marin_dam_break.lua"));
+    CHECK(r.seconds < 10.0);
+    CHECK_FALSE(fs::exists(dir / "r" / "table.md"));
+    r = runSphsim(dir, {"report", "--marin-only", "--quick", "--out", (dir / "m").string(), "--marin-set", "duration=0.1"},
+                  60000);
+    CHECK(r.code == 0);
+    const std::string md = apptest::readFile(dir / "m" / "marin.md");
+    CHECK(has(md, "particle_spacing=0.05 duration=0.1"));  // the report's quick setting, then this one in its place
+    CHECK(has(md, "0.10 simulated s"));
+}
+
 TEST_CASE("absurd scenes are refused at once with exit 2 naming the line") {
     TempDir dir("hostile-plan");
     struct Case {

@@ -135,16 +135,16 @@ TEST_CASE("the buoyancy check weighs the fluid's force on the sphere against rho
 }
 
 TEST_CASE("the coarse MARIN case runs its gauges and P1 against the experiment") {
-    // The report's --quick case (0.05 m, 1 s, 5,280 particles): the column stands 0.55 m at H4
+    // The report's --quick case (0.05 m, 1 s, 5,500 particles): the column stands 0.55 m at H4
     // and falls, the surge reaches H3 and H2, and P1's first impact is found. At this spacing
-    // the arrival is 0.047-0.072 s late and the filtered peak 8-13 % low (0.02 m: +0.024 s,
-    // +20 %): the filtered signal hovers just under half the experiment's peak for 20-30 ms
+    // the arrival is 0.047-0.072 s late and the filtered peak 8-15 % low (1/60 m: +0.018 s,
+    // +12.5 %): the filtered signal hovers just under half the experiment's peak for 20-30 ms
     // (4.1-4.6 kPa against 5.1), so the last bits of the sums move the crossing within that.
     const MarinSeries ref = loadMarinReference(marinReferencePath());
     const MarinResult r = runMarin((apptest::sourceDir() / "scripts/validation/marin_dam_break.lua").string(),
                                    {{"threads", "1"}, {"particle_spacing", "0.05"}, {"duration", "1.0"}}, ref);
     REQUIRE(r.cost.failure.empty());
-    CHECK(r.cost.particles == 5280);
+    CHECK(r.cost.particles == 5500);  // 25 x 11 x 20: the layers nearest the column's size
     REQUIRE(r.sim.values.count("H4"));
     const auto& h4 = r.sim.values.at("H4");
     CHECK(h4.front() == doctest::Approx(0.55).epsilon(0.05));  // the column's depth, wet from the floor

@@ -189,6 +189,35 @@ TEST_CASE("a NaN or negative parameter given between steps is rejected and the r
     CHECK(s.step().nanCount == 0);
 }
 
+// A fluid that has collapsed onto one spot would give each particle all the others as
+// neighbours: the per-step lists would need memory quadratic in the particle count. The search
+// counts before it allocates and stops the run with a message instead.
+TEST_CASE("a fluid collapsed onto one spot stops with the neighbour search's message, not by exhausting memory") {
+    for (const char* grid : {"sorted", "hash"})
+        for (const char* solver : {"wcsph", "dfsph"}) {
+            CAPTURE(grid);
+            CAPTURE(solver);
+            SceneDesc sc = waterBox({0, 0, 0}, {0.2f, 0.2f, 0.2f}, 0.01, {0.4f, 0.4f, 0.4f});  // 8,000 particles
+            sc.params.grid = std::string(grid) == "hash" ? 0 : 1;
+            sc.params.solver = std::string(solver) == "dfsph" ? 1 : 0;
+            Solver s(sc);
+            const FrameStats before = s.advanceTo(0.002);
+            REQUIRE_FALSE(s.divergence(before.last));
+            auto& p = s.mutableParticles();
+            const glm::vec3 centre(0.1f, 0.1f, 0.1f);
+            for (std::size_t i = 0; i < p.size(); ++i) p.position[i] = centre + 0.05f * (p.position[i] - centre);
+            const double t = s.time();
+            const FrameStats f = s.advanceTo(t + 0.002);
+            auto why = s.divergence(f.last);
+            REQUIRE(why);
+            CHECK(why->find("neighbours each on average") != std::string::npos);
+            CHECK(why->find("collapsed") != std::string::npos);
+            CHECK(f.last.neighborsPerParticle > static_cast<double>(kMaxMeanNeighbors));
+            CHECK(s.time() == t);  // the step did not run
+            CHECK(f.steps == 1);
+        }
+}
+
 // The grids clamp the cell of a non-finite coordinate (sph::cellIndex), so a particle that has
 // gone to infinity or NaN does not crash the neighbour search and the watchdog reports it.
 TEST_CASE("an infinite or NaN position injected into the state is reported by the watchdog") {
