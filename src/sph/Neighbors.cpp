@@ -1,6 +1,10 @@
 #include "Neighbors.h"
 
+#include <sys/mman.h>
+
 #include <algorithm>
+#include <cstdlib>
+#include <new>
 
 namespace sph {
 
@@ -26,6 +30,30 @@ void NeighborSearch::finishBuild(const float* xs, const float* ys, const float* 
     buildLists(xs, ys, zs, n, [](std::size_t) { return NoSums{}; });
 }
 
+void NeighborSearch::ListStorage::Free::operator()(std::uint32_t* p) const { std::free(p); }
+
+void NeighborSearch::ListStorage::resize(std::size_t n) {
+    if (n > capacity_) {
+        data_.reset();
+        capacity_ = n + n / 16;
+        // Large lists in 2 MB pages where the system allows them (transparent huge pages on
+        // request): new memory's page faults are what a growing list costs. The whole paper dam
+        // break at 98,958 particles, whose fluid gathers from 26 to 65 neighbours a particle,
+        // takes 0.97 x the time a step without the vector's copy and fill, and 0.91 x with
+        // large pages too (README, Benchmark).
+        constexpr std::size_t kLargePage = std::size_t(2) << 20, kLarge = 4 * kLargePage;
+        const std::size_t want = capacity_ * sizeof(std::uint32_t);
+        const std::size_t page = want >= kLarge ? kLargePage : 4096;
+        const std::size_t bytes = (want + page - 1) / page * page;
+        void* p = std::aligned_alloc(page, bytes);
+        if (!p) throw std::bad_alloc();
+        if (page == kLargePage) madvise(p, bytes, MADV_HUGEPAGE);  // advice: ignored where unsupported
+        capacity_ = bytes / sizeof(std::uint32_t);
+        data_.reset(static_cast<std::uint32_t*>(p));
+    }
+    size_ = n;
+}
+
 void NeighborSearch::reserveBlocks(std::size_t n, std::size_t blocks) {
     // Room for the last step's count and a sixteenth more, so that a flow that gathers rarely
     // needs the second pass; at the first build, for 32 neighbours a particle (26 on the
@@ -41,17 +69,16 @@ void NeighborSearch::reserveBlocks(std::size_t n, std::size_t blocks) {
     }
     checkListEntries(needs, n);
     const std::size_t size = blockBegin_[blocks] + HashGrid::kListPadding;
-    if (size > list_.capacity()) list_.reserve(size + size / 16);
     list_.resize(size);
 }
 
 void NeighborSearch::padBlocks(std::size_t n) {
     const std::size_t blocks = blockUsed_.size();
     for (std::size_t t = 0; t < blocks; ++t) {
-        const auto b = list_.begin() + static_cast<std::ptrdiff_t>(blockBegin_[t] + blockUsed_[t]);
+        std::uint32_t* const b = list_.data() + blockBegin_[t] + blockUsed_[t];
         std::fill(b, b + HashGrid::kListPadding, static_cast<std::uint32_t>(n));
     }
-    std::fill(list_.begin() + static_cast<std::ptrdiff_t>(blockBegin_[blocks]), list_.end(), static_cast<std::uint32_t>(n));
+    std::fill(list_.data() + blockBegin_[blocks], list_.data() + list_.size(), static_cast<std::uint32_t>(n));
 }
 
 std::size_t NeighborSearch::memoryBytes() const {

@@ -144,11 +144,30 @@ private:
     void reserveBlocks(std::size_t n, std::size_t blocks);
     void padBlocks(std::size_t n);
 
+    // Storage that each build rewrites: it grows without keeping its contents and is never
+    // zero-filled, so new memory is first touched by the build's threads (a vector copied
+    // the old lists and filled the rest, 5 % of the paper preset's steps while its fluid
+    // gathered). Only what a build writes is read.
+    class ListStorage {
+    public:
+        void resize(std::size_t n);
+        std::uint32_t* data() { return data_.get(); }
+        const std::uint32_t* data() const { return data_.get(); }
+        std::size_t size() const { return size_; }
+        std::size_t capacity() const { return capacity_; }
+
+    private:
+        struct Free { void operator()(std::uint32_t* p) const; };
+        std::unique_ptr<std::uint32_t[], Free> data_;
+        std::size_t size_ = 0, capacity_ = 0;
+    };
+
     bool listsBuilt_ = false;
     // The sorted grid's lists: particle i's at list_[start_[i]], count_[i] entries. Each
     // thread's particles fill one block of list_ (blockBegin_[t], sized from the last step's
     // count), each block's lists followed by kListPadding entries of the padding index.
-    std::vector<std::uint32_t> start_, count_, list_;
+    std::vector<std::uint32_t> start_, count_;
+    ListStorage list_;
     std::vector<std::size_t> blockBegin_, blockNeed_, blockUsed_;
 };
 
