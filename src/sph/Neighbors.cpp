@@ -41,14 +41,13 @@ void NeighborSearch::ListStorage::resize(std::size_t n) {
         // break at 98,958 particles, whose fluid gathers from 26 to 65 neighbours a particle,
         // takes 0.97 x the time a step without the vector's copy and fill, and 0.91 x with
         // large pages too (README, Benchmark).
+        // The start is aligned to a large page; the size is not rounded up to one (the tail
+        // stays in small pages), so the storage holds no more than it did.
         constexpr std::size_t kLargePage = std::size_t(2) << 20, kLarge = 4 * kLargePage;
-        const std::size_t want = capacity_ * sizeof(std::uint32_t);
-        const std::size_t page = want >= kLarge ? kLargePage : 4096;
-        const std::size_t bytes = (want + page - 1) / page * page;
-        void* p = std::aligned_alloc(page, bytes);
-        if (!p) throw std::bad_alloc();
-        if (page == kLargePage) madvise(p, bytes, MADV_HUGEPAGE);  // advice: ignored where unsupported
-        capacity_ = bytes / sizeof(std::uint32_t);
+        const std::size_t bytes = capacity_ * sizeof(std::uint32_t);
+        void* p = nullptr;
+        if (posix_memalign(&p, bytes >= kLarge ? kLargePage : 64, bytes) != 0) throw std::bad_alloc();
+        if (bytes >= kLarge) madvise(p, bytes, MADV_HUGEPAGE);  // advice: ignored where unsupported
         data_.reset(static_cast<std::uint32_t*>(p));
     }
     size_ = n;
