@@ -34,21 +34,24 @@ void NeighborSearch::ListStorage::Free::operator()(std::uint32_t* p) const { std
 
 void NeighborSearch::ListStorage::resize(std::size_t n) {
     if (n > capacity_) {
-        data_.reset();
-        capacity_ = n + n / 16;
         // Large lists in 2 MB pages where the system allows them (transparent huge pages on
         // request): new memory's page faults are what a growing list costs. The whole paper dam
         // break at 98,958 particles, whose fluid gathers from 26 to 65 neighbours a particle,
         // takes 0.97 x the time a step without the vector's copy and fill, and 0.91 x with
-        // large pages too (README, Benchmark).
-        // The start is aligned to a large page; the size is not rounded up to one (the tail
-        // stays in small pages), so the storage holds no more than it did.
+        // large pages too (README, Benchmark). The start is aligned to a large page; the size
+        // is not rounded up to one (the tail stays in small pages), so the storage holds no
+        // more than it did. The old storage goes first, so that both are never held at once;
+        // if the new one cannot be had, the storage is left empty.
+        const std::size_t capacity = n + n / 16;
+        data_.reset();
+        capacity_ = size_ = 0;
         constexpr std::size_t kLargePage = std::size_t(2) << 20, kLarge = 4 * kLargePage;
-        const std::size_t bytes = capacity_ * sizeof(std::uint32_t);
+        const std::size_t bytes = capacity * sizeof(std::uint32_t);
         void* p = nullptr;
         if (posix_memalign(&p, bytes >= kLarge ? kLargePage : 64, bytes) != 0) throw std::bad_alloc();
         if (bytes >= kLarge) madvise(p, bytes, MADV_HUGEPAGE);  // advice: ignored where unsupported
         data_.reset(static_cast<std::uint32_t*>(p));
+        capacity_ = capacity;
     }
     size_ = n;
 }
