@@ -107,7 +107,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
     std::vector<std::string> marinSets;
     report->add_option("--marin-set", marinSets,
                        "Override a parameter of the MARIN case: NAME=VALUE (repeatable), e.g. particle_spacing=0.0175")
-        ->allow_extra_args(false);
+        ->allow_extra_args(false)
+        ->excludes("--no-marin");
 
     try {
         app.parse(argc, argv);
@@ -120,12 +121,6 @@ CommandLine parseCommandLine(int argc, char** argv) {
     if (bench->parsed()) { cl.command = Command::Bench; return cl; }
     if (report->parsed()) {
         if (!splitSets(marinSets, "--marin-set", cl.report.marinSets)) {
-            cl.command = Command::Exit;
-            cl.exitCode = 2;
-            return cl;
-        }
-        if (cl.report.noMarin && !cl.report.marinSets.empty()) {
-            std::cerr << "sphsim report: --marin-set sets the MARIN case, which --no-marin leaves out\n";
             cl.command = Command::Exit;
             cl.exitCode = 2;
             return cl;

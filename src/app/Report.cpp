@@ -1,6 +1,5 @@
 #include "Report.h"
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -315,11 +314,8 @@ int runReport(const ReportOptions& options) {
     cfg.outDir = options.outDir;
     cfg.scriptsDir = (fs::path(dataDir()) / "scripts" / "validation").string();
     script::Overrides marinSets = marinSettings(options.quick);
-    for (const auto& [name, value] : options.marinSets) {
-        auto it = std::find_if(marinSets.begin(), marinSets.end(), [&](const auto& s) { return s.first == name; });
-        if (it != marinSets.end()) it->second = value;
-        else marinSets.emplace_back(name, value);
-    }
+    marinSets.insert(marinSets.end(), options.marinSets.begin(), options.marinSets.end());
+    marinSets = script::lastValuePerName(marinSets);
     if (!options.marinSets.empty()) {
         // The MARIN case runs after the sweep: a bad --marin-set is refused before it starts.
         try {

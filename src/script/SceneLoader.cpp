@@ -224,16 +224,6 @@ void registerFunctions(lua_State* L, LoaderContext* ctx) {
     }
 }
 
-Overrides lastValuePerName(const Overrides& given) {
-    Overrides out;
-    for (const auto& [name, value] : given) {
-        auto it = std::find_if(out.begin(), out.end(), [&](const auto& o) { return o.first == name; });
-        if (it != out.end()) it->second = value;
-        else out.emplace_back(name, value);
-    }
-    return out;
-}
-
 LuaValue readSceneTable(LuaState& state, const LoaderContext& ctx) {
     lua_State* L = state.L();
     const int top = lua_gettop(L);
@@ -331,6 +321,16 @@ void finish(LoadedScene& out, LoaderContext& ctx, const std::string& file) {
 }
 
 }  // namespace
+
+Overrides lastValuePerName(const Overrides& given) {
+    Overrides out;
+    for (const auto& [name, value] : given) {
+        auto it = std::find_if(out.begin(), out.end(), [&](const auto& o) { return o.first == name; });
+        if (it != out.end()) it->second = value;
+        else out.emplace_back(name, value);
+    }
+    return out;
+}
 
 LoadedScene loadScene(const std::string& path, const Overrides& overrides, const LoadOptions& options) {
     return load([&](LuaState& s) { s.runFile(path); }, path, overrides, options);

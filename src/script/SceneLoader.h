@@ -76,6 +76,8 @@ namespace sph::script {
 
 // NAME=VALUE pairs from the command line, in order; a later pair for the same name wins.
 using Overrides = std::vector<std::pair<std::string, std::string>>;
+// The overrides with one pair per name, the last given value, in the order names first appear.
+Overrides lastValuePerName(const Overrides& given);
 
 struct LoadOptions {
     LuaLimits limits;

@@ -21,8 +21,9 @@ namespace sph {
 
 // The per-step neighbour lists' bound: at most kMaxMeanNeighbors entries a particle on average
 // (the scenes' lattices have 26, the paper's soft fluid at its most compressed 65), and at most
-// 7/8 of 2^32 in all (their index type, with the sorted grid's room between blocks). A flow that collapses further would only grow the lists
-// until memory runs out: the build stops the run with this error first.
+// 7/8 of 2^32 in all (their index type, with the sorted grid's room between blocks). A flow
+// that collapses further would only grow the lists until memory runs out: the build stops the
+// run with this error first (Solver::divergence then names the cause).
 struct NeighborOverflow : std::runtime_error {
     NeighborOverflow(double mean, const std::string& what) : std::runtime_error(what), meanNeighbors(mean) {}
     double meanNeighbors;  // the lists' entries a particle that the build would have needed

@@ -59,8 +59,8 @@ void NeighborSearch::ListStorage::resize(std::size_t n) {
 void NeighborSearch::reserveBlocks(std::size_t n, std::size_t blocks) {
     // Room for the last step's count and a sixteenth more, so that a flow that gathers rarely
     // needs the second pass; at the first build, for 32 neighbours a particle (26 on the
-    // scenes' lattices, h = 2 spacings). Storage grows by a sixteenth more than it needs, so
-    // that it is seldom moved (new memory costs its page faults: 30 ms for 14 MB here).
+    // scenes' lattices, h = 2 spacings). The storage grows by a sixteenth more than it needs
+    // (ListStorage::resize), so that it seldom grows.
     blockBegin_.resize(blocks + 1);
     blockBegin_[0] = 0;
     std::size_t needs = 0;
