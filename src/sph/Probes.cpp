@@ -65,8 +65,13 @@ double floorOf(const std::vector<Plane>& planes) {
 // The free surface on the vertical line (x, z). The fluid fraction is summed over the
 // candidates and their mirror images in the floor and in the walls within h of the line, so
 // that the walls do not cut the kernel (a line in a corner sees a quarter of it otherwise).
+// Each particle counts with its rest volume m / rho0, not m / rho: a drop alone in the air has
+// the density of its own kernel, a fifth of rho0 at h = 2 spacings, so m / rho would give it
+// five times its volume and a fraction of 1 at its centre, and every drop of spray crossing
+// the line would read as about 1.8 spacings of water. With the rest volume it reads 0.2.
 double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidates, const Kernels& k,
-                const std::vector<Plane>& planes, double x, double z, double floorY, double spacing, bool wetted) {
+                const std::vector<Plane>& planes, double x, double z, double floorY, double spacing, double rho0,
+                bool wetted) {
     const bool hasFloor = !std::isnan(floorY);
     if (candidates.empty()) return hasFloor ? floorY : 0.0;
     std::vector<const Plane*> mirrors;
@@ -82,7 +87,7 @@ double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidat
         const glm::dvec3 xj(p.position[j]);
         top = std::max(top, xj.y);
         low = std::min(low, xj.y);
-        const double v = volumeOf(p, j);
+        const double v = double(p.mass[j]) / rho0;
         for (std::size_t mask = 0; mask < (std::size_t(1) << mirrors.size()); ++mask) {
             glm::dvec3 y = xj;
             for (std::size_t m = 0; m < mirrors.size(); ++m)
@@ -320,7 +325,8 @@ void ProbeSampler::sample(const Solver& s, std::vector<double>& values) {
                                         s.params().restDensity, gravity));
             break;
         case ProbeKind::Height:
-            values.push_back(heightAt(p, sc.found[k], s.kernels(), s.planes(), x.x, x.z, floorY, s.particleSpacing(), d.wetted));
+            values.push_back(heightAt(p, sc.found[k], s.kernels(), s.planes(), x.x, x.z, floorY, s.particleSpacing(),
+                                      s.params().restDensity, d.wetted));
             break;
         case ProbeKind::Force: {
             const bool present = d.obstacle < static_cast<int>(s.obstacleForces().size());

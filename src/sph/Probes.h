@@ -13,8 +13,9 @@
 //             splash whose centroid is above the point reads no suction). With no fluid within
 //             h the probe reads 0.
 //   height    the free-surface elevation on a vertical line at (x, z), m: the highest point of
-//             the line where the fluid fraction sum_j V_j W_poly6 is at least 0.5. The fluid
-//             is mirrored in the floor (the highest upward-facing plane) and in vertical walls
+//             the line where the fluid fraction sum_j (m_j / rho0) W_poly6 is at least 0.5
+//             (the rest volume, so that a lone drop of spray, whose density is its own
+//             kernel's, does not read as water). The fluid is mirrored in the floor (the highest upward-facing plane) and in vertical walls
 //             within h of the line, so a thin layer reads its thickness and a line at a wall
 //             or in a corner reads the surface there; a dry line reads the floor's elevation
 //             (0 without a floor). Obstacles are not mirrored.

@@ -157,6 +157,37 @@ TEST_CASE("a wetted height probe reads standing water's depth, and a sheet above
     CHECK(v[1] == 0.0);
 }
 
+TEST_CASE("drops of spray crossing a height probe's line do not read as water") {
+    // Water 0.1 m deep and, above it on the line, drops far apart from each other, each with
+    // the density the solver gives a particle alone (its own kernel's: a fifth of rho0).
+    const double s = 0.02;
+    SceneDesc sc = tank(s, {0.4f, 0.8f, 0.2f}, 0.1f);
+    Solver solver(sc);
+    hydrostatic(solver, 0.1);
+    ParticleSet& p = solver.mutableParticles();
+    std::size_t drops = 0;
+    for (std::size_t i = 0; i < p.size() && drops < 5; ++i) {
+        // Taken from the top layer at the far wall, away from the line.
+        if (!p.isFluid(i) || p.position[i].y < 0.08f || p.position[i].x > 0.05f) continue;
+        // Above the water, 0.1 m apart (more than 2 h), each a few mm off the line.
+        p.position[i] = {0.2f + 0.002f * float(drops), 0.25f + 0.1f * float(drops), 0.1f - 0.003f};
+        p.density[i] = p.mass[i] * solver.kernels().poly6(0.0f);
+        CHECK(p.density[i] < 0.25 * solver.params().restDensity);
+        ++drops;
+    }
+    REQUIRE(drops == 5);
+    ProbeDesc wet = heightProbe("wet", 0.2f, 0.1f);
+    wet.wetted = true;
+    ProbeSampler probes({heightProbe("top", 0.2f, 0.1f), wet});
+    std::vector<double> v;
+    probes.sample(solver, v);
+    REQUIRE(v.size() == 2);
+    // Five drops counted at m / rho would add 1.8 spacings of wet line each, and lift the
+    // surface reading to the highest drop (0.65 m).
+    CHECK(std::abs(v[0] - 0.1) <= 0.5 * s);
+    CHECK(std::abs(v[1] - 0.1) <= 0.5 * s);
+}
+
 TEST_CASE("a recorder samples every step by default, or at its rate, and writes one row per sample") {
     const double s = 0.04;
     Solver solver(tank(s, {0.4f, 0.5f, 0.2f}, 0.2f));
