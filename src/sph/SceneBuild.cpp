@@ -68,7 +68,27 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
     const Kernels& kernels = model.kernels;
 
     const float rho0 = model.rho0();
-    particles.reserve(static_cast<std::size_t>(total));
+    // The obstacles' lattices, before any particle is made, so that the arrays are reserved
+    // once for all of them (growing past a fluid-only reservation doubled their capacity: 70
+    // bytes a particle unused on the paper's dam break).
+    struct BoxLattice { std::size_t o; glm::ivec3 n; glm::dvec3 step; double s; };
+    std::vector<BoxLattice> boxes;
+    long long all = total;
+    for (std::size_t o = 0; o < obstacles.size(); ++o) {
+        const ObstacleDesc& d = obstacles[o];
+        if (d.shape) continue;  // a shaped solid: a boundary, no particles (shapes/ShapeBodies.h)
+        BoxLattice B{o, {}, {}, d.spacing > 0 ? d.spacing : spacing};
+        for (int a = 0; a < 3; ++a) {
+            if (!(d.halfExtents[a] > 0)) throw SceneError("obstacle '" + d.name + "': its box has no size");
+            B.n[a] = std::max(1, static_cast<int>(std::lround(2.0 * d.halfExtents[a] / B.s)));
+            B.step[a] = 2.0 * d.halfExtents[a] / B.n[a];
+        }
+        if (static_cast<double>(B.n.x) * B.n.y * B.n.z + static_cast<double>(all) > kMaxParticles)
+            throw SceneError("obstacle '" + d.name + "' needs too many particles");
+        all += static_cast<long long>(B.n.x) * B.n.y * B.n.z;
+        boxes.push_back(B);
+    }
+    particles.reserve(static_cast<std::size_t>(all));
     std::uint32_t nextId = 0;
     auto add = [&](const glm::vec3& x, const glm::vec3& v, float m, ParticleKind kind, int obstacle,
                    const glm::vec3& offset) {
@@ -112,21 +132,13 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
     if (data.fluidCount == 0) throw SceneError("the scene's shaped obstacles cover all of its fluid blocks");
 
     // Obstacles: solid boxes of particles on their own lattice (section 4.4).
-    for (std::size_t o = 0; o < obstacles.size(); ++o) {
-        const ObstacleDesc& d = obstacles[o];
-        if (d.shape) continue;  // a shaped solid: a boundary, no particles (shapes/ShapeBodies.h)
-        const double s = d.spacing > 0 ? d.spacing : spacing;
-        glm::ivec3 n;
-        glm::dvec3 step;
-        for (int a = 0; a < 3; ++a) {
-            n[a] = std::max(1, static_cast<int>(std::lround(2.0 * d.halfExtents[a] / s)));
-            step[a] = 2.0 * d.halfExtents[a] / n[a];
-            if (!(d.halfExtents[a] > 0)) throw SceneError("obstacle '" + d.name + "': its box has no size");
-        }
-        if (static_cast<double>(n.x) * n.y * n.z + static_cast<double>(particles.size()) > kMaxParticles)
-            throw SceneError("obstacle '" + d.name + "' needs too many particles");
+    for (const BoxLattice& B : boxes) {
+        const ObstacleDesc& d = obstacles[B.o];
+        const std::size_t o = B.o;
+        const glm::ivec3 n = B.n;
+        const glm::dvec3 step = B.step;
         glm::dvec3 latticeStep = step;
-        for (int a = 0; a < 3; ++a) if (n[a] == 1) latticeStep[a] = s;  // a one-layer panel
+        for (int a = 0; a < 3; ++a) if (n[a] == 1) latticeStep[a] = B.s;  // a one-layer panel
         const float m = static_cast<float>(rho0 / latticeKernelSum(kernels, latticeStep));
         for (int k = 0; k < n.z; ++k)
             for (int j = 0; j < n.y; ++j)

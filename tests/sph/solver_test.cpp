@@ -193,6 +193,15 @@ TEST_CASE("an obstacle moving into the fluid pushes it") {
     CHECK(inside == 0);
 }
 
+TEST_CASE("a scene's particle arrays hold their fluid and obstacle particles without spare capacity") {
+    // Reserving for the fluid alone, then adding the obstacles, doubled every array's capacity.
+    Solver s(paddleScene(true));
+    REQUIRE(s.obstacleCount() > 0);
+    const ParticleSet& p = s.particles();
+    REQUIRE(p.size() > s.fluidCount());
+    p.forEachArray([&](const auto& a) { CHECK(a.capacity() == p.size()); });
+}
+
 TEST_CASE("obstacle forces summed only at frame ends match those summed every step") {
     const SceneDesc sc = paddleScene(false);
     Solver every(sc), ends(sc);
