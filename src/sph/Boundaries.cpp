@@ -23,7 +23,7 @@ void placeObstacles(const Model& m, SimData& data, double t) {
     for (std::size_t i = 0; i < n; ++i) {
         const int o = data.particles.obstacle[i];
         if (o < 0) continue;
-        x[i] = poses[o].position + data.particles.localOffset[i];
+        x[i] = poses[o].position + data.particles.offsetOf(i);
         v[i] = poses[o].velocity;
     }
 }

@@ -15,6 +15,7 @@ void ParticleSet::reserve(std::size_t n) {
 void ParticleSet::permute(const std::vector<std::uint32_t>& order, std::vector<std::byte>& scratch) {
     const std::size_t n = order.size();
     forEachArray([&](auto& a) {
+        if (a.empty()) return;  // an array the pressure solver does not keep
         using T = typename std::decay_t<decltype(a)>::value_type;
         static_assert(std::is_trivially_copyable_v<T>);
         scratch.resize(n * sizeof(T));
@@ -31,12 +32,6 @@ void ParticleSet::permute(const std::vector<std::uint32_t>& order, std::vector<s
             for (std::size_t k = 0; k < n; ++k) back[k] = out[k];
         }
     });
-}
-
-std::size_t ParticleSet::bytesPerParticle() const {
-    std::size_t bytes = 0;
-    forEachArray([&bytes](const auto& a) { bytes += sizeof(typename std::decay_t<decltype(a)>::value_type); });
-    return bytes;
 }
 
 }  // namespace sph

@@ -24,23 +24,31 @@ struct ParticleSet {
     std::vector<float> pressure;          // Pa
     std::vector<std::uint8_t> kind;       // ParticleKind
     std::vector<std::int32_t> obstacle;   // obstacle index, -1 for fluid
-    std::vector<glm::vec3> localOffset;   // obstacle particles: offset from the obstacle pose
     std::vector<std::uint32_t> id;        // stable identity, survives sorting
     // Pressure-solver state carried from step to step (DFSPH's warm starts, dfsph/Dfsph.h):
-    // p / rho^2 of the constant-density solve and of the divergence-free solve.
+    // p / rho^2 of the constant-density solve and of the divergence-free solve. Empty under a
+    // solver that keeps none (Solver::selectPressureSolver sizes them); the sort skips them then.
     std::vector<float> kappa;             // m^5 / (kg s^2)
     std::vector<float> kappaV;
+
+    // Not per particle: the obstacle particles' offsets from their obstacle's pose, by id
+    // (obstacleOffset[id - firstObstacleId]; the scene gives the obstacles the ids after the
+    // fluid's). A few of many particles, so not an array every particle carries and every sort
+    // moves.
+    std::vector<glm::vec3> obstacleOffset;
+    std::uint32_t firstObstacleId = 0;
+    const glm::vec3& offsetOf(std::size_t i) const { return obstacleOffset[id[i] - firstObstacleId]; }
 
     template <class F>
     void forEachArray(F&& f) {
         f(position); f(velocity); f(acceleration); f(mass); f(density); f(pressure);
-        f(kind); f(obstacle); f(localOffset); f(id);
+        f(kind); f(obstacle); f(id);
         f(kappa); f(kappaV);
     }
     template <class F>
     void forEachArray(F&& f) const {
         f(position); f(velocity); f(acceleration); f(mass); f(density); f(pressure);
-        f(kind); f(obstacle); f(localOffset); f(id);
+        f(kind); f(obstacle); f(id);
         f(kappa); f(kappaV);
     }
 
@@ -55,7 +63,6 @@ struct ParticleSet {
         std::vector<std::byte> scratch;
         permute(order, scratch);
     }
-    std::size_t bytesPerParticle() const;
 
     bool isFluid(std::size_t i) const { return kind[i] == static_cast<std::uint8_t>(ParticleKind::Fluid); }
 };

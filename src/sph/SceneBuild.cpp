@@ -90,6 +90,7 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
     }
     particles.reserve(static_cast<std::size_t>(all));
     std::uint32_t nextId = 0;
+    // The pressure solver's per-particle state (kappa, kappaV) is sized by the solver.
     auto add = [&](const glm::vec3& x, const glm::vec3& v, float m, ParticleKind kind, int obstacle,
                    const glm::vec3& offset) {
         particles.position.push_back(x);
@@ -100,10 +101,8 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
         particles.pressure.push_back(0.0f);
         particles.kind.push_back(static_cast<std::uint8_t>(kind));
         particles.obstacle.push_back(obstacle);
-        particles.localOffset.push_back(offset);
+        if (kind == ParticleKind::Obstacle) particles.obstacleOffset.push_back(offset);
         particles.id.push_back(nextId++);
-        particles.kappa.push_back(0.0f);
-        particles.kappaV.push_back(0.0f);
     };
     // Fluid blocks leave out the space of the shaped obstacles (where they stand at t = 0), up to
     // the half spacing a lattice keeps from a wall.
@@ -132,6 +131,8 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
     if (data.fluidCount == 0) throw SceneError("the scene's shaped obstacles cover all of its fluid blocks");
 
     // Obstacles: solid boxes of particles on their own lattice (section 4.4).
+    particles.firstObstacleId = nextId;
+    particles.obstacleOffset.reserve(static_cast<std::size_t>(all - total));
     for (const BoxLattice& B : boxes) {
         const ObstacleDesc& d = obstacles[B.o];
         const std::size_t o = B.o;

@@ -28,8 +28,19 @@ Solver::Solver(const SceneDesc& scene) {
 Solver::~Solver() = default;
 
 void Solver::selectPressureSolver() {
-    if (pressure_ && pressure_->kind() == model_.params.solverKind()) return;
-    pressure_ = model_.params.solverKind() == SolverKind::Dfsph ? makeDfsph() : makeWcsph();
+    if (!pressure_ || pressure_->kind() != model_.params.solverKind())
+        pressure_ = model_.params.solverKind() == SolverKind::Dfsph ? makeDfsph() : makeWcsph();
+    fitSolverState();
+}
+
+// The particles carry DFSPH's warm-start state only under DFSPH: 8 bytes a particle that the
+// sort would otherwise move every step for nothing.
+void Solver::fitSolverState() {
+    ParticleSet& p = data_.particles;
+    for (std::vector<float>* a : {&p.kappa, &p.kappaV}) {
+        if (pressure_->kind() != SolverKind::Dfsph) std::vector<float>().swap(*a);
+        else if (a->size() != p.size()) a->assign(p.size(), 0.0f);
+    }
 }
 
 void Solver::setParams(const SolverParams& p) {
@@ -101,6 +112,7 @@ void Solver::restoreState(const State& s) {
         throw SceneError("the saved state has " + std::to_string(s.particles.size()) + " particles, the scene " +
                          std::to_string(data_.particles.size()));
     data_.particles = s.particles;
+    fitSolverState();  // a state saved under another pressure solver
     data_.time = s.time;
     data_.previousDt = s.previousDt;
     placeObstacles(model_, data_, data_.time);

@@ -121,6 +121,7 @@ public:
 
 private:
     void selectPressureSolver();
+    void fitSolverState();
     StepContext context() { return {model_, data_, neighbors_, contacts_, solids_}; }
 
     Model model_;

@@ -186,7 +186,7 @@ TEST_CASE("an obstacle moving into the fluid pushes it") {
     const auto& p = s.particles();
     int inside = 0;
     for (std::size_t i = 0; i < p.size(); ++i) {
-        if (!p.isFluid(i) && p.localOffset[i] == glm::vec3(-0.05f, -0.45f, -0.25f))
+        if (!p.isFluid(i) && p.offsetOf(i) == glm::vec3(-0.05f, -0.45f, -0.25f))
             CHECK(p.position[i].x == doctest::Approx(0.2 + 0.6 - 0.05).epsilon(1e-4));
         if (p.isFluid(i) && p.position[i].x > 0.7f + 1e-4f && p.position[i].x < 0.9f - 1e-4f && p.position[i].y < 1.0f) ++inside;
     }
@@ -199,7 +199,23 @@ TEST_CASE("a scene's particle arrays hold their fluid and obstacle particles wit
     REQUIRE(s.obstacleCount() > 0);
     const ParticleSet& p = s.particles();
     REQUIRE(p.size() > s.fluidCount());
-    p.forEachArray([&](const auto& a) { CHECK(a.capacity() == p.size()); });
+    // The paper's WCSPH keeps no per-particle solver state: DFSPH's arrays are empty.
+    CHECK(p.kappa.capacity() == 0);
+    CHECK(p.kappaV.capacity() == 0);
+    p.forEachArray([&](const auto& a) {
+        const void* which = &a;
+        if (which != &p.kappa && which != &p.kappaV) CHECK(a.capacity() == p.size());
+    });
+    CHECK(p.obstacleOffset.size() == p.size() - s.fluidCount());
+    // Under DFSPH they hold every particle, and a switch back releases them.
+    SolverParams q = s.params();
+    q.solver = static_cast<int>(SolverKind::Dfsph);
+    s.setParams(q);
+    CHECK(p.kappa.size() == p.size());
+    CHECK(p.kappaV.size() == p.size());
+    q.solver = static_cast<int>(SolverKind::Wcsph);
+    s.setParams(q);
+    CHECK(p.kappa.capacity() == 0);
 }
 
 TEST_CASE("obstacle forces summed only at frame ends match those summed every step") {
