@@ -18,7 +18,9 @@ void ParticleSet::permute(const std::vector<std::uint32_t>& order, std::vector<s
         if (a.empty()) return;  // an array the pressure solver does not keep
         using T = typename std::decay_t<decltype(a)>::value_type;
         static_assert(std::is_trivially_copyable_v<T>);
-        scratch.resize(n * sizeof(T));
+        // Grown once to the widest array: resizing to each array's width in turn zero-filled
+        // the regrown part, about 11 bytes a particle a step.
+        if (scratch.size() < n * sizeof(T)) scratch.resize(n * sizeof(T));
         T* out = reinterpret_cast<T*>(scratch.data());
         const T* in = a.data();
         T* back = a.data();
