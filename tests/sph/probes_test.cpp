@@ -53,6 +53,17 @@ ProbeDesc heightProbe(std::string name, float x, float z) {
     return d;
 }
 
+// The surface and the wetted readings of the line (0.2, 0.1).
+std::vector<double> surfaceAndWetted(const Solver& solver) {
+    ProbeDesc wet = heightProbe("wet", 0.2f, 0.1f);
+    wet.wetted = true;
+    ProbeSampler probes({heightProbe("top", 0.2f, 0.1f), wet});
+    std::vector<double> v;
+    probes.sample(solver, v);
+    REQUIRE(v.size() == 2);
+    return v;
+}
+
 std::vector<std::string> lines(const std::string& path) {
     std::ifstream f(path);
     std::vector<std::string> out;
@@ -134,12 +145,7 @@ TEST_CASE("a wetted height probe reads standing water's depth, and a sheet above
     sc.fluids.push_back(sheet);
     Solver solver(sc);
     hydrostatic(solver, 0.1);
-    ProbeDesc wet = heightProbe("wet", 0.2f, 0.1f);
-    wet.wetted = true;
-    ProbeSampler probes({heightProbe("top", 0.2f, 0.1f), wet});
-    std::vector<double> v;
-    probes.sample(solver, v);
-    REQUIRE(v.size() == 2);
+    std::vector<double> v = surfaceAndWetted(solver);
     CHECK(std::abs(v[0] - 0.34) <= 0.5 * s);
     CHECK(std::abs(v[1] - (0.1 + 0.04)) <= s);  // two surfaces, each within half a spacing
     CHECK(v[1] > 0.1 + 0.02);
@@ -148,11 +154,11 @@ TEST_CASE("a wetted height probe reads standing water's depth, and a sheet above
     SceneDesc still = tank(s, {0.4f, 0.6f, 0.2f}, 0.1f);
     Solver water(still);
     hydrostatic(water, 0.1);
-    probes.sample(water, v);
+    v = surfaceAndWetted(water);
     CHECK(std::abs(v[0] - 0.1) <= 0.5 * s);
     CHECK(std::abs(v[1] - v[0]) <= 1e-3);
     for (auto& x : water.mutableParticles().position) x.x *= 0.25f;
-    probes.sample(water, v);
+    v = surfaceAndWetted(water);
     CHECK(v[0] == 0.0);
     CHECK(v[1] == 0.0);
 }
@@ -176,12 +182,7 @@ TEST_CASE("drops of spray crossing a height probe's line do not read as water") 
         ++drops;
     }
     REQUIRE(drops == 5);
-    ProbeDesc wet = heightProbe("wet", 0.2f, 0.1f);
-    wet.wetted = true;
-    ProbeSampler probes({heightProbe("top", 0.2f, 0.1f), wet});
-    std::vector<double> v;
-    probes.sample(solver, v);
-    REQUIRE(v.size() == 2);
+    const std::vector<double> v = surfaceAndWetted(solver);
     // Five drops counted at m / rho would add 1.8 spacings of wet line each, and lift the
     // surface reading to the highest drop (0.65 m).
     CHECK(std::abs(v[0] - 0.1) <= 0.5 * s);
