@@ -15,10 +15,11 @@
 //   height    the free-surface elevation on a vertical line at (x, z), m: the highest point of
 //             the line where the fluid fraction sum_j (m_j / rho0) W_poly6 is at least 0.5
 //             (the rest volume, so that a lone drop of spray, whose density is its own
-//             kernel's, does not read as water). The fluid is mirrored in the floor (the highest upward-facing plane) and in vertical walls
-//             within h of the line, so a thin layer reads its thickness and a line at a wall
-//             or in a corner reads the surface there; a dry line reads the floor's elevation
-//             (0 without a floor). Obstacles are not mirrored.
+//             kernel's, does not read as water). The fluid is mirrored in the floor (the
+//             highest upward-facing plane) and in vertical walls within h of the line, so a
+//             thin layer reads its thickness and a line at a wall or in a corner reads the
+//             surface there; a dry line reads the floor's elevation (0 without a floor).
+//             Obstacles are not mirrored.
 //             With reads = "wetted" the probe reads as a resistance wave gauge does: the
 //             floor's elevation plus the total length of the line where the fraction is at
 //             least 0.5. For water standing on the floor the two readings agree; a jet or
