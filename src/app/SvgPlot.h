@@ -14,13 +14,13 @@ struct PlotSeries {
     bool line = false;      // joined by a polyline
     bool markers = true;    // a circle at each point
     double markerRadius = 3.5;
-    std::vector<std::string> pointLabels;  // optional text next to each point
+    std::vector<std::string> pointLabels{};  // optional text next to each point
 };
 
 struct Plot {
     std::string title, xLabel, yLabel;
     bool logX = false, logY = false;
-    std::vector<PlotSeries> series;
+    std::vector<PlotSeries> series{};
     int width = 760, height = 480;
 };
 
