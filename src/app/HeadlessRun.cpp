@@ -48,7 +48,7 @@ namespace fs = std::filesystem;
 
 // A PNG written whole or not at all: to a temporary name beside it, then renamed.
 void writePngAtomic(const fs::path& path, const render::Image& image) {
-    const fs::path tmp = path.parent_path() / fmt::format(".{}.part-{}", path.filename().string(), ::getpid());
+    const fs::path tmp = partialFileFor(path);
     try {
         render::writePng(tmp, image.width, image.height, image.rgba);
     } catch (const std::exception& e) {

@@ -35,14 +35,18 @@ void writeParticles(std::FILE* f, ExportFormat format, const ParticleSet& ps, do
 
 }  // namespace
 
-void exportParticles(const std::string& path, ExportFormat format, const ParticleSet& ps, double time) {
-    // Written whole or not at all: to a temporary name in the same folder, then renamed.
-    const std::filesystem::path target(path);
+std::filesystem::path partialFileFor(const std::filesystem::path& target) {
     std::string name = ".";  // appended in turn: "." + a temporary string trips GCC 12's -Wrestrict
     name += target.filename().string();
     name += ".part-";
     name += std::to_string(::getpid());
-    const std::filesystem::path tmp = target.parent_path() / name;
+    return target.parent_path() / name;
+}
+
+void exportParticles(const std::string& path, ExportFormat format, const ParticleSet& ps, double time) {
+    // Written whole or not at all: to a temporary name in the same folder, then renamed.
+    const std::filesystem::path target(path);
+    const std::filesystem::path tmp = partialFileFor(target);
     std::FILE* f = std::fopen(tmp.c_str(), "w");
     if (!f) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
     errno = 0;

@@ -133,13 +133,10 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
     // Obstacles: solid boxes of particles on their own lattice (section 4.4).
     particles.firstObstacleId = nextId;
     particles.obstacleOffset.reserve(static_cast<std::size_t>(all - total));
-    for (const BoxLattice& B : boxes) {
-        const ObstacleDesc& d = obstacles[B.o];
-        const std::size_t o = B.o;
-        const glm::ivec3 n = B.n;
-        const glm::dvec3 step = B.step;
+    for (const auto& [o, n, step, s] : boxes) {
+        const ObstacleDesc& d = obstacles[o];
         glm::dvec3 latticeStep = step;
-        for (int a = 0; a < 3; ++a) if (n[a] == 1) latticeStep[a] = B.s;  // a one-layer panel
+        for (int a = 0; a < 3; ++a) if (n[a] == 1) latticeStep[a] = s;  // a one-layer panel
         const float m = static_cast<float>(rho0 / latticeKernelSum(kernels, latticeStep));
         for (int k = 0; k < n.z; ++k)
             for (int j = 0; j < n.y; ++j)
