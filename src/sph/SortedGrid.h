@@ -1,7 +1,8 @@
 // The fast neighbour search: particles are re-sorted by cell every step (a counting sort), so
-// the particles of a cell are contiguous in memory and a row of three neighbouring cells
-// along x is one contiguous index range. A particle's 27 neighbour cells are then 9 ranges,
-// visited directly by the pair loops, or once a step to build neighbour lists (below).
+// the particles of a cell are contiguous in memory and a row of neighbouring cells along x is
+// one contiguous index range. A particle's 27 neighbour cells are then 9 ranges (trimmed along
+// x to the sub-cells within h, below), visited directly by the pair loops, or once a step to
+// build neighbour lists.
 //
 // Cell keys are linear indices in the bounding box of the particles when that box has at most
 // a few cells per particle ("dense"); otherwise (particles scattered far apart) keys are a hash
@@ -35,23 +36,36 @@ public:
     // the masked vector lanes they save). Ordering the particles of a cell by octant, so that
     // more 8-candidate chunks are entirely out of reach and skipped: no faster.
     static constexpr int kReach = 1;
+    // In dense mode the cells are cut along x into up to kMaxSub sub-cells h / sub wide, and
+    // a row takes only the 2 sub + 1 sub-cells within h of the particle along x: 2.25 h of
+    // the 3 cells' 3 h at 4 sub-cells, up to 25 % fewer candidates in as many ranges and
+    // without a branch. Fewer sub-cells where the box would need more keys than the memory
+    // bound allows. The paper dam break's step at 98,958 particles over 0.5-2 s: 12.2 against
+    // 11.4 ms (2 threads, three alternating pairs; 8 sub-cells no faster, 2 between). Not in
+    // its first 0.2 s, the bench's: the lattice's particles h / 2 apart put a column at
+    // exactly +-h, inside any range, so a row still holds 5 of the 6 columns, and the
+    // 8-candidate chunks stay 3 a row (23.8 million in 10 frames, 24.2 without sub-cells).
+    static constexpr int kMaxSub = 4;
     // Computes the cell of every particle and the order that sorts them by cell; the cell
     // ranges then describe the particles once the caller has permuted its arrays by order()
     // (new index k holds old index order()[k]).
     void build(const std::vector<glm::vec3>& position, float h);
     const std::vector<std::uint32_t>& order() const { return order_; }
 
-    // Calls f(begin, end) for the contiguous index ranges holding every particle of the 27
-    // cells around x (the particle itself included): 9 rows of 3 cells in dense mode, up to
-    // 27 single cells in hashed mode. The solver's vectorised loops run over these ranges.
+    // Calls f(begin, end) for contiguous index ranges that hold every particle within h of x
+    // (the particle itself included): in dense mode 9 rows along x, each of the sub-cells of
+    // its 3 cells that lie within h of x along x; in hashed mode up to 27 single cells. The
+    // solver's vectorised loops run over these ranges.
     template <class F>
     void forEachRange(const glm::vec3& x, F&& f) const {
-        const int ci = cellIndex(x.x, inv_) - lo_[0];
-        const int cj = cellIndex(x.y, inv_) - lo_[1];
-        const int ck = cellIndex(x.z, inv_) - lo_[2];
         if (dense_) {
-            const int R = kReach;
-            const int i0 = std::max(ci - R, 0), i1 = std::min(ci + R, dim_[0] - 1);
+            // A row along x: the sub-cells within h of x (sub_ each way), so the row spans
+            // (2 sub_ + 1) / sub_ h instead of 3 h.
+            const int si = cellIndex(x.x, invX_) - lo_[0];
+            const int cj = cellIndex(x.y, inv_) - lo_[1];
+            const int ck = cellIndex(x.z, inv_) - lo_[2];
+            const int R = kReach, S = sub_;
+            const int i0 = std::max(si - S, 0), i1 = std::min(si + S, dim_[0] - 1);
             const int k1 = std::min(ck + R, dim_[2] - 1), j1 = std::min(cj + R, dim_[1] - 1);
             for (int k = std::max(ck - R, 0); k <= k1; ++k)
                 for (int j = std::max(cj - R, 0); j <= j1; ++j) {
@@ -61,12 +75,13 @@ public:
                 }
             return;
         }
+        const int ci = cellIndex(x.x, inv_), cj = cellIndex(x.y, inv_), ck = cellIndex(x.z, inv_);
         std::uint32_t keys[(2 * kReach + 1) * (2 * kReach + 1) * (2 * kReach + 1)];
         int n = 0;
         for (int dk = -kReach; dk <= kReach; ++dk)
             for (int dj = -kReach; dj <= kReach; ++dj)
                 for (int di = -kReach; di <= kReach; ++di)
-                    keys[n++] = hashKey(ci + di + lo_[0], cj + dj + lo_[1], ck + dk + lo_[2]);
+                    keys[n++] = hashKey(ci + di, cj + dj, ck + dk);
         std::sort(keys, keys + n);  // colliding keys would visit a cell twice
         n = static_cast<int>(std::unique(keys, keys + n) - keys);
         for (int c = 0; c < n; ++c) {
@@ -89,6 +104,7 @@ public:
     }
 
     bool dense() const { return dense_; }
+    int subcells() const { return dense_ ? sub_ : 1; }
     std::size_t cellSlots() const { return cellStart_.size(); }
     std::size_t memoryBytes() const;
 
@@ -103,12 +119,13 @@ private:
     std::vector<std::uint32_t> key_;        // per particle (in the pre-sort order)
     std::vector<std::uint32_t> order_;      // sorted position -> previous index
     std::vector<std::uint32_t> cellStart_;  // per key: first sorted index; size keys + 1
-    std::vector<std::uint32_t> fill_;       // counting-sort cursors
+    // Dense mode: the box's lowest key coordinate and extent, along x in sub-cells.
     int lo_[3] = {0, 0, 0};
     int dim_[3] = {1, 1, 1};
     bool dense_ = true;
+    int sub_ = 1;
     std::uint32_t hashMask_ = 0;
-    float inv_ = 1.0f, h2_ = 1.0f;
+    float inv_ = 1.0f, invX_ = 1.0f, h2_ = 1.0f;  // 1 / cell width; 1 / sub-cell width along x
 };
 
 }  // namespace sph

@@ -90,6 +90,29 @@ TEST_CASE("both grids find exactly the brute-force neighbours, negative coordina
     }
 }
 
+TEST_CASE("the sorted grid finds the brute-force neighbours with 4, 2 and 1 sub-cells along x") {
+    // The box's keys are bounded by 4 per particle (and 4096): a longer box gets fewer
+    // sub-cells. A clump 1, 3 or 6 cells long, and four particles that stretch the box's
+    // cross-section to 40 x 40 cells: 6,400, 9,600 and 9,600 keys of the 12,096 allowed.
+    const float h = 0.1f;
+    const std::size_t n = 2000;
+    struct Box { int cells, sub; };
+    for (const Box b : {Box{1, 4}, Box{3, 2}, Box{6, 1}}) {
+        CAPTURE(b.cells);
+        const float length = b.cells * h - 0.02f;
+        auto x = cloud(n - 4, {0.01f, 0.01f, 0.01f}, {0.01f + length, 0.5f, 0.5f}, 17);
+        for (const glm::vec2 c : {glm::vec2(3.95f, 0.01f), glm::vec2(0.01f, 3.95f), glm::vec2(3.95f, 3.95f), glm::vec2(2.0f, 2.0f)})
+            x.push_back(glm::vec3(0.05f, c.x, c.y));
+        const PairSet expected = bruteForce(x, h);
+        REQUIRE(expected.size() > 20000);
+        SortedGrid sorted;
+        CHECK(sortedNeighbors(sorted, x, h) == expected);
+        CHECK(sorted.dense());
+        CHECK(sorted.subcells() == b.sub);
+        CHECK(sorted.cellSlots() <= 4 * n + 4096 + 1);
+    }
+}
+
 TEST_CASE("the sorted grid's hashed mode for scattered particles gives the same neighbours") {
     const float h = 0.1f;
     auto x = cloud(400, {-0.3f, -0.3f, -0.3f}, {0.3f, 0.3f, 0.3f}, 3);
