@@ -45,6 +45,11 @@ public:
     // its first 0.2 s, the bench's: the lattice's particles h / 2 apart put a column at
     // exactly +-h, inside any range, so a row still holds 5 of the 6 columns, and the
     // 8-candidate chunks stay 3 a row (23.8 million in 10 frames, 24.2 without sub-cells).
+    // Measured and rejected: trimming each row (j, k) further to the sub-cells within
+    // sqrt(h^2 - d^2) of x, d the distance from x to the row's cells across, none where
+    // d >= h (the 8 rows' widths in one vector pass): 16.6 million chunks, 30 % fewer even on
+    // the lattice, but the bench's step 10.2-10.4 ms against 9.6-9.8 (the rows' varying trip
+    // counts cost more in mispredicted loop exits than the chunks they save).
     static constexpr int kMaxSub = 4;
     // Computes the cell of every particle and the order that sorts them by cell; the cell
     // ranges then describe the particles once the caller has permuted its arrays by order()
