@@ -21,7 +21,11 @@ scene {
     -- WCSPH at this viscosity needs its stabilisation (DFSPH ignores both).
     density = "continuity",
     artificial_viscosity = 0.1,
-    courant_factor = solver == 1 and 0.3 or 0.4,
+    -- DFSPH's state keeps its density to 0.05 % at frame ends with a step of 0.2 of the CFL
+    -- bound and a solve to 0.03 %: at 0.3 and 0.05 % the prediction of each step (rho + dt
+    -- D rho / Dt) misses by more than the solve's tolerance (0.07 %; README, Water section).
+    courant_factor = solver == 1 and 0.2 or 0.4,
+    dfsph_density_tolerance = solver == 1 and 0.03 or nil,
     -- Tait's B is formed from c0; density errors scale as (v / c0)^2.
     sound_speed = mach * vmax,
     max_time_step = 0.005,

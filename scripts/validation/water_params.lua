@@ -9,8 +9,9 @@
 -- Monaghan's artificial viscosity on approaching pairs); DFSPH needs neither. That stabilised
 -- WCSPH also needs half the water preset's Courant factor: at 0.4 (and 0.3) the Martin & Moyce
 -- surge at water's viscosity blows up after it hits the far wall (res 20 and 30); at 0.2 it runs
--- to the end. opts.warm_start sets DFSPH's warm start (dfsph_warm_start; the default, 1, is the
--- cheapest for flows, 0.5 keeps a resting tank from bouncing on its floor) and opts.walls its
+-- to the end. opts.warm_start sets DFSPH's warm start (dfsph_warm_start; the default, 0.7, keeps
+-- a column released from rest from bursting at its floor, 0.5 keeps a resting tank from bouncing
+-- on it) and opts.walls its
 -- wall model (dfsph_walls: "continuum", the default, for flows; "images" for pressures at walls,
 -- which also renormalises DFSPH's pressure gradient: dfsph_renormalise).
 return function(spacing, c0, g, opts)

@@ -100,8 +100,9 @@ std::vector<ParamInfo> makeTable() {
                 "in violent flows at water's viscosity it throws more spray."),
         real("dfsph_warm_start", "dfsph", "", &S::dfsphWarmStart, 0.0, 1.0,
              "DFSPH: share of the last step's pressure its constant-density solve starts from. 1 takes "
-             "the fewest iterations; below 1 a fluid resting on a floor stops bouncing (0.5: about twice "
-             "the iterations in a dam break)."),
+             "the fewest iterations, but a fluid held up against gravity ratchets its pressure up until it "
+             "lifts off (a column released from rest bursts at its floor); 0.7 keeps it quiet; 0.5 keeps a "
+             "resting tank from bouncing."),
         real("gravity_x", "forces", "m/s^2", &S::gravityX, -1e4, 1e4, "Gravity, x component."),
         real("gravity_y", "forces", "m/s^2", &S::gravityY, -1e4, 1e4, "Gravity, y component (y is up)."),
         real("gravity_z", "forces", "m/s^2", &S::gravityZ, -1e4, 1e4, "Gravity, z component."),

@@ -47,7 +47,7 @@ struct SolverParams {
     int dfsphMinIterations = 2;
     int dfsphMaxIterations = 100;
     int dfsphDivergenceSolve = 1;
-    double dfsphWarmStart = 1.0;             // share of the last step's pressure the solve starts from
+    double dfsphWarmStart = 0.7;             // share of the last step's pressure the solve starts from
     int dfsphWalls = static_cast<int>(DfsphWalls::Continuum);
     int dfsphRenormalise = 0;                // per-particle gradient renormalisation (Dfsph.cpp)
 

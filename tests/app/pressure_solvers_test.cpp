@@ -3,11 +3,13 @@
 // the right floor pressure.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "AppTestUtil.h"
+#include "Simulation.h"
 #include "ValidationRuns.h"
 
 using namespace sph::app;
@@ -46,6 +48,35 @@ TEST_CASE("the Martin & Moyce surge at water's viscosity stays coherent with DFS
     CHECK(r.densityErrorMean < 0.002);
 }
 
+TEST_CASE("a DFSPH column released from rest does not burst at its floor with the default warm start") {
+    // The solve's increments are never negative, so with all of the last step's pressure as its
+    // start a column held up against gravity ratchets its floor pressure up until the bottom
+    // layers burst: 32^3 particles (0.68 m high), 0.1 s, the bench scene at a Courant factor of
+    // 0.3 and a 0.05 % tolerance: 4.4 m/s and a 9.8 % density error at warm start 1, against
+    // 1.5 m/s and 3.0 % at the default (0.7). The front's speed scale sqrt(2 g side) is 3.7 m/s.
+    struct Peak { double speed = 0.0, densityError = 0.0; };
+    auto run = [](const char* warmStart) {
+        sph::script::Overrides sets{{"particles_per_side", "32"}, {"courant_factor", "0.3"},
+                                    {"dfsph_density_tolerance", "0.05"}, {"threads", "2"}};
+        if (warmStart) sets.push_back({"dfsph_warm_start", warmStart});
+        Simulation sim((apptest::sourceDir() / "scripts/bench/dam_break_water.lua").string(), sets);
+        Peak p;
+        for (int f = 0; f < 6; ++f) {
+            const sph::FrameStats st = sim.advanceFrame();
+            REQUIRE_FALSE(sim.divergence(st));
+            p.speed = std::max(p.speed, st.last.maxSpeed);
+            p.densityError = std::max(p.densityError, st.densityErrorMaxOverFrame);
+        }
+        return p;
+    };
+    const Peak quiet = run(nullptr), full = run("1");
+    INFO("default: ", quiet.speed, " m/s, ", 100.0 * quiet.densityError, " %; full warm start: ", full.speed, " m/s, ",
+         100.0 * full.densityError, " %");
+    CHECK(quiet.speed < 2.0);
+    CHECK(quiet.densityError < 0.05);
+    CHECK(full.speed > 3.0);  // the burst the default avoids
+}
+
 TEST_CASE("DFSPH holds a hydrostatic column at its density tolerance, with its weight on the floor") {
     // The floor pressure is compared with the weight per floor area. The scene's warm start of
     // 0.5 keeps the column from bouncing on the floor; at the default tolerance (0.05 %) the
@@ -53,7 +84,7 @@ TEST_CASE("DFSPH holds a hydrostatic column at its density tolerance, with its w
     // 4 % at res 12, 66 % at res 20), so the resting case converges it to 0.005 %. Averaged over
     // the last 1.2 s at res 20: +3.6 % with the gradient corrected for the cubic lattice alone
     // (the settled particles are off the lattice, where that gradient recovers 0.966 of a
-    // linear field's), +0.3 % renormalised. Without the ghosts' hydrostatic gradient
+    // linear field's), +0.3-0.7 % renormalised. Without the ghosts' hydrostatic gradient
     // (wall_hydrostatic off) it reads +4 to +6 % at res 12.
     auto run = [](const sph::script::Overrides& sets) {
         sph::script::Overrides all{{"pressure_solver", "1"}, {"duration", "3.0"}, {"viscosity_alpha", "0"},
