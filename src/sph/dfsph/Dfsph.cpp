@@ -772,7 +772,8 @@ int Dfsph::densitySolve(const StepContext& c, double dt, double& residual) {
     // k ratchets up until the fluid lifts off, falls and lands again. A resting column on a
     // floor bounces so (its floor pressure swings by half from frame to frame, 4-layer slab,
     // nu = 0.01); starting from half of k breaks the ratchet (a swing of an eighth) at twice
-    // the iterations in a dam break.
+    // the iterations in a dam break. A column released from rest bursts at its floor at 1; the
+    // default, 0.7, keeps it quiet (README, Pressure solvers).
     auto& kappa = d.particles.kappa;
     if (warmStart(c, dt, kappa, static_cast<float>(m.params.dfsphWarmStart))) excess();
     const double tolerance = m.params.dfsphDensityTolerance * 0.01 * rho0;
