@@ -29,7 +29,7 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
     const double plane = (static_cast<double>(hi1) - lo1 + 1) * (static_cast<double>(hi2) - lo2 + 1);
     dense_ = false;
     for (int sub = kMaxSub; sub >= 1 && !dense_; sub /= 2) {
-        const int shift = kMaxSub == sub ? 0 : __builtin_ctz(static_cast<unsigned>(kMaxSub / sub));
+        const int shift = __builtin_ctz(static_cast<unsigned>(kMaxSub / sub));  // log2(kMaxSub / sub)
         const int xlo = lo0 >> shift, xhi = hi0 >> shift;  // arithmetic shift: floor division
         if ((static_cast<double>(xhi) - xlo + 1) * plane <= limit) {
             dense_ = true;
