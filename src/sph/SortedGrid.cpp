@@ -9,16 +9,14 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
     const std::size_t n = position.size();
     inv_ = static_cast<float>(kReach) / h;
     h2_ = h * h;
-    // Sub-cell coordinates along x at kMaxSub: scaling by a power of two is exact, so
-    // floor(x inv sub) for any smaller power-of-two sub is this one shifted right.
-    const float invMax = inv_ * static_cast<float>(kMaxSub);
+    invMax_ = inv_ * static_cast<float>(kMaxSub);
 
     // Bounding box of the particles in cell coordinates (along x in the finest sub-cells).
     int lo0 = std::numeric_limits<int>::max(), lo1 = lo0, lo2 = lo0;
     int hi0 = std::numeric_limits<int>::min(), hi1 = hi0, hi2 = hi0;
 #pragma omp parallel for schedule(static) reduction(min : lo0, lo1, lo2) reduction(max : hi0, hi1, hi2)
     for (std::size_t p = 0; p < n; ++p) {
-        const int cx = cellIndex(position[p].x, invMax), cy = cellIndex(position[p].y, inv_), cz = cellIndex(position[p].z, inv_);
+        const int cx = cellIndex(position[p].x, invMax_), cy = cellIndex(position[p].y, inv_), cz = cellIndex(position[p].z, inv_);
         lo0 = std::min(lo0, cx); lo1 = std::min(lo1, cy); lo2 = std::min(lo2, cz);
         hi0 = std::max(hi0, cx); hi1 = std::max(hi1, cy); hi2 = std::max(hi2, cz);
     }
@@ -28,12 +26,11 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
     const double limit = 4.0 * static_cast<double>(n) + 4096.0;
     const double plane = (static_cast<double>(hi1) - lo1 + 1) * (static_cast<double>(hi2) - lo2 + 1);
     dense_ = false;
-    for (int sub = kMaxSub; sub >= 1 && !dense_; sub /= 2) {
-        const int shift = __builtin_ctz(static_cast<unsigned>(kMaxSub / sub));  // log2(kMaxSub / sub)
+    for (int shift = 0; (kMaxSub >> shift) >= 1 && !dense_; ++shift) {
         const int xlo = lo0 >> shift, xhi = hi0 >> shift;  // arithmetic shift: floor division
         if ((static_cast<double>(xhi) - xlo + 1) * plane <= limit) {
             dense_ = true;
-            sub_ = sub;
+            shift_ = shift;
             lo_[0] = xlo;
             dim_[0] = xhi - xlo + 1;
         }
@@ -42,11 +39,8 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
     if (dense_) {
         lo_[1] = lo1; dim_[1] = hi1 - lo1 + 1;
         lo_[2] = lo2; dim_[2] = hi2 - lo2 + 1;
-        invX_ = inv_ * static_cast<float>(sub_);
         keys = static_cast<std::size_t>(dim_[0]) * dim_[1] * dim_[2];
     } else {
-        sub_ = 1;
-        invX_ = inv_;
         keys = 1;
         while (keys < 2 * n) keys <<= 1;
         hashMask_ = static_cast<std::uint32_t>(keys - 1);
@@ -59,7 +53,7 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
         const int ck = cellIndex(position[p].z, inv_);
         key_[p] = dense_ ? static_cast<std::uint32_t>(
                                (static_cast<std::size_t>(ck - lo_[2]) * dim_[1] + (cj - lo_[1])) * dim_[0] +
-                               (cellIndex(position[p].x, invX_) - lo_[0]))
+                               (subcellIndex(position[p].x) - lo_[0]))
                          : hashKey(cellIndex(position[p].x, inv_), cj, ck);
     }
 

@@ -64,12 +64,12 @@ public:
     template <class F>
     void forEachRange(const glm::vec3& x, F&& f) const {
         if (dense_) {
-            // A row along x: the sub-cells within h of x (sub_ each way), so the row spans
-            // (2 sub_ + 1) / sub_ h instead of 3 h.
-            const int si = cellIndex(x.x, invX_) - lo_[0];
+            // A row along x: the S sub-cells each way within h of x, so the row spans
+            // (2 S + 1) / S h instead of 3 h.
+            const int si = subcellIndex(x.x) - lo_[0];
             const int cj = cellIndex(x.y, inv_) - lo_[1];
             const int ck = cellIndex(x.z, inv_) - lo_[2];
-            const int R = kReach, S = sub_;
+            const int R = kReach, S = kMaxSub >> shift_;
             const int i0 = std::max(si - S, 0), i1 = std::min(si + S, dim_[0] - 1);
             const int k1 = std::min(ck + R, dim_[2] - 1), j1 = std::min(cj + R, dim_[1] - 1);
             for (int k = std::max(ck - R, 0); k <= k1; ++k)
@@ -109,11 +109,15 @@ public:
     }
 
     bool dense() const { return dense_; }
-    int subcells() const { return dense_ ? sub_ : 1; }
+    int subcells() const { return dense_ ? kMaxSub >> shift_ : 1; }
     std::size_t cellSlots() const { return cellStart_.size(); }
     std::size_t memoryBytes() const;
 
 private:
+    // The sub-cell along x in dense mode: the finest sub-cell (kMaxSub a cell) shifted down to
+    // the build's, so the keys, the box and the queries share one rounding.
+    int subcellIndex(float x) const { return cellIndex(x, invMax_) >> shift_; }
+
     std::uint32_t hashKey(int i, int j, int k) const {
         const std::uint32_t hsh = static_cast<std::uint32_t>(i) * 73856093u ^
                                   static_cast<std::uint32_t>(j) * 19349663u ^
@@ -128,9 +132,9 @@ private:
     int lo_[3] = {0, 0, 0};
     int dim_[3] = {1, 1, 1};
     bool dense_ = true;
-    int sub_ = 1;
+    int shift_ = 0;  // dense mode: kMaxSub >> shift_ sub-cells a cell
     std::uint32_t hashMask_ = 0;
-    float inv_ = 1.0f, invX_ = 1.0f, h2_ = 1.0f;  // 1 / cell width; 1 / sub-cell width along x
+    float inv_ = 1.0f, invMax_ = 1.0f, h2_ = 1.0f;  // 1 / cell width; kMaxSub / cell width
 };
 
 }  // namespace sph

@@ -113,6 +113,32 @@ TEST_CASE("the sorted grid finds the brute-force neighbours with 4, 2 and 1 sub-
     }
 }
 
+TEST_CASE("the sorted grid keeps its keys in range for particles beyond the clamped coordinates") {
+    // A diverged step can throw particles so far that their cell index clamps (at 2^29). Here
+    // 101 particles stand 64 finest sub-cells apart just below that limit (6,401 sub-cells:
+    // too many keys for 4 a cell, so the build takes 2) and ten lie far beyond it. The keys,
+    // the box and the queries derive the sub-cell from one clamped index, so the far ones
+    // land in the box's last sub-cell instead of past the end of the key table.
+    const float h = 1.0f;
+    std::vector<glm::vec3> x;
+    for (int j = 0; j <= 100; ++j) x.push_back(glm::vec3(static_cast<float>((1 << 27) - 16 * j), 0.5f, 0.5f));
+    for (int j = 0; j < 10; ++j) x.push_back(glm::vec3(static_cast<float>(1 << 29), 0.5f, 0.5f));
+    SortedGrid sorted;
+    sorted.build(x, h);
+    REQUIRE(sorted.dense());
+    CHECK(sorted.subcells() == 2);
+    CHECK(sorted.cellSlots() <= 4 * x.size() + 4096 + 1);
+    std::vector<std::uint32_t> order = sorted.order();
+    std::sort(order.begin(), order.end());
+    for (std::uint32_t k = 0; k < order.size(); ++k) REQUIRE(order[k] == k);
+    // The far particles share one sub-cell: each finds the other nine there.
+    int far = 0;
+    std::vector<glm::vec3> xs(x.size());
+    for (std::size_t k = 0; k < x.size(); ++k) xs[k] = x[sorted.order()[k]];
+    sorted.forEachNeighbor(static_cast<std::uint32_t>(x.size() - 1), xs.data(), [&](std::uint32_t, const glm::vec3&, float) { ++far; });
+    CHECK(far == 9);
+}
+
 TEST_CASE("the sorted grid's hashed mode for scattered particles gives the same neighbours") {
     const float h = 0.1f;
     auto x = cloud(400, {-0.3f, -0.3f, -0.3f}, {0.3f, 0.3f, 0.3f}, 3);
