@@ -142,7 +142,10 @@ void applyBoundaries(const Model& m, SimData& data, const BoundarySet& solids) {
                 const glm::vec3 xi = x[i];
                 const float margin = roundingMargin(xi, scale);
                 const glm::vec3 depth = he - glm::abs(xi - c);
-                maybe[i - b] |= (depth.x >= -margin && depth.y >= -margin && depth.z >= -margin) ? 1u : 0u;
+                // All three comparisons, not a short-circuit: so the loop vectorises (GCC does
+                // not evaluate a comparison the source may skip, as it could trap).
+                maybe[i - b] |= static_cast<std::uint32_t>(depth.x >= -margin) & static_cast<std::uint32_t>(depth.y >= -margin) &
+                                static_cast<std::uint32_t>(depth.z >= -margin);
             }
         }
         for (std::size_t i = b; i < e; ++i)
