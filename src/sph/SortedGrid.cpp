@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <limits>
 
+#include <omp.h>
+
 namespace sph {
 
 void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
@@ -57,26 +59,49 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
                          : hashKey(cellIndex(position[p].x, inv_), cj, ck);
     }
 
-    // Counting sort (stable, so the result is independent of threads and of history). A
-    // parallel one (a histogram per thread) measured no faster on the paper preset. The counts
-    // become each cell's first index, the scatter advances them to the next cell's, and a shift
-    // by one slot makes them the starts again (no array of cursors).
-    cellStart_.assign(keys + 1, 0);
-    for (std::size_t p = 0; p < n; ++p) ++cellStart_[key_[p]];
-    std::uint32_t sum = 0;
-    for (std::size_t c = 0; c < keys; ++c) {
-        const std::uint32_t count = cellStart_[c];
-        cellStart_[c] = sum;
-        sum += count;
-    }
+    // Counting sort, stable, so the order is independent of threads and of history. Each
+    // thread sorts the particles of one range of keys: it counts them, turns its counts into
+    // cell ends (offset by the threads' totals before it) and scatters them from the last
+    // particle down, which leaves each cell's start behind. The ranges never overlap, so
+    // nothing is merged; every thread reads all the keys, and keeps those in its range. The
+    // ranges split at the keys of evenly spaced particles: the particles are still in the
+    // last step's cell order, so those are close to the keys' quantiles. (A histogram per
+    // thread over all the keys, merged after, measured no faster than one serial sort.)
+    const int threads = std::max(1, std::min(omp_get_max_threads(), static_cast<int>(n / 4096 + 1)));
+    split_.assign(static_cast<std::size_t>(threads) + 1, 0);
+    for (int t = 1; t < threads; ++t)
+        split_[t] = std::max(split_[t - 1], key_[n * static_cast<std::size_t>(t) / threads]);
+    split_[threads] = static_cast<std::uint32_t>(keys);
+    cellStart_.resize(keys + 1);
     order_.resize(n);
-    for (std::size_t p = 0; p < n; ++p) order_[cellStart_[key_[p]]++] = static_cast<std::uint32_t>(p);
-    std::copy_backward(cellStart_.begin(), cellStart_.end() - 1, cellStart_.end());
-    cellStart_[0] = 0;
+    std::vector<std::uint32_t> total(static_cast<std::size_t>(threads) + 1, 0);
+    std::uint32_t* const start = cellStart_.data();
+    const std::uint32_t* const key = key_.data();
+#pragma omp parallel num_threads(threads)
+    {
+        const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+        const std::uint32_t lo = split_[t], hi = split_[t + 1];
+        std::fill(start + lo, start + hi, 0u);
+        for (std::size_t p = 0; p < n; ++p)
+            if (key[p] - lo < hi - lo) ++start[key[p]];
+        std::uint32_t sum = 0;
+        for (std::uint32_t c = lo; c < hi; ++c) {
+            sum += start[c];
+            start[c] = sum;
+        }
+        total[t + 1] = sum;
+#pragma omp barrier
+        std::uint32_t base = 0;
+        for (std::size_t k = 0; k <= t; ++k) base += total[k];
+        for (std::uint32_t c = lo; c < hi; ++c) start[c] += base;
+        for (std::size_t p = n; p-- > 0;)
+            if (key[p] - lo < hi - lo) order_[--start[key[p]]] = static_cast<std::uint32_t>(p);
+    }
+    cellStart_[keys] = static_cast<std::uint32_t>(n);
 }
 
 std::size_t SortedGrid::memoryBytes() const {
-    return (key_.capacity() + order_.capacity() + cellStart_.capacity()) *
+    return (key_.capacity() + order_.capacity() + cellStart_.capacity() + split_.capacity()) *
            sizeof(std::uint32_t);
 }
 

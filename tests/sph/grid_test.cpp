@@ -139,6 +139,51 @@ TEST_CASE("the sorted grid keeps its keys in range for particles beyond the clam
     CHECK(far == 9);
 }
 
+TEST_CASE("the sorted grid's counting sort gives the same order and cells for any thread count") {
+    // The sort splits the keys into one range a thread at the keys of evenly spaced particles.
+    // A cloud in random order (the split keys out of order), the same cloud once sorted (the
+    // solver's case: the last step's order) and a scattered cloud (hashed keys), each sorted
+    // with 1 to 4 threads: the order and every query's ranges are those of one thread, and the
+    // neighbours are the brute-force ones.
+    const float h = 0.05f;
+    auto dense = cloud(6000, {0.0f, 0.0f, 0.0f}, {0.6f, 0.4f, 0.3f}, 21);
+    auto scattered = cloud(5000, {-0.2f, -0.2f, -0.2f}, {0.2f, 0.2f, 0.2f}, 22);
+    const auto farAway = cloud(1000, {-300.0f, -300.0f, -300.0f}, {300.0f, 300.0f, 300.0f}, 23);
+    scattered.insert(scattered.end(), farAway.begin(), farAway.end());
+    std::vector<glm::vec3> presorted;
+    {
+        SortedGrid g;
+        g.build(dense, h);
+        for (std::uint32_t k : g.order()) presorted.push_back(dense[k]);
+    }
+    const int before = omp_get_max_threads();
+    for (const auto* x : {&dense, &presorted, &scattered}) {
+        omp_set_num_threads(1);
+        SortedGrid one;
+        one.build(*x, h);
+        auto ranges = [&x](const SortedGrid& g) {
+            std::vector<std::uint32_t> r;
+            for (std::size_t i = 0; i < x->size(); i += 7)
+                g.forEachRange((*x)[i], [&r](std::uint32_t b, std::uint32_t e) { r.push_back(b); r.push_back(e); });
+            return r;
+        };
+        const auto oneRanges = ranges(one);
+        for (int threads = 2; threads <= 4; ++threads) {
+            CAPTURE(threads);
+            omp_set_num_threads(threads);
+            SortedGrid g;
+            g.build(*x, h);
+            CHECK(g.dense() == one.dense());
+            CHECK(g.order() == one.order());
+            CHECK(ranges(g) == oneRanges);
+        }
+        omp_set_num_threads(2);
+        SortedGrid g;
+        CHECK(sortedNeighbors(g, *x, h) == bruteForce(*x, h));
+    }
+    omp_set_num_threads(before);
+}
+
 TEST_CASE("the sorted grid's hashed mode for scattered particles gives the same neighbours") {
     const float h = 0.1f;
     auto x = cloud(400, {-0.3f, -0.3f, -0.3f}, {0.3f, 0.3f, 0.3f}, 3);
