@@ -72,7 +72,10 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
     for (int t = 1; t < threads; ++t)
         split_[t] = std::max(split_[t - 1], key_[n * static_cast<std::size_t>(t) / threads]);
     split_[threads] = static_cast<std::uint32_t>(keys);
-    cellStart_.resize(keys + 1);
+    // Grown to the exact size, as assign() did (resize() would double the capacity).
+    if (cellStart_.capacity() < keys + 1) std::vector<std::uint32_t>().swap(cellStart_);
+    cellStart_.reserve(keys + 1);
+    cellStart_.resize(keys + 1);  // each thread zeroes its own range below
     order_.resize(n);
     std::vector<std::uint32_t> total(static_cast<std::size_t>(threads) + 1, 0);
     std::uint32_t* const start = cellStart_.data();
