@@ -140,15 +140,15 @@ TEST_CASE("the sorted grid keeps its keys in range for particles beyond the clam
 }
 
 TEST_CASE("the sorted grid's counting sort gives the same order and cells for any thread count") {
-    // The sort splits the keys into one range a thread at the keys of evenly spaced particles.
-    // A cloud in random order (the split keys out of order), the same cloud once sorted (the
-    // solver's case: the last step's order) and a scattered cloud (hashed keys), each sorted
-    // with 1 to 4 threads: the order and every query's ranges are those of one thread, and the
-    // neighbours are the brute-force ones.
+    // The sort splits the keys into one range a thread (at most one a 4,096 particles) at the
+    // keys of evenly spaced particles. A cloud in random order (the split keys out of order),
+    // the same cloud once sorted (the solver's case: the last step's order) and a scattered
+    // cloud (hashed keys), each sorted with 1 to 4 threads: the order and every query's ranges
+    // are those of one thread, and the neighbours of the 4-thread sort the brute-force ones.
     const float h = 0.05f;
-    auto dense = cloud(6000, {0.0f, 0.0f, 0.0f}, {0.6f, 0.4f, 0.3f}, 21);
-    auto scattered = cloud(5000, {-0.2f, -0.2f, -0.2f}, {0.2f, 0.2f, 0.2f}, 22);
-    const auto farAway = cloud(1000, {-300.0f, -300.0f, -300.0f}, {300.0f, 300.0f, 300.0f}, 23);
+    auto dense = cloud(14000, {0.0f, 0.0f, 0.0f}, {0.8f, 0.5f, 0.4f}, 21);
+    auto scattered = cloud(13000, {-0.3f, -0.3f, -0.3f}, {0.3f, 0.3f, 0.3f}, 22);
+    const auto farAway = cloud(3000, {-300.0f, -300.0f, -300.0f}, {300.0f, 300.0f, 300.0f}, 23);
     scattered.insert(scattered.end(), farAway.begin(), farAway.end());
     std::vector<glm::vec3> presorted;
     {
@@ -177,10 +177,10 @@ TEST_CASE("the sorted grid's counting sort gives the same order and cells for an
             CHECK(g.order() == one.order());
             CHECK(ranges(g) == oneRanges);
         }
-        omp_set_num_threads(2);
-        SortedGrid g;
-        CHECK(sortedNeighbors(g, *x, h) == bruteForce(*x, h));
     }
+    CHECK_FALSE([&] { SortedGrid g; g.build(scattered, h); return g.dense(); }());
+    SortedGrid g;
+    CHECK(sortedNeighbors(g, dense, h) == bruteForce(dense, h));  // 4 threads
     omp_set_num_threads(before);
 }
 
