@@ -68,22 +68,23 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
     // last step's cell order, so those are close to the keys' quantiles. (A histogram per
     // thread over all the keys, merged after, measured no faster than one serial sort.)
     const int threads = std::max(1, std::min(omp_get_max_threads(), static_cast<int>(n / 4096 + 1)));
-    split_.assign(static_cast<std::size_t>(threads) + 1, 0);
+    // Thread t sorts keys [split[t], split[t + 1]); total[t + 1] is how many particles it holds.
+    std::vector<std::uint32_t> split(static_cast<std::size_t>(threads) + 1, 0), total(split.size(), 0);
     for (int t = 1; t < threads; ++t)
-        split_[t] = std::max(split_[t - 1], key_[n * static_cast<std::size_t>(t) / threads]);
-    split_[threads] = static_cast<std::uint32_t>(keys);
-    // Grown to the exact size, as assign() did (resize() would double the capacity).
-    if (cellStart_.capacity() < keys + 1) std::vector<std::uint32_t>().swap(cellStart_);
-    cellStart_.reserve(keys + 1);
+        split[t] = std::max(split[t - 1], key_[n * static_cast<std::size_t>(t) / threads]);
+    split[threads] = static_cast<std::uint32_t>(keys);
+    if (cellStart_.capacity() < keys + 1) {  // grown to the exact size (resize() would double it)
+        cellStart_ = {};
+        cellStart_.reserve(keys + 1);
+    }
     cellStart_.resize(keys + 1);  // each thread zeroes its own range below
     order_.resize(n);
-    std::vector<std::uint32_t> total(static_cast<std::size_t>(threads) + 1, 0);
     std::uint32_t* const start = cellStart_.data();
     const std::uint32_t* const key = key_.data();
 #pragma omp parallel num_threads(threads)
     {
         const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
-        const std::uint32_t lo = split_[t], hi = split_[t + 1];
+        const std::uint32_t lo = split[t], hi = split[t + 1];
         std::fill(start + lo, start + hi, 0u);
         for (std::size_t p = 0; p < n; ++p)
             if (key[p] - lo < hi - lo) ++start[key[p]];
@@ -104,7 +105,7 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
 }
 
 std::size_t SortedGrid::memoryBytes() const {
-    return (key_.capacity() + order_.capacity() + cellStart_.capacity() + split_.capacity()) *
+    return (key_.capacity() + order_.capacity() + cellStart_.capacity()) *
            sizeof(std::uint32_t);
 }
 

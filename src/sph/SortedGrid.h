@@ -128,7 +128,6 @@ private:
     std::vector<std::uint32_t> key_;        // per particle (in the pre-sort order)
     std::vector<std::uint32_t> order_;      // sorted position -> previous index
     std::vector<std::uint32_t> cellStart_;  // per key: first sorted index; size keys + 1
-    std::vector<std::uint32_t> split_;      // the sort's key ranges, one a thread
     // Dense mode: the box's lowest key coordinate and extent, along x in sub-cells.
     int lo_[3] = {0, 0, 0};
     int dim_[3] = {1, 1, 1};
