@@ -17,6 +17,8 @@ local alpha = param("viscosity_alpha", 0, { min = 0, max = 1,
   description = "artificial viscosity nu = alpha h c0 / 8 (the water preset's rule, 0.1 there); 0: water's own" })
 local probe_rate = param("probe_rate", 1000, { min = 1, max = 1e6,
   description = "probe samples per simulated second (the experiment: about 1 kHz)" })
+local wet_fraction = param("gauge_wet_fraction", 0.5, { min = 0.05, max = 0.95,
+  description = "the fluid fraction from which a height gauge's wire counts as wet" })
 
 local g = 9.81
 local column_height = 0.55
@@ -47,9 +49,13 @@ local heights = { H1 = 0.496, H2 = 0.992, H3 = 1.488, H4 = 2.638 }  -- x, on the
 -- The gauges are resistance wave probes: they read the wet length of their wire, so the jet
 -- thrown over the box, which crosses H1 and H2 high up in the first two seconds, adds only its
 -- thickness (reads = "wetted"; the highest wet point read up to 0.5 m too high there).
+-- The wire counts as wet where the fluid fraction reaches gauge_wet_fraction (0.5, the free
+-- surface's usual level). The water falling back from the far wall is aerated; in the
+-- simulation its particles are scattered, at fractions of 0.2-0.5 (README, MARIN).
 local probes = {}
 for _, name in ipairs({ "H1", "H2", "H3", "H4" }) do
-  probes[#probes + 1] = probe { name = name, kind = "height", at = { heights[name], 0.5 }, reads = "wetted" }
+  probes[#probes + 1] = probe { name = name, kind = "height", at = { heights[name], 0.5 }, reads = "wetted",
+                                wet_fraction = wet_fraction }
 end
 for k = 1, 8 do
   local name = "P" .. k

@@ -46,7 +46,7 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
     const float tol = 0.01f * h;
     std::vector<int> lines;
     for (const LuaValue* item : s.list("probes", "probe")) {
-        TableReader p(*item, "probe", {"name", "kind", "point", "normal", "at", "reads", "obstacle"});
+        TableReader p(*item, "probe", {"name", "kind", "point", "normal", "at", "reads", "wet_fraction", "obstacle"});
         sph::ProbeDesc probe;
         probe.line = item->line;
         const auto kind = p.string("kind");
@@ -68,9 +68,9 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
         // Keys of the other kinds are mistakes, not ignored.
         const std::vector<std::string_view> own =
             probe.kind == sph::ProbeKind::Pressure ? std::vector<std::string_view>{"point", "normal"}
-            : probe.kind == sph::ProbeKind::Height ? std::vector<std::string_view>{"at", "reads"}
+            : probe.kind == sph::ProbeKind::Height ? std::vector<std::string_view>{"at", "reads", "wet_fraction"}
                                                    : std::vector<std::string_view>{"obstacle"};
-        for (std::string_view key : {"point", "normal", "at", "reads", "obstacle"})
+        for (std::string_view key : {"point", "normal", "at", "reads", "wet_fraction", "obstacle"})
             if (p.has(key) && std::find(own.begin(), own.end(), key) == own.end())
                 p.fail(key, "'" + std::string(key) + "' is not used by a " + *kind + " probe");
 
@@ -109,6 +109,13 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
                     p.fail("reads", "unknown height reading '" + *reads +
                                         "' (\"surface\": the highest wet point of the line; \"wetted\": its wet length, "
                                         "as a wave gauge reads)" + didYouMean(*reads, ways));
+            }
+            if (p.has("wet_fraction")) {
+                const auto f = p.number("wet_fraction");
+                if (!f || !(*f > 0.0 && *f < 1.0))
+                    p.fail("wet_fraction", "the height probe's 'wet_fraction' must be a number between 0 and 1 (the fluid "
+                                           "fraction from which its line counts as wet; 0.5 if not given)");
+                probe.wetFraction = *f;
             }
             break;
         }

@@ -2,7 +2,8 @@
 //
 //   probes = {
 //     probe { name = "P1", kind = "pressure", point = {x, y, z} [, normal = {nx, ny, nz}] },
-//     probe { name = "H1", kind = "height", at = {x, z} [, reads = "surface" | "wetted"] },
+//     probe { name = "H1", kind = "height", at = {x, z} [, reads = "surface" | "wetted"]
+//             [, wet_fraction = 0.5] },
 //     probe { name = "F",  kind = "force", obstacle = "box" },
 //   },
 //   probe_rate = 1000,   -- samples per simulated second; absent: every step

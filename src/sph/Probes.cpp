@@ -14,7 +14,6 @@ namespace sph {
 namespace {
 
 // The fluid fraction that marks the free surface.
-constexpr double kSurfaceFraction = 0.5;
 
 struct Box {
     glm::dvec3 lo, hi;
@@ -71,7 +70,7 @@ double floorOf(const std::vector<Plane>& planes) {
 // the line would read as about 1.8 spacings of water. With the rest volume it reads 0.2.
 double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidates, const Kernels& k,
                 const std::vector<Plane>& planes, double x, double z, double floorY, double spacing, double rho0,
-                bool wetted) {
+                bool wetted, double wetFraction) {
     const bool hasFloor = !std::isnan(floorY);
     if (candidates.empty()) return hasFloor ? floorY : 0.0;
     std::vector<const Plane*> mirrors;
@@ -114,17 +113,17 @@ double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidat
     auto crossing = [&](double a, double b, bool aIn) {
         for (int it = 0; it < 12; ++it) {
             const double mid = 0.5 * (a + b);
-            ((frac(mid) >= kSurfaceFraction) == aIn ? a : b) = mid;
+            ((frac(mid) >= wetFraction) == aIn ? a : b) = mid;
         }
         return 0.5 * (a + b);
     };
     if (wetted) {
         // Upwards from the floor, adding up the wet stretches of the line.
         double length = 0.0, wetFrom = bottom;
-        bool wet = frac(bottom) >= kSurfaceFraction;
+        bool wet = frac(bottom) >= wetFraction;
         for (double y = bottom;;) {
             const double next = std::min(y + step, top + k.h);
-            const bool nextWet = frac(next) >= kSurfaceFraction;
+            const bool nextWet = frac(next) >= wetFraction;
             if (nextWet != wet) {
                 const double c = crossing(y, next, wet);
                 if (wet) length += c - wetFrom;
@@ -138,9 +137,9 @@ double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidat
         return (hasFloor ? floorY : 0.0) + length;
     }
     double y = top + k.h;
-    while (y > bottom && frac(y) < kSurfaceFraction) y -= step;
+    while (y > bottom && frac(y) < wetFraction) y -= step;
     if (y <= bottom) return hasFloor ? floorY : 0.0;
-    // The surface lies in [y, y + step): frac(y) >= 0.5 > frac(y + step).
+    // The surface lies in [y, y + step): frac(y) >= wetFraction > frac(y + step).
     return crossing(y, y + step, true);
 }
 
@@ -326,7 +325,7 @@ void ProbeSampler::sample(const Solver& s, std::vector<double>& values) {
             break;
         case ProbeKind::Height:
             values.push_back(heightAt(p, sc.found[k], s.kernels(), s.planes(), x.x, x.z, floorY, s.particleSpacing(),
-                                      s.params().restDensity, d.wetted));
+                                      s.params().restDensity, d.wetted, d.wetFraction));
             break;
         case ProbeKind::Force: {
             const bool present = d.obstacle < static_cast<int>(s.obstacleForces().size());

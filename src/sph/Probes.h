@@ -13,8 +13,8 @@
 //             splash whose centroid is above the point reads no suction). With no fluid within
 //             h the probe reads 0.
 //   height    the free-surface elevation on a vertical line at (x, z), m: the highest point of
-//             the line where the fluid fraction sum_j (m_j / rho0) W_poly6 is at least 0.5
-//             (the rest volume, so that a lone drop of spray, whose density is its own
+//             the line where the fluid fraction sum_j (m_j / rho0) W_poly6 is at least
+//             wet_fraction (0.5 unless the scene sets it; the rest volume, so that a lone drop of spray, whose density is its own
 //             kernel's, does not read as water). The fluid is mirrored in the floor (the
 //             highest upward-facing plane) and in vertical walls within h of the line, so a
 //             thin layer reads its thickness and a line at a wall or in a corner reads the
@@ -22,7 +22,7 @@
 //             Obstacles are not mirrored.
 //             With reads = "wetted" the probe reads as a resistance wave gauge does: the
 //             floor's elevation plus the total length of the line where the fraction is at
-//             least 0.5. For water standing on the floor the two readings agree; a jet or
+//             least wet_fraction. For water standing on the floor the two readings agree; a jet or
 //             sheet crossing the line above the water adds its thickness, not its elevation.
 //   force     the force of the fluid on an obstacle, N, and its torque about the obstacle's
 //             position, N m (six columns: name_x, name_y, name_z, name_tx, name_ty, name_tz):
@@ -57,6 +57,7 @@ struct ProbeDesc {
     glm::vec3 normal{0.0f};  // pressure: unit normal into the fluid, zero for a point in the fluid
     int obstacle = -1;       // force: the obstacle's index
     bool wetted = false;     // height: the wetted length of the line, not its highest wet point
+    double wetFraction = 0.5;  // height: the fluid fraction from which the line counts as wet
     int line = 0;            // scene file line, for messages
 };
 

@@ -31,7 +31,7 @@ TEST_CASE("probes are read with their kind, position, normal and obstacle") {
                                             "    probe { kind = 'pressure', point = {0.2, 0.1, 0.2}, normal = {0, 0, 2} },\n"
                                             "    probe { name = 'H1', kind = 'height', at = {0.5, 0.25} },\n"
                                             "    probe { name = 'load', kind = 'force', obstacle = 'box' },\n"
-                                            "    probe { name = 'H2', kind = 'height', at = {0.5, 0.25}, reads = 'wetted' },\n",
+                                            "    probe { name = 'H2', kind = 'height', at = {0.5, 0.25}, reads = 'wetted', wet_fraction = 0.3 },\n",
                                             "  probe_rate = 500,\n"),
                                        "test.lua");
     const auto& p = s.desc.probes;
@@ -50,6 +50,8 @@ TEST_CASE("probes are read with their kind, position, normal and obstacle") {
     CHECK(p[4].line == 12);
     CHECK(!p[3].wetted);
     CHECK(p[5].wetted);
+    CHECK(p[3].wetFraction == 0.5);
+    CHECK(p[5].wetFraction == 0.3);
     CHECK(loadSceneFromString(tank(""), "test.lua").desc.probeRate == 0.0);
 }
 
@@ -69,6 +71,14 @@ TEST_CASE("probe mistakes name the line and the key") {
           "length, as a wave gauge reads) (did you mean 'wetted'?)");
     CHECK(message("    probe { kind = 'pressure', point = {0.2, 0.1, 0.2}, reads = 'wetted' },\n") ==
           "test.lua:7: 'reads' is not used by a pressure probe");
+    const std::string fraction = "the height probe's 'wet_fraction' must be a number between 0 and 1 (the fluid "
+                                 "fraction from which its line counts as wet; 0.5 if not given)";
+    CHECK(message("    probe { kind = 'height', at = {0.1, 0.1},\n      wet_fraction = 1 },\n") == "test.lua:8: " + fraction);
+    CHECK(message("    probe { kind = 'height', at = {0.1, 0.1}, wet_fraction = 0 },\n") == "test.lua:7: " + fraction);
+    CHECK(message("    probe { kind = 'height', at = {0.1, 0.1}, wet_fraction = 'half' },\n") ==
+          "test.lua:7: expected a number for 'wet_fraction', got a string");
+    CHECK(message("    probe { kind = 'force', obstacle = 'box', wet_fraction = 0.3 },\n") ==
+          "test.lua:7: 'wet_fraction' is not used by a force probe");
     CHECK(message("    probe { kind = 'height', point = {0.1, 0.1, 0.1} },\n") ==
           "test.lua:7: 'point' is not used by a height probe");
     CHECK(message("    probe { kind = 'height', at = {0.1, 0.1} },\n    probe { name = 'height1', kind = 'height', at = {0.2, 0.1} },\n") ==

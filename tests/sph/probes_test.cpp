@@ -189,6 +189,44 @@ TEST_CASE("drops of spray crossing a height probe's line do not read as water") 
     CHECK(std::abs(v[1] - 0.1) <= 0.5 * s);
 }
 
+TEST_CASE("a height probe's wet fraction decides whether aerated water reads as wet") {
+    // Water 0.1 m deep and, above it from 0.3 m, a slab of aerated water: the same particles
+    // spread out to 1.3 spacings, a fluid fraction of about 1 / 1.3^3 = 0.46 inside it.
+    const double s = 0.02;
+    SceneDesc sc = tank(s, {0.4f, 0.8f, 0.2f}, 0.1f);
+    FluidBlock slab = sc.fluids[0];
+    slab.min = {0.0f, 0.0f, 0.0f};
+    slab.max = {0.4f, 0.1f + 1e-4f, 0.2f};
+    sc.fluids.push_back(slab);
+    Solver solver(sc);
+    ParticleSet& p = solver.mutableParticles();
+    const std::size_t half = p.size() / 2;  // the second block: the slab
+    for (std::size_t i = half; i < p.size(); ++i) {
+        p.position[i] = glm::vec3(0.2f, 0.3f, 0.1f) + 1.3f * (p.position[i] - glm::vec3(0.2f, 0.0f, 0.1f));
+    }
+    hydrostatic(solver, 0.1);
+    auto read = [&](double fraction) {
+        ProbeDesc top = heightProbe("top", 0.2f, 0.1f), wet = top;
+        top.wetFraction = wet.wetFraction = fraction;
+        wet.wetted = true;
+        ProbeSampler probes({top, wet});
+        std::vector<double> v;
+        probes.sample(solver, v);
+        REQUIRE(v.size() == 2);
+        return v;
+    };
+    // At 0.5 the slab is dry: both read the water below it.
+    std::vector<double> v = read(0.5);
+    CHECK(std::abs(v[0] - 0.1) <= 0.5 * s);
+    CHECK(std::abs(v[1] - 0.1) <= 0.5 * s);
+    // At 0.3 it is wet: its top (0.3 + 1.3 x 0.1 m) and its thickness (0.13 m), each surface
+    // within a spacing, and the water's surface a little higher than at 0.5 (the kernel's tail).
+    v = read(0.3);
+    CHECK(std::abs(v[0] - 0.43) <= s);
+    CHECK(std::abs(v[1] - (0.1 + 0.13)) <= 2 * s);
+    CHECK(v[1] > 0.1 + 0.1);
+}
+
 TEST_CASE("a recorder samples every step by default, or at its rate, and writes one row per sample") {
     const double s = 0.04;
     Solver solver(tank(s, {0.4f, 0.5f, 0.2f}, 0.2f));
