@@ -23,6 +23,17 @@ SceneDesc tank(double spacing, glm::vec3 size, float depth) {
     return sc;
 }
 
+// The tank with a second block of the same lattice in [min, max] (its particles' ids follow
+// the water's).
+SceneDesc tankWithBlock(double spacing, glm::vec3 size, float depth, glm::vec3 min, glm::vec3 max) {
+    SceneDesc sc = tank(spacing, size, depth);
+    FluidBlock block = sc.fluids[0];
+    block.min = min;
+    block.max = max;
+    sc.fluids.push_back(block);
+    return sc;
+}
+
 // Puts the exact resting state on the particles: rest density, no motion, hydrostatic pressure
 // rho0 g (H - y) below the free surface H of the block.
 void hydrostatic(Solver& s, double surface) {
@@ -138,12 +149,7 @@ TEST_CASE("a wetted height probe reads standing water's depth, and a sheet above
     // and the spacing each kernel smears it by): the surface reading is the sheet's top, the
     // wetted one the depth plus the sheet's thickness, as a resistance wave gauge reads.
     const double s = 0.02;
-    SceneDesc sc = tank(s, {0.4f, 0.6f, 0.2f}, 0.1f);
-    FluidBlock sheet = sc.fluids[0];
-    sheet.min = {0.0f, 0.3f, 0.0f};
-    sheet.max = {0.4f, 0.34f + 1e-4f, 0.2f};
-    sc.fluids.push_back(sheet);
-    Solver solver(sc);
+    Solver solver(tankWithBlock(s, {0.4f, 0.6f, 0.2f}, 0.1f, {0.0f, 0.3f, 0.0f}, {0.4f, 0.34f + 1e-4f, 0.2f}));
     hydrostatic(solver, 0.1);
     std::vector<double> v = surfaceAndWetted(solver);
     CHECK(std::abs(v[0] - 0.34) <= 0.5 * s);
@@ -193,17 +199,12 @@ TEST_CASE("a height probe's wet fraction decides whether aerated water reads as 
     // Water 0.1 m deep and, above it from 0.3 m, a slab of aerated water: the same particles
     // spread out to 1.3 spacings, a fluid fraction of about 1 / 1.3^3 = 0.46 inside it.
     const double s = 0.02;
-    SceneDesc sc = tank(s, {0.4f, 0.8f, 0.2f}, 0.1f);
-    FluidBlock slab = sc.fluids[0];
-    slab.min = {0.0f, 0.0f, 0.0f};
-    slab.max = {0.4f, 0.1f + 1e-4f, 0.2f};
-    sc.fluids.push_back(slab);
-    Solver solver(sc);
+    Solver solver(tankWithBlock(s, {0.4f, 0.8f, 0.2f}, 0.1f, {0.0f, 0.0f, 0.0f}, {0.4f, 0.1f + 1e-4f, 0.2f}));
     ParticleSet& p = solver.mutableParticles();
-    const std::size_t half = p.size() / 2;  // the second block: the slab
-    for (std::size_t i = half; i < p.size(); ++i) {
-        p.position[i] = glm::vec3(0.2f, 0.3f, 0.1f) + 1.3f * (p.position[i] - glm::vec3(0.2f, 0.0f, 0.1f));
-    }
+    const std::size_t water = p.size() / 2;  // two blocks of the same lattice; the slab's ids follow
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.id[i] >= water)
+            p.position[i] = glm::vec3(0.2f, 0.3f, 0.1f) + 1.3f * (p.position[i] - glm::vec3(0.2f, 0.0f, 0.1f));
     hydrostatic(solver, 0.1);
     auto read = [&](double fraction) {
         ProbeDesc top = heightProbe("top", 0.2f, 0.1f), wet = top;
