@@ -147,6 +147,10 @@ inline unsigned bits(vi mask) {
 // Writes the lanes of index selected by mask (bit k: lane k) to out[0..popcount-1], in lane
 // order, and returns their number. All kLanes entries of out are written: the ones past the
 // count hold don't-care values.
+// Measured and rejected on an AVX-512 machine (AMD EPYC): AVX-512's compress instruction
+// (vpcompressd) instead of the table and permutation: the paper preset's list pass 5.46 ->
+// 5.66 ms a step, the step 9.31 -> 9.52 (98,958 particles, 2 threads, means of six
+// alternating pairs; identical lists).
 inline unsigned leftPack(vi index, unsigned mask, std::uint32_t* out) {
 #if defined(__AVX2__)
     // Per 8-bit mask, the selected lanes' numbers packed to the front, as 8 bytes.
