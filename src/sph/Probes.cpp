@@ -13,8 +13,6 @@ namespace sph {
 
 namespace {
 
-// The fluid fraction that marks the free surface.
-
 struct Box {
     glm::dvec3 lo, hi;
     bool contains(const glm::dvec3& x) const {

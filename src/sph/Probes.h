@@ -13,17 +13,19 @@
 //             splash whose centroid is above the point reads no suction). With no fluid within
 //             h the probe reads 0.
 //   height    the free-surface elevation on a vertical line at (x, z), m: the highest point of
-//             the line where the fluid fraction sum_j (m_j / rho0) W_poly6 is at least
-//             wet_fraction (0.5 unless the scene sets it; the rest volume, so that a lone drop of spray, whose density is its own
-//             kernel's, does not read as water). The fluid is mirrored in the floor (the
+//             the line where the fluid fraction sum_j (m_j / rho0) W_poly6 is at least the
+//             probe's wet_fraction (0.5 unless the scene sets it). The fraction counts rest
+//             volumes, so that a lone drop of spray, whose density is its own kernel's, does
+//             not read as water (it reads 0.2). The fluid is mirrored in the floor (the
 //             highest upward-facing plane) and in vertical walls within h of the line, so a
 //             thin layer reads its thickness and a line at a wall or in a corner reads the
 //             surface there; a dry line reads the floor's elevation (0 without a floor).
 //             Obstacles are not mirrored.
 //             With reads = "wetted" the probe reads as a resistance wave gauge does: the
 //             floor's elevation plus the total length of the line where the fraction is at
-//             least wet_fraction. For water standing on the floor the two readings agree; a jet or
-//             sheet crossing the line above the water adds its thickness, not its elevation.
+//             least wet_fraction. For water standing on the floor the two readings agree; a
+//             jet or sheet crossing the line above the water adds its thickness, not its
+//             elevation.
 //   force     the force of the fluid on an obstacle, N, and its torque about the obstacle's
 //             position, N m (six columns: name_x, name_y, name_z, name_tx, name_ty, name_tz):
 //             the solver's own sums at the last step (Solver::obstacleForces and
