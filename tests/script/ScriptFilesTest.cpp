@@ -62,3 +62,22 @@ TEST_CASE("still_water.lua loads") {
     CHECK(s.desc.obstacles.empty());
     CHECK(s.desc.planes.size() == 6);
 }
+
+TEST_CASE("marin_dam_break.lua: the wave gauges read wetted lengths at the scene's wet fraction") {
+    auto gauges = [](const LoadedScene& s) {
+        std::vector<const sph::ProbeDesc*> out;
+        for (const sph::ProbeDesc& p : s.desc.probes)
+            if (p.kind == sph::ProbeKind::Height) out.push_back(&p);
+        return out;
+    };
+    const LoadedScene plain = loadScene(kScripts + "validation/marin_dam_break.lua");
+    const LoadedScene set = loadScene(kScripts + "validation/marin_dam_break.lua", {{"gauge_wet_fraction", "0.3"}});
+    REQUIRE(gauges(plain).size() == 4);
+    REQUIRE(gauges(set).size() == 4);
+    for (const sph::ProbeDesc* p : gauges(plain)) {
+        CHECK(p->wetted);
+        CHECK(p->wetFraction == 0.5);
+    }
+    for (const sph::ProbeDesc* p : gauges(set)) CHECK(p->wetFraction == doctest::Approx(0.3));
+    CHECK_THROWS(loadScene(kScripts + "validation/marin_dam_break.lua", {{"gauge_wet_fraction", "0.99"}}));
+}
