@@ -110,9 +110,9 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
                                         "' (\"surface\": the highest wet point of the line; \"wetted\": its wet length, "
                                         "as a wave gauge reads)" + didYouMean(*reads, ways));
             }
-            if (p.has("wet_fraction")) {
-                const auto f = p.number("wet_fraction");
-                if (!f || !(*f > 0.0 && *f < 1.0))
+            // number() fails itself on a value that is not a number.
+            if (const auto f = p.number("wet_fraction")) {
+                if (!(*f > 0.0 && *f < 1.0))
                     p.fail("wet_fraction", "the height probe's 'wet_fraction' must be a number between 0 and 1 (the fluid "
                                            "fraction from which its line counts as wet; 0.5 if not given)");
                 probe.wetFraction = *f;
