@@ -265,10 +265,11 @@ private:
     template <class Finish>
     void computeDensityRate(const StepContext& c, Finish&& finish);
     // v_i -= dt (sum_j m_j (k_i + k_j) grad W_ij + the ghosts' push) with k in data.pterm, and
-    // total_ += k.
+    // the solve's total (total_) += k.
     void applyPressure(const StepContext& c, double dt);
-    // Applies the warm start of a solve (see the definition); true if it applied any.
-    bool warmStart(const StepContext& c, double dt, const std::vector<float>& last, float scale);
+    // Applies the warm start of a solve from last, its k of the step before (see the
+    // definition), and makes last the solve's total; true if it applied any.
+    bool warmStart(const StepContext& c, double dt, std::vector<float>& last, float scale);
     int divergenceSolve(const StepContext& c, double dt);
     int densitySolve(const StepContext& c, double dt, double& residual);
     void nonPressureForces(const StepContext& c);
@@ -333,10 +334,19 @@ private:
     void buildGhosts(const StepContext& c);
     void sumGhosts(const StepContext& c);
     // The solids' push on i with k in pterm: images sum_g (k_i + k_j) grad_g, continuum k_i b.
-    glm::vec3 wallPush(std::size_t i, const PairArrays& a) const;
+    // The continuum's terms are inline: both run once a particle in every pass of the solves,
+    // and a call there made the passes reload their arrays' addresses after it.
+    glm::vec3 wallPush(std::size_t i, const PairArrays& a) const {
+        return images_ ? imagePush(i, a) : a.pterm[i] * correction(i) * wallGradient_[i];
+    }
+    glm::vec3 imagePush(std::size_t i, const PairArrays& a) const;
     // i's density rate, the pairs' part given: plus images sum_g (v_i - v_g) . grad_g, or
     // the continuum's v_i . b - sum_c v_c . b_c.
-    float withWallRate(std::size_t i, const PairArrays& a, float pairs) const;
+    float withWallRate(std::size_t i, const PairArrays& a, float pairs) const {
+        if (!images_) return pairs + glm::dot(glm::vec3(a.vx[i], a.vy[i], a.vz[i]), wallGradient_[i]) - wallFlux_[i];
+        return pairs + imageRate(i, a);
+    }
+    float imageRate(std::size_t i, const PairArrays& a) const;
     bool images_ = false;  // this step's dfsph_walls
     // The solves' pair sums run over the stored gradients of the step's neighbour lists
     // (sized here, filled by the factor pass; DFSPH always asks for lists).
@@ -360,7 +370,7 @@ private:
     std::vector<glm::vec3> wallGradient_;
     std::vector<float> wallFlux_;
     std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
-    std::vector<float> total_;           // k accumulated over a solve
+    float* total_ = nullptr;             // k accumulated over a solve: the particles' kappaV or kappa
     std::vector<float> velocity4_;       // the rate passes' velocities, 16 bytes a particle
     // dfsph_renormalise: the pair gradient of i and j is scaled by (c_i + c_j) / 2, with
     // c_i = 1 / L_i (1 for obstacle particles) and L_i = tr sum_j V_j (x_j - x_i) grad W_ij / 3.
@@ -377,7 +387,7 @@ std::size_t Dfsph::memoryBytes() const {
     for (const auto& b : ghostBuffers_) add(b);
     add(gradX_); add(gradY_); add(gradZ_);
     add(correction_); add(kc_);
-    add(invDenominator_); add(wallGradient_); add(wallFlux_); add(rate_); add(total_); add(velocity4_); add(blockSums_);
+    add(invDenominator_); add(wallGradient_); add(wallFlux_); add(rate_); add(velocity4_); add(blockSums_);
     return bytes;
 }
 
@@ -520,23 +530,21 @@ void Dfsph::sumGhosts(const StepContext& c) {
     }
 }
 
-glm::vec3 Dfsph::wallPush(std::size_t i, const PairArrays& a) const {
-    if (!images_) return a.pterm[i] * correction(i) * wallGradient_[i];
+glm::vec3 Dfsph::imagePush(std::size_t i, const PairArrays& a) const {
     glm::vec3 push = a.pterm[i] * ghostSums_[i].pushSelf;
     for (std::uint32_t g = ghostStart_[i] + selfGhosts_[i]; g < ghostStart_[i + 1]; ++g)
         push += a.pterm[ghosts_[g].j] * ghosts_[g].grad;
     return push;
 }
 
-float Dfsph::withWallRate(std::size_t i, const PairArrays& a, float pairs) const {
-    if (!images_) return pairs + glm::dot(glm::vec3(a.vx[i], a.vy[i], a.vz[i]), wallGradient_[i]) - wallFlux_[i];
+float Dfsph::imageRate(std::size_t i, const PairArrays& a) const {
     const GhostSums& sum = ghostSums_[i];
     float rate = a.vx[i] * sum.rateSelf.x + a.vy[i] * sum.rateSelf.y + a.vz[i] * sum.rateSelf.z - sum.offset;
     for (std::uint32_t g = ghostStart_[i] + selfGhosts_[i]; g < ghostStart_[i + 1]; ++g) {
         const Ghost& gh = ghosts_[g];
         rate -= a.vx[gh.j] * gh.gradR.x + a.vy[gh.j] * gh.gradR.y + a.vz[gh.j] * gh.gradR.z;
     }
-    return pairs + rate;
+    return rate;
 }
 
 void Dfsph::computeDensityAndFactor(const StepContext& c) {
@@ -555,7 +563,6 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     }
     invDenominator_.assign(n, 0.0f);
     rate_.assign(n, 0.0f);
-    total_.assign(n, 0.0f);
     const float rho0 = m.rho0();
     // dfsph_renormalise: L_i = sum_j V_j |grad W_ij| r_ij / 3 with V_j = m_j / rho0 (the solves
     // keep the density there), the solids' share included: the images' sum, or for the
@@ -698,22 +705,24 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
     });
 }
 
-bool Dfsph::warmStart(const StepContext& c, double dt, const std::vector<float>& last, float scale) {
-    // total_ restarts (also without a warm start: the density solve follows the divergence
-    // solve); where the source (rate_) is positive and the last step's k is not zero,
-    // k = scale * last is applied first. Without any, pterm keeps the source's own k.
+bool Dfsph::warmStart(const StepContext& c, double dt, std::vector<float>& last, float scale) {
+    // Where the source (rate_) is positive and the last step's k is not zero, k = scale * last
+    // is applied first. Without any, pterm keeps the source's own k. Either way the solve's
+    // total restarts in last (the density solve follows the divergence solve).
     SimData& d = c.data;
     const std::size_t n = d.particles.size();
     const bool scaled = scale > 0.0f;
     int warm = 0;
 #pragma omp parallel for schedule(static) reduction(| : warm)
-    for (std::size_t i = 0; i < n; ++i) {
-        total_[i] = 0.0f;
+    for (std::size_t i = 0; i < n; ++i)
         if (scaled && !d.particles.kind[i] && rate_[i] > 0.0f && last[i] != 0.0f) warm = 1;
-    }
-    if (!warm) return false;
 #pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) d.pterm[i] = (!d.particles.kind[i] && rate_[i] > 0.0f) ? scale * last[i] : 0.0f;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (warm) d.pterm[i] = (!d.particles.kind[i] && rate_[i] > 0.0f) ? scale * last[i] : 0.0f;
+        last[i] = 0.0f;
+    }
+    total_ = last.data();
+    if (!warm) return false;
     applyPressure(c, dt);
     return true;
 }
@@ -724,7 +733,6 @@ int Dfsph::divergenceSolve(const StepContext& c, double dt) {
     // would pull it back into the fluid).
     const Model& m = c.model;
     SimData& d = c.data;
-    const std::size_t n = d.particles.size();
     const float invDt = static_cast<float>(1.0 / dt);
     auto rates = [&] {
         computeDensityRate(c, [&](std::size_t i, float r) {
@@ -745,16 +753,13 @@ int Dfsph::divergenceSolve(const StepContext& c, double dt) {
         rates();
         ++it;
     }
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) kv[i] = total_[i];
-    return it;
+    return it;  // kappaV holds the solve's total k
 }
 
 int Dfsph::densitySolve(const StepContext& c, double dt, double& residual) {
     // BK17 algorithm 3: rho*_i = rho_i + dt D rho_i / Dt, k_i = (rho*_i - rho0) / (dt^2 denominator).
     const Model& m = c.model;
     SimData& d = c.data;
-    const std::size_t n = d.particles.size();
     const float rho0 = m.rho0(), fdt = static_cast<float>(dt);
     const float invDt2 = static_cast<float>(1.0 / (dt * dt));
     // rate_ becomes the density excess rho* - rho0, clamped at 0 (no tension at the surface).
@@ -785,8 +790,7 @@ int Dfsph::densitySolve(const StepContext& c, double dt, double& residual) {
         err = meanOverFluid(d, rate_);
         ++it;
     }
-#pragma omp parallel for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) kappa[i] = total_[i];
+    // kappa holds the solve's total k.
     residual = err / rho0;
     return it;
 }
