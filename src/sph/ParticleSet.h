@@ -18,7 +18,7 @@ enum class ParticleKind : std::uint8_t { Fluid = 0, Obstacle = 1 };
 struct ParticleSet {
     std::vector<glm::vec3> position;      // m
     std::vector<glm::vec3> velocity;      // m/s
-    std::vector<glm::vec3> acceleration;  // m/s^2, from the last force evaluation
+    std::vector<glm::vec3> acceleration;  // m/s^2, from the last force evaluation (WCSPH's; empty under DFSPH)
     std::vector<float> mass;              // kg
     std::vector<float> density;           // kg/m^3, clamped below at rho0 (paper 4.1)
     std::vector<float> pressure;          // Pa
@@ -27,7 +27,8 @@ struct ParticleSet {
     std::vector<std::uint32_t> id;        // stable identity, survives sorting
     // Pressure-solver state carried from step to step (DFSPH's warm starts, dfsph/Dfsph.h):
     // p / rho^2 of the constant-density solve and of the divergence-free solve. Empty under a
-    // solver that keeps none (Solver::selectPressureSolver sizes them); the sort skips them then.
+    // solver that keeps none (Solver::fitSolverState sizes them, and the acceleration above);
+    // the sort skips them then.
     std::vector<float> kappa;             // m^5 / (kg s^2)
     std::vector<float> kappaV;
 

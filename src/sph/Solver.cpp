@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 namespace sph {
 
@@ -33,14 +34,21 @@ void Solver::selectPressureSolver() {
     fitSolverState();
 }
 
-// The particles carry DFSPH's warm-start state only under DFSPH: 8 bytes a particle that the
-// sort would otherwise move every step for nothing.
+// The particles carry each pressure solver's state only under it: DFSPH's warm-start k (8
+// bytes a particle), WCSPH's acceleration, which its leapfrog carries to the next step (12;
+// DFSPH keeps its non-pressure accelerations in its own scratch for the step). The sort would
+// otherwise move them every step for nothing.
 void Solver::fitSolverState() {
     ParticleSet& p = data_.particles;
-    for (std::vector<float>* a : {&p.kappa, &p.kappaV}) {
-        if (pressure_->kind() != SolverKind::Dfsph) std::vector<float>().swap(*a);
-        else if (a->size() != p.size()) a->assign(p.size(), 0.0f);
-    }
+    const bool dfsph = pressure_->kind() == SolverKind::Dfsph;
+    auto fit = [&p](auto& a, bool kept) {
+        using Array = std::decay_t<decltype(a)>;
+        if (!kept) Array().swap(a);
+        else if (a.size() != p.size()) a.assign(p.size(), typename Array::value_type(0));
+    };
+    fit(p.kappa, dfsph);
+    fit(p.kappaV, dfsph);
+    fit(p.acceleration, !dfsph);
 }
 
 void Solver::setParams(const SolverParams& p) {

@@ -272,7 +272,17 @@ private:
     bool warmStart(const StepContext& c, double dt, std::vector<float>& last, float scale);
     int divergenceSolve(const StepContext& c, double dt);
     int densitySolve(const StepContext& c, double dt, double& residual);
+    // Into records4_, read back by acceleration(i) until the density solve's first rate pass.
     void nonPressureForces(const StepContext& c);
+    static void storeAcceleration(float* out, std::size_t i, const glm::vec3& a) {
+        out[4 * i] = a.x;
+        out[4 * i + 1] = a.y;
+        out[4 * i + 2] = a.z;
+        out[4 * i + 3] = 0.0f;
+    }
+    glm::vec3 acceleration(std::size_t i) const {
+        return {records4_[4 * i], records4_[4 * i + 1], records4_[4 * i + 2]};
+    }
     double meanOverFluid(const SimData& d, const std::vector<float>& v);
     std::vector<double> blockSums_;
 
@@ -371,7 +381,10 @@ private:
     std::vector<float> wallFlux_;
     std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
     float* total_ = nullptr;             // k accumulated over a solve: the particles' kappaV or kappa
-    std::vector<float> velocity4_;       // the rate passes' velocities, 16 bytes a particle
+    // Records of 16 bytes a particle (the padding's included): the rate passes' velocities
+    // (v, 0), and between the two solves the non-pressure accelerations (a, 0), which the
+    // particles do not keep under DFSPH (Solver::fitSolverState).
+    std::vector<float> records4_;
     // dfsph_renormalise: the pair gradient of i and j is scaled by (c_i + c_j) / 2, with
     // c_i = 1 / L_i (1 for obstacle particles) and L_i = tr sum_j V_j (x_j - x_i) grad W_ij / 3.
     std::vector<float> correction_;      // c_i, per record (the padding's included); empty when off
@@ -387,7 +400,7 @@ std::size_t Dfsph::memoryBytes() const {
     for (const auto& b : ghostBuffers_) add(b);
     add(gradX_); add(gradY_); add(gradZ_);
     add(correction_); add(kc_);
-    add(invDenominator_); add(wallGradient_); add(wallFlux_); add(rate_); add(velocity4_); add(blockSums_);
+    add(invDenominator_); add(wallGradient_); add(wallFlux_); add(rate_); add(records4_); add(blockSums_);
     return bytes;
 }
 
@@ -661,8 +674,8 @@ void Dfsph::computeDensityRate(const StepContext& c, Finish&& finish) {
     const PairGradients g = pairGradients();
     // The velocities as 16-byte records (the padding particle's included), for one load per
     // neighbour.
-    packRecords(velocity4_, c.data.vx.size(), a.vx, a.vy, a.vz, nullptr);
-    const float* v4 = velocity4_.data();
+    packRecords(records4_, c.data.vx.size(), a.vx, a.vy, a.vz, nullptr);
+    const float* v4 = records4_.data();
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&&) {
         vf acc = simd::splat(0.0f);
         densityRateSpan(v4, p, g, c.neighbors.listSpan(static_cast<std::uint32_t>(i)), acc);
@@ -804,9 +817,11 @@ void Dfsph::nonPressureForces(const StepContext& c) {
     const vf H = simd::splat(K.h), H2 = simd::splat(K.h2);
     const float nu = m.params.useViscosity ? static_cast<float>(m.params.viscosity) : 0.0f;
     const bool hydrostatic = images_ && m.params.wallHydrostatic;  // the ghosts' fixed push
+    records4_.resize(4 * d.vx.size());
+    float* const out = records4_.data();
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-        if (d.particles.kind[i]) { d.particles.acceleration[i] = glm::vec3(0.0f); continue; }
+        if (d.particles.kind[i]) { storeAcceleration(out, i, glm::vec3(0.0f)); continue; }
         glm::vec3 acc = m.gravity();
         if (hydrostatic)
             for (const glm::vec3& push : ghostSums_[i].hydrostaticContact) acc -= push;
@@ -820,7 +835,7 @@ void Dfsph::nonPressureForces(const StepContext& c) {
             for (const BoundaryContact* k = c.contacts.begin(i); k != c.contacts.end(i); ++k)
                 acc -= 2.0f * nu * glm::dot(vi - k->velocity, k->normal) * m.walls.laplacian(k->distance, k->curvature) * k->normal;
         }
-        d.particles.acceleration[i] = acc;
+        storeAcceleration(out, i, acc);
     }
 }
 
@@ -846,7 +861,7 @@ double Dfsph::advance(const StepContext& c, double maxDt, StepStats& s) {
         const double vi = std::sqrt(double(d.vx[i]) * d.vx[i] + double(d.vy[i]) * d.vy[i] + double(d.vz[i]) * d.vz[i]);
         if (std::isfinite(vi)) vmax = std::max(vmax, vi);
         if (d.particles.kind[i]) continue;
-        const double ai = glm::length(d.particles.acceleration[i]);
+        const double ai = glm::length(acceleration(i));
         if (std::isfinite(ai)) amax = std::max(amax, ai);
     }
     s.maxAcceleration = amax;
@@ -859,7 +874,7 @@ double Dfsph::advance(const StepContext& c, double maxDt, StepStats& s) {
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
         if (d.particles.kind[i]) continue;
-        const glm::vec3& acc = d.particles.acceleration[i];
+        const glm::vec3 acc = acceleration(i);
         d.vx[i] += fdt * acc.x;
         d.vy[i] += fdt * acc.y;
         d.vz[i] += fdt * acc.z;
