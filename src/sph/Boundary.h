@@ -121,6 +121,8 @@ public:
     const BoundaryContact* begin(std::size_t i) const { return contacts_.data() + start_[i]; }
     const BoundaryContact* end(std::size_t i) const { return contacts_.data() + start_[i + 1]; }
     bool any(std::size_t i) const { return start_[i] != start_[i + 1]; }
+    std::uint32_t first(std::size_t i) const { return start_[i]; }  // the index of i's first contact
+    std::size_t total() const { return start_.empty() ? 0 : start_.back(); }  // all particles' contacts
     std::size_t memoryBytes() const {
         std::size_t bytes = (start_.capacity() + count_.capacity() + near_.capacity()) * sizeof(std::uint32_t) +
                             contacts_.capacity() * sizeof(BoundaryContact);

@@ -347,14 +347,18 @@ private:
     // The continuum's terms are inline: both run once a particle in every pass of the solves,
     // and a call there made the passes reload their arrays' addresses after it.
     glm::vec3 wallPush(std::size_t i, const PairArrays& a) const {
-        return images_ ? imagePush(i, a) : a.pterm[i] * correction(i) * wallGradient_[i];
+        if (images_) return imagePush(i, a);
+        if (!contacts_->any(i)) return glm::vec3(0.0f);
+        return a.pterm[i] * correction(i) * wallGradient_[contacts_->first(i)];
     }
     glm::vec3 imagePush(std::size_t i, const PairArrays& a) const;
     // i's density rate, the pairs' part given: plus images sum_g (v_i - v_g) . grad_g, or
     // the continuum's v_i . b - sum_c v_c . b_c.
     float withWallRate(std::size_t i, const PairArrays& a, float pairs) const {
-        if (!images_) return pairs + glm::dot(glm::vec3(a.vx[i], a.vy[i], a.vz[i]), wallGradient_[i]) - wallFlux_[i];
-        return pairs + imageRate(i, a);
+        if (images_) return pairs + imageRate(i, a);
+        if (!contacts_->any(i)) return pairs;
+        const std::uint32_t w = contacts_->first(i);
+        return pairs + glm::dot(glm::vec3(a.vx[i], a.vy[i], a.vz[i]), wallGradient_[w]) - wallFlux_[w];
     }
     float imageRate(std::size_t i, const PairArrays& a) const;
     bool images_ = false;  // this step's dfsph_walls
@@ -376,7 +380,10 @@ private:
     // Per particle, this step:
     std::vector<float> invDenominator_;  // alpha_i / rho_i of BK17 (1 / the denominator)
     // dfsph_walls = continuum: b_walls = -rho0 sum_c G(d_c) n_c, the solids' density gradient
-    // and their part of k_i's push, and sum_c v_c . b_wall_c (moving solids); 0 with images.
+    // and their part of k_i's push, and sum_c v_c . b_wall_c (moving solids), for the particles
+    // with contacts only (most have none): at the index of the particle's first contact in
+    // contacts_, this step's.
+    const BoundaryContacts* contacts_ = nullptr;
     std::vector<glm::vec3> wallGradient_;
     std::vector<float> wallFlux_;
     std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
@@ -569,10 +576,11 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     images_ = m.params.dfsphWallModel() == DfsphWalls::Images;
     const bool images = images_;
     // Only the arrays of the scene's wall model are filled; the passes read only those.
+    contacts_ = &c.contacts;
     if (images) buildGhosts(c);
     else {
-        wallGradient_.assign(n, glm::vec3(0.0f));
-        wallFlux_.assign(n, 0.0f);
+        wallGradient_.assign(c.contacts.total(), glm::vec3(0.0f));
+        wallFlux_.assign(c.contacts.total(), 0.0f);
     }
     invDenominator_.assign(n, 0.0f);
     rate_.assign(n, 0.0f);
@@ -644,8 +652,10 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
                 flux += glm::dot(k->velocity, g);
             }
             b += bWalls;
-            wallGradient_[i] = bWalls;
-            wallFlux_[i] = flux;
+            if (c.contacts.any(i)) {
+                wallGradient_[c.contacts.first(i)] = bWalls;
+                wallFlux_[c.contacts.first(i)] = flux;
+            }
             // The push of the continuum is renormalised with i's own c (its mirror's).
             denominator = glm::dot(S + b, U + correction(i) * bWalls) + simd::sum(acc.sq);
         }
