@@ -32,6 +32,8 @@ public:
     virtual bool wantsNeighborLists(const Model& m) const = 0;
     // Whether the sorted grid's list pass should sum the density as it goes (findNeighbors).
     virtual bool densityInListPass(const Model&) const { return false; }
+    // Whether its pair loops read the padded copy of the density (SimData::rho).
+    virtual bool readsDensityCopy() const { return true; }
     // Density, pressure, forces, the time step (never longer than maxDt) and the integration
     // of the fluid to t + dt. Returns dt; fills the solver's diagnostics in s.
     virtual double advance(const StepContext& c, double maxDt, StepStats& s) = 0;

@@ -42,7 +42,8 @@ struct SimData {
     std::vector<float> meff;     // mass; 0 for obstacle particles when obstacles are off
     std::vector<float> vol;      // m / rho
     std::vector<float> pterm, pweight;  // the pressure factors of a pair (see wcsph/)
-    std::vector<float> rho;      // density (padded copy)
+    std::vector<float> rho;      // density (padded copy), when the pressure solver reads it
+    bool densityCopy = true;     // whether it does (PressureSolver::readsDensityCopy); else rho is empty
     std::vector<float> rhoSum;   // sum_j m_j W_poly6, the particle itself included
     std::vector<float> neighborCount;  // neighbours within h (fluid and obstacle)
     std::vector<float> moment;   // sum_j m_j (h - r)^2 r, when a solver asks (densitySumAll)
@@ -57,7 +58,8 @@ struct SimData {
 
     template <class F>
     void forEachPaddedArray(F&& f) {
-        f(px); f(py); f(pz); f(vx); f(vy); f(vz); f(meff); f(vol); f(pterm); f(pweight); f(rho);
+        f(px); f(py); f(pz); f(vx); f(vy); f(vz); f(meff); f(vol); f(pterm); f(pweight);
+        if (densityCopy) f(rho);
     }
     template <class F>
     void forEachScratchArray(F&& f) {
@@ -68,6 +70,7 @@ struct SimData {
         const std::size_t n = particles.size();
         forEachPaddedArray([n](auto& a) { a.resize(n + simd::kLanes + 1); });
         forEachScratchArray([n](auto& a) { a.resize(n); });
+        if (!densityCopy) std::vector<float>().swap(rho);
     }
     PairArrays pairArrays() const {
         return {px.data(), py.data(), pz.data(), vx.data(), vy.data(), vz.data(), meff.data(),

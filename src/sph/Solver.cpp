@@ -31,6 +31,7 @@ Solver::~Solver() = default;
 void Solver::selectPressureSolver() {
     if (!pressure_ || pressure_->kind() != model_.params.solverKind())
         pressure_ = model_.params.solverKind() == SolverKind::Dfsph ? makeDfsph() : makeWcsph();
+    data_.densityCopy = pressure_->readsDensityCopy();
     fitSolverState();
 }
 

@@ -37,7 +37,7 @@ void gatherPairData(const Model& m, SimData& d, bool records) {
     for (std::size_t k = n; k < d.px.size(); ++k) {
         d.px[k] = d.py[k] = d.pz[k] = 1e18f;  // squared, still finite in float
         d.vx[k] = d.vy[k] = d.vz[k] = d.meff[k] = d.vol[k] = d.pterm[k] = d.pweight[k] = 0.0f;
-        d.rho[k] = m.rho0();
+        if (d.densityCopy) d.rho[k] = m.rho0();
     }
     const bool obstacles = m.params.useObstacles != 0;
     const auto& x = d.particles.position;
@@ -48,7 +48,7 @@ void gatherPairData(const Model& m, SimData& d, bool records) {
         d.px[i] = x[i].x; d.py[i] = x[i].y; d.pz[i] = x[i].z;
         d.vx[i] = v[i].x; d.vy[i] = v[i].y; d.vz[i] = v[i].z;
         d.meff[i] = (obstacles || !kind[i]) ? d.particles.mass[i] : 0.0f;
-        d.rho[i] = d.particles.density[i];
+        if (d.densityCopy) d.rho[i] = d.particles.density[i];
     }
     if (records) packRecords(d.records, d.px.size(), d.px.data(), d.py.data(), d.pz.data(), d.meff.data());
 }

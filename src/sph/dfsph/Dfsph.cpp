@@ -246,6 +246,7 @@ public:
     SolverKind kind() const override { return SolverKind::Dfsph; }
     // Measured on the water dam break (27k particles, 1 thread): lists 3.7 s, ranges 5.0 s.
     bool wantsNeighborLists(const Model&) const override { return true; }
+    bool readsDensityCopy() const override { return false; }
     // Its density is summed over its lists (computeDensityAndFactor), not in the list pass.
     // Measured: summed in the list pass (the same terms in another order, the same neighbour
     // counts at the first step), the Martin & Moyce surge at water's viscosity (res 20, seven
@@ -600,7 +601,6 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
                           : images ? d.rhoSum[i] + ghostSums_[i].density
                                    : d.rhoSum[i] + rho0 * (1.0f - insideFraction(m, c.contacts, i));
         d.particles.density[i] = rho;
-        d.rho[i] = rho;
         d.vol[i] = d.meff[i] / rho;
         d.pweight[i] = fluid ? d.meff[i] : 0.0f;
         d.pterm[i] = 0.0f;
