@@ -116,19 +116,32 @@ inline void gather2(const float* p, const std::uint32_t* index, vf& x, vf& y) {
     }
 #endif
 }
-// 16-bit fixed point for data kept per pair: lanes p[0..kLanes-1] as floats (v / 32767 of a
-// scale the caller applies).
-inline vf loadFixed16(const std::int16_t* p) {
+// Unsigned 16-bit floats for data kept per pair (Float16u): 5 exponent bits over the 32 binades
+// [2^kFloat16uLow, 2^(kFloat16uLow + 32)) and 11 mantissa bits, so a value in range is kept to
+// a relative 2^-12 (rounded to nearest, ties up). The code of 2^kFloat16uLow stands for 0, and
+// for the values below it; the values above the range saturate. NaN and negative values are
+// not encoded.
+inline constexpr int kFloat16uLow = -18;
+inline constexpr std::int32_t kFloat16uBias = (127 + kFloat16uLow) << 11;  // exponent bits below the range
+// Encodes lanes [0, lanes) of v (>= 0) to p[0..lanes-1].
+inline void storeFloat16u(std::uint16_t* p, vf v, std::size_t lanes) {
+    const vi b = (vi)v;  // the bits (a vector cast of the same size)
+    vi q = ((b + 0x800) >> 12) - kFloat16uBias;
+    q = q < 0 ? 0 : q;
+    q = q > 0xFFFF ? 0xFFFF : q;
+    for (std::size_t l = 0; l < lanes; ++l) p[l] = static_cast<std::uint16_t>(q[l]);
+}
+// Decodes p[0..kLanes-1].
+inline vf loadFloat16u(const std::uint16_t* p) {
 #if defined(__AVX2__)
-    const __m256 r = _mm256_cvtepi32_ps(_mm256_cvtepi16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))));
-    return reinterpret_cast<const vf&>(r);
-#elif defined(__SSE4_1__) && !defined(__AVX__)
-    const __m128 r = _mm_cvtepi32_ps(_mm_cvtepi16_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))));
+    const __m256i q = _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+    const __m256i b = _mm256_slli_epi32(_mm256_add_epi32(q, _mm256_set1_epi32(kFloat16uBias)), 12);
+    const __m256 r = _mm256_castsi256_ps(_mm256_andnot_si256(_mm256_cmpeq_epi32(q, _mm256_setzero_si256()), b));
     return reinterpret_cast<const vf&>(r);
 #else
-    vf v;
-    for (int k = 0; k < kLanes; ++k) v[k] = static_cast<float>(p[k]);
-    return v;
+    vi b;
+    for (int k = 0; k < kLanes; ++k) b[k] = p[k] ? (static_cast<std::int32_t>(p[k]) + kFloat16uBias) << 12 : 0;
+    return (vf)b;
 #endif
 }
 // Bit k set where lane k of the mask is.

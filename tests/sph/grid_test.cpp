@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <set>
 #include <type_traits>
@@ -369,15 +370,41 @@ TEST_CASE("left-packing writes the selected lanes in lane order") {
     }
 }
 
-TEST_CASE("16-bit fixed-point lanes load as their integer values") {
-    std::int16_t v[2 * simd::kLanes];
-    for (int k = 0; k < 2 * simd::kLanes; ++k) v[k] = static_cast<std::int16_t>((k % 2 ? -1 : 1) * (k * 4093 % 32768));
-    v[0] = 32767;
-    v[1] = -32767;
-    for (int off : {0, 3}) {
-        const simd::vf f = simd::loadFixed16(v + off);
-        for (int k = 0; k < simd::kLanes; ++k) CHECK(f[k] == static_cast<float>(v[off + k]));
+TEST_CASE("unsigned 16-bit floats keep 12 significant bits over their 32 binades") {
+    const float low = std::ldexp(1.0f, simd::kFloat16uLow), high = std::ldexp(1.0f, simd::kFloat16uLow + 32);
+    std::vector<float> values = {0.0f, 0.5f * low, low, 1.0f, 0.1f, 3.0f / 7.0f, 1234.5f, 0.999f * high, 4.0f * high};
+    for (int k = 0; k < 200; ++k) values.push_back(low * std::pow(1.17f, static_cast<float>(k)) * (1.0f + 0.001f * k));
+    while (values.size() % simd::kLanes) values.push_back(1.0f);
+    std::vector<std::uint16_t> q(values.size() + simd::kLanes);
+    for (std::size_t k = 0; k < values.size(); k += simd::kLanes) {
+        simd::vf v;
+        for (int l = 0; l < simd::kLanes; ++l) v[l] = values[k + l];
+        simd::storeFloat16u(q.data() + k, v, simd::kLanes);
     }
+    for (std::size_t off : {std::size_t(0), std::size_t(3)}) {  // aligned and unaligned loads
+        for (std::size_t k = off; k + simd::kLanes <= values.size(); k += simd::kLanes) {
+            const simd::vf f = simd::loadFloat16u(q.data() + k);
+            for (int l = 0; l < simd::kLanes; ++l) {
+                const float v = values[k + l];
+                CAPTURE(v);
+                if (v <= low) CHECK(f[l] == 0.0f);  // 2^kFloat16uLow's code is 0's
+                else if (v >= high) CHECK((f[l] < high && f[l] > 0.999f * high));  // saturated
+                else CHECK(std::abs(f[l] - v) <= std::ldexp(v, -12));
+            }
+        }
+    }
+    // Rounding is to nearest, ties up: 1 + 2^-12 goes to 1 + 2^-11, just below it to 1.
+    simd::vf t = simd::splat(1.0f);
+    t[1] = 1.0f + std::ldexp(1.0f, -12);
+    t[2] = std::nextafter(t[1], 0.0f);
+    std::uint16_t r[2 * simd::kLanes];
+    std::fill(r, r + 2 * simd::kLanes, std::uint16_t(12345));
+    simd::storeFloat16u(r, t, simd::kLanes - 1);  // a short store writes only its lanes
+    CHECK(r[simd::kLanes - 1] == 12345);
+    const simd::vf back = simd::loadFloat16u(r);
+    CHECK(back[0] == 1.0f);
+    CHECK(back[1] == 1.0f + std::ldexp(1.0f, -11));
+    CHECK(back[2] == 1.0f);
 }
 
 TEST_CASE("lane sums and gathers give the lanes' values") {

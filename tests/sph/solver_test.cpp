@@ -508,3 +508,26 @@ TEST_CASE("the statistics count a fluid particle as escaped exactly when it is b
     CHECK(expected > 100);
     CHECK(s.escaped == expected);
 }
+
+TEST_CASE("DFSPH keeps within 400 bytes a particle on the bench's water dam break") {
+    // The bench's water scene (scripts/bench/dam_break_water.lua): a 46^3 block at spacing
+    // 2/94 m in a 4 x 3 x 1.5 m tank. Per-step neighbour lists are worth their memory in a
+    // solver that runs its pair sums many times a step, up to 400 bytes a particle (the
+    // solver's whole memory: grid, lists, pair weights, scratch, contacts and particles).
+    const double spacing = 2.0 / 94.0;
+    const float side = static_cast<float>(46 * spacing + 1e-3 * spacing);
+    SceneDesc sc = test::blockInBox({0, 0, 0}, {side, side, side}, spacing, {4.0f, 3.0f, 1.5f}, "water",
+                                    std::sqrt(2.0 * 9.81 * side));
+    sc.params.solver = static_cast<int>(SolverKind::Dfsph);
+    sc.params.viscosity = 0.01;
+    sc.params.courantFactor = 0.2;
+    Solver s(sc);
+    REQUIRE(s.particles().size() == 46u * 46u * 46u);
+    for (int k = 0; k < 3; ++k) s.step(0.005);
+    REQUIRE(!s.divergence(s.lastStep()));
+    CHECK(s.lastStep().pressureIterations >= 1);
+    const double perParticle = static_cast<double>(s.memoryBytes()) / static_cast<double>(s.particles().size());
+    INFO("solver memory: ", perParticle, " bytes a particle");
+    CHECK(perParticle <= 400.0);
+    CHECK(perParticle > 300.0);  // the lists and their pair weights are there
+}

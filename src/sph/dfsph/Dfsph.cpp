@@ -96,21 +96,11 @@ struct FactorSums8 {
     vf ux = sx, uy = sx, uz = sx;                 // dfsph_renormalise: sum over all f_ij m_j grad W
 };
 
-// Where the step's pair gradients go (PairGradients, below): 32767 / g_max, and the arrays.
+// Where the step's pair gradients go (PairGradients, below): 1 / (coef m_max h), and the array.
 struct GradientStore {
     vf inv;
-    std::int16_t *x, *y, *z;
+    std::uint16_t* w;
 };
-
-// Stores lanes [0, lanes) of v in 16-bit fixed point at p[0..lanes-1], rounded half away
-// from zero (odd in v).
-inline void storeFixed16(std::int16_t* p, vf v, std::size_t lanes) {
-    using namespace simd;
-    const vf bound = splat(32767.0f);
-    v = select(v > bound, bound, select(v < -bound, -bound, v));
-    const vi q = __builtin_convertvector(v + select(v < splat(0.0f), splat(-0.5f), splat(0.5f)), vi);
-    for (std::size_t l = 0; l < lanes; ++l) p[l] = static_cast<std::int16_t>(q[l]);
-}
 
 // pweight holds the fluid mass (0 for obstacle particles), mass the effective mass of both.
 // A list span's m_j grad W_ij are also kept in store for the solves.
@@ -126,16 +116,7 @@ inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConsta
         if constexpr (std::is_same_v<S, ListSpan>) {  // every entry is written, 0 where no pair is
             const std::size_t o = s.first + k, lanes = std::min<std::size_t>(kLanes, s.size() - k);
             const vf zero = splat(0.0f);
-            vf sx = zero, sy = zero, sz = zero;
-            if (any) {
-                const vf w = select(q.inside, q.mass * store.inv, zero);
-                sx = w * (q.g * q.dx);
-                sy = w * (q.g * q.dy);
-                sz = w * (q.g * q.dz);
-            }
-            storeFixed16(store.x + o, sx, lanes);
-            storeFixed16(store.y + o, sy, lanes);
-            storeFixed16(store.z + o, sz, lanes);
+            storeFloat16u(store.w + o, any ? select(q.inside, q.mass * q.g * store.inv, zero) : zero, lanes);
         }
         if (!any) continue;
         const vf mf = load(a.pweight, s, k), mb = q.mass - mf;
@@ -152,61 +133,68 @@ inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConsta
     }
 }
 
-// The step's pair gradients m_j grad W_ij beside the neighbour lists (entry s.first + k of
-// a list span), in 16-bit fixed point: round(32767 g / g_max), g_max the largest possible
-// |m_j grad W_ij|, and scale = g_max / 32767. Positions do not move during the solves, so
-// their passes read these instead of gathering x_j and m_j and evaluating the kernel again.
-// Rounding is odd in g, so the pair's two entries stay exact opposites (momentum is kept).
-// Measured on the resting DFSPH column of the tests (wall_hydrostatic, floor pressure error,
-// a first arrangement of these sums): gradients stored in float +2.18 %, in this fixed point
-// +2.17 %, in half precision (11 significant bits; rejected) +3.67 %.
+// The step's pair gradients beside the neighbour lists (entry s.first + k of a list span), as
+// one weight each: m_j grad W_ij = scale w_ij (x_i - x_j), w_ij = m_j (h - r)^2 / r / (m_max h)
+// (>= 0; up to h / r) in 16-bit floats (simd::Float16u: 12 significant bits), scale =
+// coef m_max h. Positions do not move during the solves, so their passes gather x_j (the
+// lists' records) and read w_ij instead of evaluating the kernel again. Equal masses give a
+// pair's two entries the same weight, so its gradients stay exact opposites (momentum is kept).
+// Two bytes an entry: the gradient's three components in 16-bit fixed point took six, and
+// DFSPH 531 bytes a particle on the bench's water scene against 395 now (the 400 allowed), at
+// 1.07-1.13 x the time, since the rate pass gathers each neighbour's position as well as its
+// velocity (README, Pressure solvers). Measured on the resting DFSPH column of the tests
+// (wall_hydrostatic, floor pressure error, a first arrangement of these sums): gradients
+// stored in float +2.18 %, as components in 16-bit fixed point +2.17 %, as components in half
+// precision (11 significant bits; rejected) +3.67 %.
 struct PairGradients {
-    const std::int16_t *x, *y, *z;
-    vf scale;
+    const std::uint16_t* w;
+    float scale;
 };
 
-// sum_j m_j (v_i - v_j) . grad W_ij: the rate of density change of i (obstacle particles move).
-// v4 holds the velocities as records of four floats (x, y, z, unused).
-inline void densityRateSpan(const float* v4, const ParticleI& p, const PairGradients& g, const ListSpan& s,
-                            vf& acc) {
+// sum_j w_ij (v_i - v_j) . (x_i - x_j): the rate of density change of i (obstacle particles
+// move) over scale (PairGradients). v4 holds the velocities as records of four floats (x, y, z,
+// unused).
+inline void densityRateSpan(const float* v4, const PairArrays& a, const ParticleI& p, const PairGradients& g,
+                            const ListSpan& s, vf& acc) {
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
-        const std::size_t o = s.first + k;
-        vf vx, vy, vz;
+        vf vx, vy, vz, xj, yj, zj;
         gather3(v4, s.index + k, vx, vy, vz);
-        const vf vr = (p.vx - vx) * loadFixed16(g.x + o) + (p.vy - vy) * loadFixed16(g.y + o) +
-                      (p.vz - vz) * loadFixed16(g.z + o);
-        acc += select(lanesIn(s, k), vr * g.scale, splat(0.0f));
+        gather3(a.records, s.index + k, xj, yj, zj);
+        const vf vr = (p.vx - vx) * (p.x - xj) + (p.vy - vy) * (p.y - yj) + (p.vz - vz) * (p.z - zj);
+        acc += select(lanesIn(s, k), vr * loadFloat16u(g.w + s.first + k), splat(0.0f));
     }
 }
 
-// sum_j m_j (k_i + k_j) f_ij grad W_ij, f_ij = (c_i + c_j) / 2 (dfsph_renormalise): kc holds
-// (k, c) per particle, ci = c_i / 2.
-inline void renormalisedPressureSpan(const float* kc, const ParticleI& p, vf ci, const PairGradients& g,
-                                     const ListSpan& s, vf& ax, vf& ay, vf& az) {
+// sum_j w_ij (k_i + k_j) f_ij (x_i - x_j), f_ij = (c_i + c_j) / 2 (dfsph_renormalise), over
+// scale: xk holds (x, k) records, corr the particles' c, ci = c_i / 2.
+inline void renormalisedPressureSpan(const float* xk, const float* corr, const ParticleI& p, vf ci,
+                                     const PairGradients& g, const ListSpan& s, vf& ax, vf& ay, vf& az) {
     using namespace simd;
     const vf half = splat(0.5f);
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
-        const std::size_t o = s.first + k;
-        vf kj, cj;
-        gather2(kc, s.index + k, kj, cj);
-        const vf w = select(lanesIn(s, k), (p.k + kj) * (ci + half * cj) * g.scale, splat(0.0f));
-        ax += w * loadFixed16(g.x + o);
-        ay += w * loadFixed16(g.y + o);
-        az += w * loadFixed16(g.z + o);
+        vf xj, yj, zj, kj;
+        gather4(xk, s.index + k, xj, yj, zj, kj);
+        const vf cj = gather(corr, s.index + k);
+        const vf w = select(lanesIn(s, k), (p.k + kj) * (ci + half * cj) * loadFloat16u(g.w + s.first + k), splat(0.0f));
+        ax += w * (p.x - xj);
+        ay += w * (p.y - yj);
+        az += w * (p.z - zj);
     }
 }
 
-// sum_j m_j (k_i + k_j) grad W_ij (pterm holds k: 0 for obstacle particles).
-inline void pressureSpan(const PairArrays& a, const ParticleI& p, const PairGradients& g, const ListSpan& s, vf& ax,
+// sum_j w_ij (k_i + k_j) (x_i - x_j) over scale: xk holds (x, k) records (k = 0 for obstacle
+// particles).
+inline void pressureSpan(const float* xk, const ParticleI& p, const PairGradients& g, const ListSpan& s, vf& ax,
                          vf& ay, vf& az) {
     using namespace simd;
     for (std::uint32_t k = 0; k < s.size(); k += kLanes) {
-        const std::size_t o = s.first + k;
-        const vf w = select(lanesIn(s, k), (p.k + load(a.pterm, s, k)) * g.scale, splat(0.0f));
-        ax += w * loadFixed16(g.x + o);
-        ay += w * loadFixed16(g.y + o);
-        az += w * loadFixed16(g.z + o);
+        vf xj, yj, zj, kj;
+        gather4(xk, s.index + k, xj, yj, zj, kj);
+        const vf w = select(lanesIn(s, k), (p.k + kj) * loadFloat16u(g.w + s.first + k), splat(0.0f));
+        ax += w * (p.x - xj);
+        ay += w * (p.y - yj);
+        az += w * (p.z - zj);
     }
 }
 
@@ -366,10 +354,8 @@ private:
     // The solves' pair sums run over the stored gradients of the step's neighbour lists
     // (sized here, filled by the factor pass; DFSPH always asks for lists).
     GradientStore preparePairGradients(const StepContext& c);
-    PairGradients pairGradients() const {
-        return {gradX_.data(), gradY_.data(), gradZ_.data(), simd::splat(gradScale_)};
-    }
-    std::vector<std::int16_t> gradX_, gradY_, gradZ_;  // per list entry, see PairGradients
+    PairGradients pairGradients() const { return {gradWeight_.data(), gradScale_}; }
+    std::vector<std::uint16_t> gradWeight_;  // per list entry, see PairGradients
     float gradScale_ = 1.0f;
 
     std::vector<std::uint32_t> ghostStart_, ghostCount_;
@@ -389,15 +375,14 @@ private:
     std::vector<float> wallFlux_;
     std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
     float* total_ = nullptr;             // k accumulated over a solve: the particles' kappaV or kappa
-    // Records of 16 bytes a particle (the padding's included): the rate passes' velocities
-    // (v, 0), and between the two solves the non-pressure accelerations (a, 0), which the
-    // particles do not keep under DFSPH (Solver::fitSolverState).
+    // Records of 16 bytes a particle (the padding's included): (v, 0) in the rate passes,
+    // (x, k) in the pressure passes, and between the two solves the non-pressure accelerations
+    // (a, 0), which the particles do not keep under DFSPH (Solver::fitSolverState).
     std::vector<float> records4_;
     // dfsph_renormalise: the pair gradient of i and j is scaled by (c_i + c_j) / 2, with
     // c_i = 1 / L_i (1 for obstacle particles) and L_i = tr sum_j V_j (x_j - x_i) grad W_ij / 3.
     std::vector<float> correction_;      // c_i, per record (the padding's included); empty when off
     float correction(std::size_t i) const { return correction_.empty() ? 1.0f : correction_[i]; }
-    std::vector<float> kc_;              // (k_i, c_i) for the pressure pass
     float minNeighbors_ = 20.0f;
 };
 
@@ -406,8 +391,8 @@ std::size_t Dfsph::memoryBytes() const {
     auto add = [&bytes](const auto& v) { bytes += v.capacity() * sizeof(typename std::decay_t<decltype(v)>::value_type); };
     add(ghostStart_); add(ghostCount_); add(ghosts_); add(selfGhosts_); add(ghostSums_);
     for (const auto& b : ghostBuffers_) add(b);
-    add(gradX_); add(gradY_); add(gradZ_);
-    add(correction_); add(kc_);
+    add(gradWeight_);
+    add(correction_);
     add(invDenominator_); add(wallGradient_); add(wallFlux_); add(rate_); add(records4_); add(blockSums_);
     return bytes;
 }
@@ -667,15 +652,12 @@ GradientStore Dfsph::preparePairGradients(const StepContext& c) {
     const SimData& d = c.data;
     const NeighborSearch& nb = c.neighbors;
     const std::size_t n = d.particles.size(), entries = nb.listEntries() + HashGrid::kListPadding;
-    gradX_.resize(entries);  // the factor pass writes every fluid particle's entries
-    gradY_.resize(entries);
-    gradZ_.resize(entries);
+    gradWeight_.resize(entries);  // the factor pass writes every fluid particle's entries
     float mmax = 0.0f;
     for (std::size_t i = 0; i < n; ++i) mmax = std::max(mmax, d.meff[i]);
-    // |m_j grad W_ij| = m_j |coef| (h - r)^2 <= m_max |coef| h^2.
-    const float gmax = std::max(mmax * std::abs(gradientCoef(c.model)) * c.model.kernels.h2, 1e-30f);
-    gradScale_ = gmax / 32767.0f;
-    return {simd::splat(32767.0f / gmax), gradX_.data(), gradY_.data(), gradZ_.data()};
+    // The pair pass has coef (h - r)^2 / r; the weight is m_j times that over coef m_max h.
+    gradScale_ = gradientCoef(c.model) * std::max(mmax, 1e-30f) * c.model.kernels.h;
+    return {simd::splat(1.0f / gradScale_), gradWeight_.data()};
 }
 
 template <class Finish>
@@ -688,8 +670,8 @@ void Dfsph::computeDensityRate(const StepContext& c, Finish&& finish) {
     const float* v4 = records4_.data();
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&&) {
         vf acc = simd::splat(0.0f);
-        densityRateSpan(v4, p, g, c.neighbors.listSpan(static_cast<std::uint32_t>(i)), acc);
-        finish(i, withWallRate(i, a, simd::sum(acc)));
+        densityRateSpan(v4, a, p, g, c.neighbors.listSpan(static_cast<std::uint32_t>(i)), acc);
+        finish(i, withWallRate(i, a, g.scale * simd::sum(acc)));
     });
 }
 
@@ -700,27 +682,16 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
     // Jacobi: every k is fixed during the pass, and each particle writes only its own velocity
     // (no pass reads velocities), so the update is race-free and thread-count independent.
     const PairGradients g = pairGradients();
-    // dfsph_renormalise: (k, c) as 8-byte records (the padding particle's included), one load
-    // per neighbour.
-    const float* kc = nullptr;
-    if (!correction_.empty()) {
-        const std::size_t records = correction_.size();
-        kc_.resize(2 * records);
-        float* r = kc_.data();
-#pragma omp parallel for schedule(static)
-        for (std::size_t i = 0; i < records; ++i) {
-            r[2 * i] = a.pterm[i];
-            r[2 * i + 1] = correction_[i];
-        }
-        kc = r;
-    }
+    // (x, k) as 16-byte records (the padding particle's included), one load per neighbour.
+    packRecords(records4_, d.vx.size(), a.x, a.y, a.z, a.pterm);
+    const float* xk = records4_.data();
+    const float* corr = correction_.empty() ? nullptr : correction_.data();
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&&) {
         vf ax = simd::splat(0.0f), ay = ax, az = ax;
         const ListSpan s = c.neighbors.listSpan(static_cast<std::uint32_t>(i));
-        if (kc) renormalisedPressureSpan(kc, p, simd::splat(0.5f * correction_[i]), g, s, ax, ay, az);
-        else pressureSpan(a, p, g, s, ax, ay, az);
-        const glm::vec3 push =
-            vec(simd::sum3(ax, ay, az)) + wallPush(i, a);
+        if (corr) renormalisedPressureSpan(xk, corr, p, simd::splat(0.5f * corr[i]), g, s, ax, ay, az);
+        else pressureSpan(xk, p, g, s, ax, ay, az);
+        const glm::vec3 push = g.scale * vec(simd::sum3(ax, ay, az)) + wallPush(i, a);
         d.vx[i] -= fdt * push.x;
         d.vy[i] -= fdt * push.y;
         d.vz[i] -= fdt * push.z;
