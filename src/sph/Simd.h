@@ -94,28 +94,6 @@ inline void gather3(const float* p, const std::uint32_t* index, vf& x, vf& y, vf
     vf w;
     gather4(p, index, x, y, z, w);
 }
-// Loads the two floats at p + 2 index[k] into lane k of x and y: records of 8 bytes, one load
-// each, transposed.
-inline void gather2(const float* p, const std::uint32_t* index, vf& x, vf& y) {
-#if defined(__AVX__)
-    // __m64 may alias the floats (a double would not).
-    auto two = [&](int a, int b) {
-        const __m128 lo = _mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(p + 2 * static_cast<std::size_t>(index[a])));
-        return _mm_loadh_pi(lo, reinterpret_cast<const __m64*>(p + 2 * static_cast<std::size_t>(index[b])));
-    };
-    const __m256 t0 = _mm256_insertf128_ps(_mm256_castps128_ps256(two(0, 1)), two(4, 5), 1);
-    const __m256 t1 = _mm256_insertf128_ps(_mm256_castps128_ps256(two(2, 3)), two(6, 7), 1);
-    const __m256 X = _mm256_shuffle_ps(t0, t1, 0x88), Y = _mm256_shuffle_ps(t0, t1, 0xDD);
-    x = reinterpret_cast<const vf&>(X);
-    y = reinterpret_cast<const vf&>(Y);
-#else
-    for (int k = 0; k < kLanes; ++k) {
-        const float* r = p + 2 * static_cast<std::size_t>(index[k]);
-        x[k] = r[0];
-        y[k] = r[1];
-    }
-#endif
-}
 // Unsigned 16-bit floats for data kept per pair (Float16u): 5 exponent bits over the 32 binades
 // [2^kFloat16uLow, 2^(kFloat16uLow + 32)) and 11 mantissa bits, so a value in range is kept to
 // a relative 2^-12 (rounded to nearest, ties up). The code of 2^kFloat16uLow stands for 0, and

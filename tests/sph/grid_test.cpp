@@ -430,15 +430,17 @@ TEST_CASE("lane sums and gathers give the lanes' values") {
     std::uint32_t index[simd::kLanes];
     for (int k = 0; k < simd::kLanes; ++k) index[k] = static_cast<std::uint32_t>((k * 37 + 5) % 64);
     const simd::vf g = simd::gather(p.data(), index);
-    simd::vf x, y, z, u, w;
+    simd::vf x, y, z, x4, y4, z4, w4;
     simd::gather3(records.data(), index, x, y, z);
-    simd::gather2(records.data(), index, u, w);  // records of two floats
+    simd::gather4(records.data(), index, x4, y4, z4, w4);
     for (int k = 0; k < simd::kLanes; ++k) {
         CHECK(g[k] == p[index[k]]);
         CHECK(x[k] == records[4 * index[k]]);
         CHECK(y[k] == records[4 * index[k] + 1]);
         CHECK(z[k] == records[4 * index[k] + 2]);
-        CHECK(u[k] == records[2 * index[k]]);
-        CHECK(w[k] == records[2 * index[k] + 1]);
+        CHECK(x4[k] == x[k]);
+        CHECK(y4[k] == y[k]);
+        CHECK(z4[k] == z[k]);
+        CHECK(w4[k] == records[4 * index[k] + 3]);
     }
 }

@@ -335,18 +335,18 @@ private:
     // The solids' push on i with k in pterm: images sum_g (k_i + k_j) grad_g, continuum k_i b.
     // The continuum's terms are inline: both run once a particle in every pass of the solves,
     // and a call there made the passes reload their arrays' addresses after it.
-    glm::vec3 wallPush(std::size_t i, const PairArrays& a) const {
+    glm::vec3 wallPush(const StepContext& c, std::size_t i, const PairArrays& a) const {
         if (images_) return imagePush(i, a);
-        if (!contacts_->any(i)) return glm::vec3(0.0f);
-        return a.pterm[i] * correction(i) * wallGradient_[contacts_->first(i)];
+        if (!c.contacts.any(i)) return glm::vec3(0.0f);
+        return a.pterm[i] * correction(i) * wallGradient_[c.contacts.first(i)];
     }
     glm::vec3 imagePush(std::size_t i, const PairArrays& a) const;
     // i's density rate, the pairs' part given: plus images sum_g (v_i - v_g) . grad_g, or
     // the continuum's v_i . b - sum_c v_c . b_c.
-    float withWallRate(std::size_t i, const PairArrays& a, float pairs) const {
+    float withWallRate(const StepContext& c, std::size_t i, const PairArrays& a, float pairs) const {
         if (images_) return pairs + imageRate(i, a);
-        if (!contacts_->any(i)) return pairs;
-        const std::uint32_t w = contacts_->first(i);
+        if (!c.contacts.any(i)) return pairs;
+        const std::uint32_t w = c.contacts.first(i);
         return pairs + glm::dot(glm::vec3(a.vx[i], a.vy[i], a.vz[i]), wallGradient_[w]) - wallFlux_[w];
     }
     float imageRate(std::size_t i, const PairArrays& a) const;
@@ -369,8 +369,7 @@ private:
     // dfsph_walls = continuum: b_walls = -rho0 sum_c G(d_c) n_c, the solids' density gradient
     // and their part of k_i's push, and sum_c v_c . b_wall_c (moving solids), for the particles
     // with contacts only (most have none): at the index of the particle's first contact in
-    // contacts_, this step's.
-    const BoundaryContacts* contacts_ = nullptr;
+    // the step's contacts.
     std::vector<glm::vec3> wallGradient_;
     std::vector<float> wallFlux_;
     std::vector<float> rate_;            // D rho / Dt, then (rho* - rho0) / dt, clamped
@@ -562,7 +561,6 @@ void Dfsph::computeDensityAndFactor(const StepContext& c) {
     images_ = m.params.dfsphWallModel() == DfsphWalls::Images;
     const bool images = images_;
     // Only the arrays of the scene's wall model are filled; the passes read only those.
-    contacts_ = &c.contacts;
     if (images) buildGhosts(c);
     else {
         wallGradient_.assign(c.contacts.total(), glm::vec3(0.0f));
@@ -671,7 +669,7 @@ void Dfsph::computeDensityRate(const StepContext& c, Finish&& finish) {
     forEachFluid(c, a, [&](std::size_t i, const ParticleI& p, auto&&) {
         vf acc = simd::splat(0.0f);
         densityRateSpan(v4, a, p, g, c.neighbors.listSpan(static_cast<std::uint32_t>(i)), acc);
-        finish(i, withWallRate(i, a, g.scale * simd::sum(acc)));
+        finish(i, withWallRate(c, i, a, g.scale * simd::sum(acc)));
     });
 }
 
@@ -691,7 +689,7 @@ void Dfsph::applyPressure(const StepContext& c, double dt) {
         const ListSpan s = c.neighbors.listSpan(static_cast<std::uint32_t>(i));
         if (corr) renormalisedPressureSpan(xk, corr, p, simd::splat(0.5f * corr[i]), g, s, ax, ay, az);
         else pressureSpan(xk, p, g, s, ax, ay, az);
-        const glm::vec3 push = g.scale * vec(simd::sum3(ax, ay, az)) + wallPush(i, a);
+        const glm::vec3 push = g.scale * vec(simd::sum3(ax, ay, az)) + wallPush(c, i, a);
         d.vx[i] -= fdt * push.x;
         d.vy[i] -= fdt * push.y;
         d.vz[i] -= fdt * push.z;
