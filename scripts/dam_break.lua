@@ -57,7 +57,7 @@ scene {
       fov = 45,
     },
     color_by = "speed",
-    color_range = { 0, 2 * math.sqrt(9.8 * height) },   -- Ritter's front speed, 2 sqrt(g H)
+    color_ranges = { speed = { 0, 2 * math.sqrt(9.8 * height) } },   -- Ritter's front speed, 2 sqrt(g H)
     point_radius = spacing / 2,
     width = math.floor(image_width), height = math.floor(image_width * 9 / 16),
   },

@@ -29,7 +29,7 @@ scene {
   render = {
     camera = { eye = { 1.6, 1.3, 2.0 }, target = { W / 2, 0.1, D / 2 } },
     color_by = "speed",
-    color_range = { 0, 1 },
+    color_ranges = { speed = { 0, 1 } },
   },
   output = { fps = 60, frames = 600 },
 }

@@ -49,7 +49,7 @@ scene {
   render = {
     camera = { eye = { 3 * a, 1.5 * a, 12 * a }, target = { 3 * a, 0.8 * a, depth / 2 }, fov = 40 },
     color_by = "speed",
-    color_range = { 0, vmax },
+    color_ranges = { speed = { 0, vmax } },
     point_radius = spacing / 2,
   },
   -- A frame every 1/40 of sqrt(a/g): the front is sampled every 0.035 in T.

@@ -98,7 +98,7 @@ scene {
   render = {
     camera = { eye = { 1.6, 2.2, 3.6 }, target = { 1.5, 0.1, 0.5 }, fov = 45 },
     color_by = "speed",
-    color_range = { 0, vmax },
+    color_ranges = { speed = { 0, vmax } },
     point_radius = spacing / 2,
   },
   output = { fps = 50, frames = math.ceil(duration * 50 - 1e-9) },

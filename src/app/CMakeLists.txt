@@ -13,6 +13,7 @@ add_library(sph_app STATIC
   SimulationThread.cpp
   Recorder.cpp
   Panels.cpp
+  StatusLog.cpp
   ProbesPanel.cpp
   KeyBindings.cpp
   WindowInput.cpp

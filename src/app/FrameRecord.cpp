@@ -123,9 +123,16 @@ void printPaperTables(std::FILE* out, const RunTotals& run) {
     const double other = run.totalMs - parts;
     fmt::print(out, "  (the four parts cover {:.1f} of {:.1f} ms; the rest, {:.1f} ms, is statistics, export and image files)\n",
                parts, run.totalMs, other > 0 ? other : 0.0);
-    if (run.framesDrawn < run.frames)
-        fmt::print(out, "  (graphics update and draw are those of the {} of {} frames drawn: a run without a window draws only "
-                        "the frames it writes)\n", run.framesDrawn, run.frames);
+    if (run.wallSeconds > 0)
+        fmt::print(out, "  (the run took {:.1f} ms of wall time)\n", 1000.0 * run.wallSeconds);
+    if (run.framesDrawn < run.frames) {
+        if (run.window)
+            fmt::print(out, "  (graphics update and draw are those of the {} of {} frames drawn: the window shows the newest "
+                            "frame and skips the ones it had no time for)\n", run.framesDrawn, run.frames);
+        else
+            fmt::print(out, "  (graphics update and draw are those of the {} of {} frames drawn: a run without a window draws "
+                            "only the frames it writes)\n", run.framesDrawn, run.frames);
+    }
     if (run.framesDrawn > 0) {
         const double n = run.framesDrawn;
         fmt::print(out, "  draw per drawn frame: {:.2f} ms", run.drawMs / n);

@@ -69,6 +69,8 @@ struct RunTotals {
     int frames = 0, framesDrawn = 0;
     render::SurfacePassTimes surfacePasses;  // summed over the frames drawn
     std::size_t fluidParticles = 0;
+    bool window = false;      // a window run: it draws the newest frame and skips the ones it had no time for
+    double wallSeconds = 0.0;  // the run's wall time, when known (0: not stated)
     void add(const FrameRecord& r, double frameSeconds);
     double minutesPerSimulatedSecond() const;
 };

@@ -17,6 +17,8 @@ namespace {
 const ImVec4 kErrorColor(1.0f, 0.45f, 0.4f, 1.0f);
 const ImVec4 kDimColor(0.65f, 0.65f, 0.68f, 1.0f);
 const ImVec4 kChangedColor(1.0f, 0.8f, 0.35f, 1.0f);  // a parameter that differs from the script
+constexpr float kMinSliderWidth = 130.0f;  // pixels
+constexpr float kMaxSidebarShare = 0.6f;   // of the window's width, however far it is dragged
 const char* const kSeriesNames[] = {"total", "neighbour search", "simulation update", "graphics update", "draw"};
 
 float seriesValue(const FrameTimingRow& r, int s) {
@@ -47,7 +49,9 @@ void row(const char* name, const char* fmt, ...) {
     ImGui::TableNextColumn();
     va_list args;
     va_start(args, fmt);
+    ImGui::PushTextWrapPos(0.0f);  // long values wrap in their column instead of being cut
     ImGui::TextV(fmt, args);
+    ImGui::PopTextWrapPos();
     va_end(args);
 }
 
@@ -157,8 +161,13 @@ PanelLayout Panels::layout(float width, float height) const {
     l.height = height;
     const ImGuiStyle& style = ImGui::GetStyle();
     l.statusHeight = std::min(height, 2.0f * ImGui::GetTextLineHeightWithSpacing() + 2.0f * style.WindowPadding.y);
-    // Narrow enough to leave most of a small window to the view, wide enough for the sliders.
-    if (visible) l.sidebarWidth = std::min(std::clamp(width * 0.3f, 250.0f, 380.0f), width * 0.5f);
+    if (!visible) return l;
+    // Wide enough for the longest parameter name beside a usable slider, narrow enough to
+    // leave most of the window to the view; or as wide as the user dragged it.
+    const float fit = labelWidth() + style.ItemInnerSpacing.x + kMinSliderWidth + ImGui::CalcTextSize("<").x +
+                      2.0f * style.FramePadding.x + 4.0f + 4.0f * style.WindowPadding.x + style.ScrollbarSize;
+    const float chosen = userWidth_ > 0.0f ? userWidth_ : std::clamp(width * 0.3f, std::max(250.0f, fit), std::max(380.0f, fit));
+    l.sidebarWidth = std::min(chosen, width * kMaxSidebarShare);
     return l;
 }
 
@@ -166,14 +175,20 @@ PanelActions Panels::draw(const SimFrame& frame, const TimingHistory& timings, c
                           const PanelLayout& layout) {
     PanelActions actions;
     controls_.clear();  // the controls drawn, and visible, this frame
-    const ImGuiWindowFlags docked = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+    // The sidebar's right edge can be dragged (its height is held by the constraints).
+    const ImGuiWindowFlags docked = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoCollapse |
                                     ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoSavedSettings |
                                     ImGuiWindowFlags_NoBringToFrontOnFocus;
     if (visible && layout.sidebarWidth > 0.0f) {
+        const float h = std::max(1.0f, layout.height - layout.statusHeight);
         ImGui::SetNextWindowPos(ImVec2(0, 0), ImGuiCond_Always);
-        ImGui::SetNextWindowSize(ImVec2(layout.sidebarWidth, std::max(1.0f, layout.height - layout.statusHeight)),
-                                 ImGuiCond_Always);
-        if (ImGui::Begin("##sidebar", nullptr, docked)) {
+        ImGui::SetNextWindowSize(ImVec2(layout.sidebarWidth, h), ImGuiCond_Always);
+        ImGui::SetNextWindowSizeConstraints(ImVec2(std::min(200.0f, layout.sidebarWidth), h), ImVec2(std::max(200.0f, layout.width * kMaxSidebarShare), h));
+        const bool shown = ImGui::Begin("##sidebar", nullptr, docked);
+        // A drag of the edge shows as a width other than the one asked for; it stays.
+        if (ImGui::IsMouseDown(ImGuiMouseButton_Left) && std::abs(ImGui::GetWindowWidth() - layout.sidebarWidth) > 0.5f)
+            userWidth_ = ImGui::GetWindowWidth();
+        if (shown) {
             drawRunControls(frame.status, ui, actions);
             // The Script tab comes to the front by itself when an edit is rejected: that is when
             // it matters.
@@ -184,8 +199,14 @@ PanelActions Panels::draw(const SimFrame& frame, const TimingHistory& timings, c
             if (ImGui::BeginTabBar("##panels")) {
                 for (const Tab& tab : tabs()) {
                     const bool select = showScript && std::string_view(tab.name) == "Script";
-                    if (ImGui::BeginTabItem(tab.name, nullptr, select ? ImGuiTabItemFlags_SetSelected : 0)) {
+                    const bool open = ImGui::BeginTabItem(tab.name, nullptr, select ? ImGuiTabItemFlags_SetSelected : 0);
+                    controls_[std::string("tab:") + tab.name] = {ImGui::GetItemRectMin().x, ImGui::GetItemRectMin().y,
+                                                                 ImGui::GetItemRectMax().x, ImGui::GetItemRectMax().y};
+                    if (open) {
                         ImGui::BeginChild(tab.name);
+                        const ImVec2 lo = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+                        const float scrollbar = ImGui::GetScrollMaxY() > 0.0f ? ImGui::GetStyle().ScrollbarSize : 0.0f;
+                        controls_["sidebar"] = {lo.x, lo.y, lo.x + size.x - scrollbar, lo.y + size.y};
                         (this->*tab.draw)(context);
                         ImGui::EndChild();
                         ImGui::EndTabItem();
@@ -240,32 +261,30 @@ void Panels::drawRunControls(const SimStatus& s, const UiInfo& ui, PanelActions&
 
 void Panels::drawStatusBar(const SimFrame& frame, const UiInfo& ui, const PanelLayout& layout) {
     const SimStatus& s = frame.status;
+    {
+        char text[160];
+        std::snprintf(text, sizeof text, "#range %s %s %.6g %.6g\n", colorMode(s.render.colorBy).name,
+                      s.render.range().automatic() ? "automatic" : "fixed", frame.snapshot.scalarMin, frame.snapshot.scalarMax);
+        rangeText_ = text;
+    }
     ImGui::SetNextWindowPos(ImVec2(0, layout.height - layout.statusHeight), ImGuiCond_Always);
     ImGui::SetNextWindowSize(ImVec2(layout.width, layout.statusHeight), ImGuiCond_Always);
     const ImGuiWindowFlags flags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
                                    ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing |
                                    ImGuiWindowFlags_NoBringToFrontOnFocus | ImGuiWindowFlags_NoNav;
     if (ImGui::Begin("##status", nullptr, flags)) {
-        // Line 1: the one thing to know now. Errors first; never more than one line, so nothing
-        // else in the window moves when it changes.
-        std::string text;
-        bool error = true;
-        if (!s.runError.empty()) text = s.runError;
-        else if (!s.commandError.empty()) text = s.commandError;
-        else if (!s.reload.lastError.empty()) text = "scene edit rejected (still running the last good scene): " + s.reload.lastError;
-        else if (!ui.shaderErrors.empty()) text = "shader error (the last good version is in use): " + ui.shaderErrors;
-        else {
-            text = ui.message;
-            error = false;
-        }
-        const std::string firstLine = text.substr(0, text.find('\n'));
-        ImGui::PushStyleColor(ImGuiCol_Text, error ? kErrorColor : kDimColor);
-        ImGui::TextUnformatted(firstLine.empty() ? " " : firstLine.c_str());
+        // Line 1: the newest event and its age (StatusLog); never more than one line, so
+        // nothing else in the window moves when it changes. Errors stay in their tabs.
+        const StatusLog::Event& event = status.latest();
+        const std::string line = status.line();
+        statusText_ = line;
+        ImGui::PushStyleColor(ImGuiCol_Text, event.error ? kErrorColor : kDimColor);
+        ImGui::TextUnformatted(line.empty() ? " " : line.c_str());
         ImGui::PopStyleColor();
-        if (!text.empty() && ImGui::IsItemHovered()) {
+        if (!event.text.empty() && ImGui::IsItemHovered()) {
             ImGui::BeginTooltip();
             ImGui::PushTextWrapPos(ImGui::GetFontSize() * 40.0f);
-            ImGui::TextUnformatted(text.c_str());
+            ImGui::TextUnformatted(event.text.c_str());
             ImGui::PopTextWrapPos();
             ImGui::EndTooltip();
         }
@@ -274,7 +293,7 @@ void Panels::drawStatusBar(const SimFrame& frame, const UiInfo& ui, const PanelL
         // forms when the window is narrow.
         ImGui::TextColored(kDimColor, "%s", kHintLine);
         const double rate = s.paused ? 0.0 : s.framesPerSecond;
-        const char* state = s.paused ? "PAUSED" : (s.behind ? "behind real time" : "running");
+        const char* state = s.endPaused ? "END (Space runs on)" : s.paused ? "PAUSED" : (s.behind ? "behind real time" : "running");
         const double realTime = rate / std::max(s.fps, 1e-9);
         char forms[3][256];
         std::snprintf(forms[0], sizeof forms[0],
@@ -300,68 +319,114 @@ std::string Panels::controlMap(const PanelLayout& layout) const {
                   layout.viewY1());
     out += line;
     for (const auto& [name, r] : controls_) {
-        std::snprintf(line, sizeof line, "%s %.0f %.0f %.0f %.0f\n", name.c_str(), r.x0, r.y0, r.x1, r.y1);
+        std::string word = name;  // one word per name ("group:time step" -> "group:time_step")
+        std::replace(word.begin(), word.end(), ' ', '_');
+        std::snprintf(line, sizeof line, "%s %.0f %.0f %.0f %.0f\n", word.c_str(), r.x0, r.y0, r.x1, r.y1);
         out += line;
     }
+    // Last, as they are no rectangles: the colour range in use and the status line's text.
+    out += rangeText_;
+    out += "#status " + statusText_ + "\n";
     return out;
+}
+
+// The parameter groups in the order the Parameters tab shows them: the groups the running
+// solver uses first (in the table's order), then the other solver's own group, collapsed.
+std::vector<std::pair<std::string, bool>> Panels::paramGroups(SolverKind solver) {
+    const char* unused = solver == SolverKind::Dfsph ? "wcsph" : "dfsph";
+    std::vector<std::pair<std::string, bool>> used, rest;
+    for (const ParamInfo& info : paramTable()) {
+        const bool inUse = std::string_view(info.group) != unused;
+        auto& list = inUse ? used : rest;
+        if (std::none_of(list.begin(), list.end(), [&](const auto& g) { return g.first == info.group; }))
+            list.emplace_back(info.group, inUse);
+    }
+    used.insert(used.end(), rest.begin(), rest.end());
+    return used;
 }
 
 void Panels::drawParameters(const Context& c) {
     const SimFrame& frame = c.frame;
     const SimStatus& s = frame.status;
     const StepStats& last = frame.snapshot.stats.last;
-    ImGui::TextColored(kDimColor, "time step %.3g s   c = %.3g m/s   %.1f neighbours", last.dt, eosSoundSpeed(s.params),
+    ImGui::PushStyleColor(ImGuiCol_Text, kDimColor);
+    ImGui::TextWrapped("time step %.3g s   c = %.3g m/s   %.1f neighbours", last.dt, eosSoundSpeed(s.params),
                        last.neighborsPerParticle);
+    ImGui::PopStyleColor();
     tooltip("The last step's dt (the minimum of the three criteria of section 4.2, times the Courant factor), the "
             "equation of state's reference speed of sound, and the mean number of neighbours per particle.");
 
-    ImGui::PushItemWidth(-140.0f);
-    const char* group = nullptr;
-    bool open = false;
-    for (const ParamInfo& info : paramTable()) {
-        if (!group || std::string_view(group) != info.group) {
-            group = info.group;
-            open = ImGui::CollapsingHeader(group, ImGuiTreeNodeFlags_DefaultOpen);
-        }
+    // The labels get the width of the longest name, the sliders the rest (layout() keeps it
+    // wide enough), so no name is cut.
+    ImGui::PushItemWidth(-(labelWidth() + ImGui::GetStyle().ItemInnerSpacing.x));
+    const SolverKind solver = s.params.solverKind();
+    const bool solverChanged = solver != shownSolver_;
+    shownSolver_ = solver;
+    for (const auto& [group, inUse] : paramGroups(solver)) {
+        // Open what the running solver uses, close the other solver's group, whenever the
+        // solver changes; in between the user's choice stands.
+        if (solverChanged) ImGui::SetNextItemOpen(inUse, ImGuiCond_Always);
+        const std::string header = inUse ? group : group + " (not used by " + (solver == SolverKind::Dfsph ? "DFSPH" : "WCSPH") + ")";
+        const bool open = ImGui::CollapsingHeader((header + "##group" + group).c_str());
+        // Headers are mapped also when scrolled out of sight, so their order can be checked.
+        controls_["group:" + group] = {ImGui::GetItemRectMin().x, ImGui::GetItemRectMin().y, ImGui::GetItemRectMax().x,
+                                       ImGui::GetItemRectMax().y};
         if (!open) continue;
-        const std::string key = std::string("param:") + info.name;
-        double value = shown(key, info.get(s.params), s.appliedCommand);
-        // A parameter that differs from the script gets a revert button and its own colour;
-        // the button's place is kept when there is none, so the sliders never move.
-        const double scriptValue = info.get(s.scriptParams);
-        const bool differs = info.get(s.params) != scriptValue;
-        ImGui::PushID(info.name);
-        const float revertWidth = ImGui::CalcTextSize("<").x + 2.0f * ImGui::GetStyle().FramePadding.x;
-        if (differs) {
-            if (ImGui::Button("<", ImVec2(revertWidth, 0))) pending(key, scriptValue, sim_.setParam(info, scriptValue));
-            if (ImGui::IsItemHovered()) ImGui::SetTooltip("revert to the script's value, %s", info.format(s.scriptParams).c_str());
-        } else {
-            ImGui::Dummy(ImVec2(revertWidth, ImGui::GetFrameHeight()));
-        }
-        ImGui::SameLine(0.0f, 4.0f);
-        if (differs) ImGui::PushStyleColor(ImGuiCol_Text, kChangedColor);
-        if (paramWidget(info, value)) pending(key, value, sim_.setParam(info, value));
-        if (differs) ImGui::PopStyleColor();
-        if (ImGui::IsItemVisible() && ImGui::GetItemRectMax().y <= ImGui::GetWindowPos().y + ImGui::GetWindowHeight() &&
-            ImGui::GetItemRectMin().y >= ImGui::GetWindowPos().y)
-            controls_[info.name] = {ImGui::GetItemRectMin().x, ImGui::GetItemRectMin().y, ImGui::GetItemRectMax().x,
-                                    ImGui::GetItemRectMax().y};
-        ImGui::PopID();
-        if (ImGui::IsItemHovered()) {
-            ImGui::BeginTooltip();
-            ImGui::PushTextWrapPos(ImGui::GetFontSize() * 30.0f);
-            ImGui::Text("%s", info.description);
-            ImGui::TextColored(kDimColor, "range %g .. %g %s%s", info.minValue, info.maxValue, info.unit,
-                               info.type == ParamType::Real ? "   (Ctrl+click to type a value)" : "");
-            ImGui::TextColored(kDimColor, "the script says %s; saving the scene file sets it back to the file's value",
-                               info.format(s.scriptParams).c_str());
-            ImGui::PopTextWrapPos();
-            ImGui::EndTooltip();
+        for (const ParamInfo& info : paramTable()) {
+            if (group != info.group) continue;
+            drawParam(info, s);
         }
     }
     ImGui::PopItemWidth();
     drawSceneParams(s);
     drawRenderOptions(frame);
+}
+
+void Panels::drawParam(const ParamInfo& info, const SimStatus& s) {
+    const std::string key = std::string("param:") + info.name;
+    double value = shown(key, info.get(s.params), s.appliedCommand);
+    // A parameter that differs from the script gets a revert button and its own colour;
+    // the button's place is kept when there is none, so the sliders never move.
+    const double scriptValue = info.get(s.scriptParams);
+    const bool differs = info.get(s.params) != scriptValue;
+    ImGui::PushID(info.name);
+    const float revertWidth = ImGui::CalcTextSize("<").x + 2.0f * ImGui::GetStyle().FramePadding.x;
+    if (differs) {
+        if (ImGui::Button("<", ImVec2(revertWidth, 0))) pending(key, scriptValue, sim_.setParam(info, scriptValue));
+        if (ImGui::IsItemHovered()) ImGui::SetTooltip("revert to the script's value, %s", info.format(s.scriptParams).c_str());
+    } else {
+        ImGui::Dummy(ImVec2(revertWidth, ImGui::GetFrameHeight()));
+    }
+    ImGui::SameLine(0.0f, 4.0f);
+    if (differs) ImGui::PushStyleColor(ImGuiCol_Text, kChangedColor);
+    if (paramWidget(info, value)) pending(key, value, sim_.setParam(info, value));
+    if (differs) ImGui::PopStyleColor();
+    // The item's rectangle includes its label: a scripted test can see whether it fits.
+    if (ImGui::IsItemVisible() && ImGui::GetItemRectMax().y <= ImGui::GetWindowPos().y + ImGui::GetWindowHeight() &&
+        ImGui::GetItemRectMin().y >= ImGui::GetWindowPos().y)
+        controls_[info.name] = {ImGui::GetItemRectMin().x, ImGui::GetItemRectMin().y, ImGui::GetItemRectMax().x,
+                                ImGui::GetItemRectMax().y};
+    ImGui::PopID();
+    if (ImGui::IsItemHovered()) {
+        ImGui::BeginTooltip();
+        ImGui::PushTextWrapPos(ImGui::GetFontSize() * 30.0f);
+        ImGui::Text("%s", info.description);
+        ImGui::TextColored(kDimColor, "range %g .. %g %s%s", info.minValue, info.maxValue, info.unit,
+                           info.type == ParamType::Real ? "   (Ctrl+click to type a value)" : "");
+        if (differs)
+            ImGui::TextColored(kChangedColor, "edited: the script says %s; a save of the scene file keeps this edit "
+                               "unless the save changes this parameter", info.format(s.scriptParams).c_str());
+        else
+            ImGui::TextColored(kDimColor, "as the script says");
+        ImGui::PopTextWrapPos();
+        ImGui::EndTooltip();
+    }
+}
+
+float Panels::labelWidth() {
+    float w = 0.0f;
+    for (const ParamInfo& info : paramTable()) w = std::max(w, ImGui::CalcTextSize(info.name).x);
+    return w;
 }
 
 void Panels::drawSceneParams(const SimStatus& s) {
@@ -544,6 +609,8 @@ void Panels::drawDiagnostics(const Context& c) {
     const FrameStats& f = snap.stats;
     const StepStats& l = f.last;
     if (!ImGui::BeginTable("diag", 2, ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_RowBg)) return;
+    ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthFixed);
+    ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch);  // the rest of the sidebar, wrapped
     row("particles", "%zu fluid + %zu obstacle", snap.fluidCount, snap.obstacleCount);
     row("simulated time", "%.4f s (frame %d)", frame.status.time, frame.status.frame);
     row("steps this frame", "%d", f.steps);
@@ -626,6 +693,12 @@ void Panels::drawHelp() {
     ImGui::End();
 }
 
-void Panels::drawProbes(const Context& c) { drawProbesPanel(c.frame.status.probes); }
+void Panels::drawProbes(const Context& c) {
+    drawProbesPanel(c.frame.status.probes, [this](const std::string& column) {
+        if (ImGui::IsItemVisible())
+            controls_["probe:" + column] = {ImGui::GetItemRectMin().x, ImGui::GetItemRectMin().y, ImGui::GetItemRectMax().x,
+                                            ImGui::GetItemRectMax().y};
+    });
+}
 
 }  // namespace sph::app

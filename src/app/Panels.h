@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "SimulationThread.h"
+#include "StatusLog.h"
 #include "SurfaceRenderer.h"
 
 namespace sph::app {
@@ -59,7 +60,6 @@ struct UiInfo {
     bool recording = false;
     std::string recordTarget;  // folder or video file
     int recordedFrames = 0;
-    std::string message;       // e.g. where the last screenshot went
     bool watching = true;      // hot reload on
     render::SurfacePassTimes surfacePasses;  // the last draw's surface passes, ms (zero in points mode)
 };
@@ -94,10 +94,14 @@ public:
     PanelActions draw(const SimFrame& frame, const TimingHistory& timings, const UiInfo& ui, const PanelLayout& layout);
 
     // Where each solver parameter's control was drawn in the last frame, if it is in sight
-    // ("name x0 y0 x1 y1" lines, screen coordinates; scrolled out of the sidebar: absent), and
-    // the view ("view x0 y0 x1 y1"), for scripted tests of the GUI.
+    // ("name x0 y0 x1 y1" lines, screen coordinates, label included; scrolled out of the
+    // sidebar: absent), the view ("view x0 y0 x1 y1"), the tabs ("tab:NAME"), the parameter
+    // groups' headers ("group:NAME", also out of sight), the visible part of the open tab
+    // ("sidebar"), the probe plots ("probe:COLUMN"); then "#range MODE automatic|fixed MIN MAX"
+    // and "#status TEXT". For scripted tests of the GUI.
     std::string controlMap(const PanelLayout& layout) const;
 
+    StatusLog status;       // the status line's newest event
     bool visible = true;    // all panels (G)
     bool showHelp = false;  // the key bindings (H, F1)
 
@@ -117,6 +121,7 @@ private:
     void drawRunControls(const SimStatus& s, const UiInfo& ui, PanelActions& actions);
     void drawStatusBar(const SimFrame& frame, const UiInfo& ui, const PanelLayout& layout);
     void drawParameters(const Context& c);
+    void drawParam(const ParamInfo& info, const SimStatus& s);
     void drawSceneParams(const SimStatus& s);
     void drawRenderOptions(const SimFrame& frame);
     void drawTimings(const Context& c);
@@ -125,6 +130,14 @@ private:
     void drawProbes(const Context& c);  // ProbesPanel.h
     void drawHelp();
     static const std::vector<Tab>& tabs();
+    // The width of the longest parameter name (after ImGui::NewFrame: it uses the font).
+    static float labelWidth();
+
+public:
+    // The parameter groups in the Parameters tab's order, each with whether the solver uses it.
+    static std::vector<std::pair<std::string, bool>> paramGroups(SolverKind solver);
+
+private:
 
     // An edit is shown as the user left it until the simulation has run its command; then the
     // published value takes over (which is the old one if the command was rejected).
@@ -139,6 +152,10 @@ private:
         float x0, y0, x1, y1;
     };
     std::map<std::string, Rect> controls_;
+    std::string statusText_;  // the status line as last drawn
+    std::string rangeText_;   // "#range MODE automatic|fixed MIN MAX" of the last frame drawn
+    SolverKind shownSolver_ = static_cast<SolverKind>(-1);  // the solver of the last frame drawn
+    float userWidth_ = 0.0f;  // the sidebar's width as the user dragged it (0: not dragged)
 };
 
 }  // namespace sph::app

@@ -21,7 +21,7 @@ const char* unitOf(ProbeKind k) {
 
 }  // namespace
 
-void drawProbesPanel(const ProbeView& v) {
+void drawProbesPanel(const ProbeView& v, const std::function<void(const std::string&)>& placed) {
     if (v.probes.empty()) {
         ImGui::TextWrapped("The scene declares no probes (scene{ probes = { probe{...} } }, see the README).");
         return;
@@ -47,7 +47,9 @@ void drawProbesPanel(const ProbeView& v) {
                 std::snprintf(overlay, sizeof overlay, "%.4g %s (%.4g .. %.4g)", last, unit, lo, hi);
                 ImGui::TextUnformatted(v.columns[column].c_str());
                 ImGui::PlotLines(("##probe" + v.columns[column]).c_str(), s.data(), static_cast<int>(s.size()), 0,
-                                 overlay, lo, hi > lo ? hi : lo + 1.0f, ImVec2(-1, 48));
+                                 overlay, lo, hi > lo ? hi : lo + 1.0f,
+                                 ImVec2(std::max(ImGui::GetContentRegionAvail().x, 1.0f), 48));  // no negative widths in 1.86's plots
+                if (placed) placed(v.columns[column]);
             }
         }
     }

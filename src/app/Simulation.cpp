@@ -29,6 +29,50 @@ double planSeconds(const SceneDesc& d) {
     return std::max(kPlanMinSeconds, d.output.frames / std::max(d.output.fps, 1e-9));
 }
 
+bool sameRange(const ColorRange& a, const ColorRange& b) { return a.min == b.min && a.max == b.max; }
+
+// A save that changed color_by but left a bare color_range as it was: the range stays with
+// the mode it was written for, and the new mode gets what color_ranges says for it (else an
+// automatic range). Returns a note for the user, "" when nothing moved.
+std::string keepBareRange(const RenderOptions& before, RenderOptions& next) {
+    const int was = before.bareRangeMode, now = next.bareRangeMode;
+    if (was < 0 || now < 0 || was == now) return {};
+    const ColorBy wasMode = static_cast<ColorBy>(was), nowMode = static_cast<ColorBy>(now);
+    const ColorRange bare = next.range(nowMode);
+    if (!sameRange(before.range(wasMode), bare)) return {};  // a new range, written for the new mode
+    next.range(nowMode) = next.bareRangeReplaced;
+    const ColorRange listed = next.range(wasMode);  // color_ranges' own range for the old mode wins
+    if (listed.automatic()) next.range(wasMode) = bare;
+    next.bareRangeMode = was;
+    next.bareRangeReplaced = listed;
+    const char* oldName = colorMode(wasMode).name;
+    const char* newName = colorMode(nowMode).name;
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "color_range {%g, %g} stays with %s, the mode it was written for; %s is coloured %s "
+                  "(color_ranges = { %s = {lo, hi} } fixes its range)",
+                  bare.min, bare.max, oldName, newName,
+                  next.range(nowMode).automatic() ? "on an automatic range" : "on its color_ranges range", newName);
+    return buf;
+}
+
+// The parameters a reload applies: the file's new values, except where the save did not
+// change a parameter that was edited in the window (file before == file after != running):
+// that edit stays. Fills kept with "name = value" of the edits kept.
+SolverParams mergeEdits(const SolverParams& fileBefore, const SolverParams& fileAfter, const SolverParams& running,
+                        std::vector<std::string>& kept) {
+    SolverParams out = fileAfter;
+    kept.clear();
+    for (const ParamInfo& info : paramTable()) {
+        const double before = info.get(fileBefore), after = info.get(fileAfter), now = info.get(running);
+        if (after == before && now != before) {
+            info.set(out, now);
+            kept.push_back(std::string(info.name) + " = " + info.format(running));
+        }
+    }
+    return out;
+}
+
 }  // namespace
 
 Simulation::Simulation(std::string scenePath, script::Overrides overrides)
@@ -247,7 +291,19 @@ bool Simulation::applyReload(Loaded loaded) {
             // The motions once more at the time reached while the scene loaded.
             for (const ObstacleDesc& o : next.desc.obstacles)
                 if (o.motion) o.motion(solver_->time());
-            solver_->setParams(next.desc.params);  // validates first, throws before changing anything
+            // Slider edits of parameters the save left alone stay; if they no longer fit the
+            // new file's other values, the file's values apply.
+            std::vector<std::string> kept;
+            const SolverParams merged = mergeEdits(scene_.desc.params, next.desc.params, solver_->params(), kept);
+            try {
+                solver_->setParams(merged);  // validates first, throws before changing anything
+            } catch (const std::exception&) {
+                if (kept.empty()) throw;
+                kept.clear();
+                solver_->setParams(next.desc.params);
+            }
+            reload_.keptEdits = kept;
+            reload_.note = keepBareRange(scene_.render, next.render);
             std::vector<std::shared_ptr<MotionGuard>> guards = guardsOf(next.desc);
             std::vector<ObstacleDesc> obstacles = next.desc.obstacles;
             for (std::size_t o = 0; o < obstacles.size(); ++o) {
@@ -303,6 +359,9 @@ bool Simulation::applyReload(Loaded loaded) {
             reload_.lastReloadWall = std::chrono::system_clock::now();
             std::fprintf(stderr, "sphsim: reloaded %s at t = %.4f s (reload %d)\n", path_.c_str(), solver_->time(),
                          reload_.reloads);
+            for (const std::string& k : reload_.keptEdits)
+                std::fprintf(stderr, "sphsim: kept the edit %s (the save did not change it)\n", k.c_str());
+            if (!reload_.note.empty()) std::fprintf(stderr, "sphsim: %s\n", reload_.note.c_str());
             reportFallbacks();
             return true;
         } catch (const script::ScriptError& e) {
@@ -373,6 +432,9 @@ void Simulation::reset(const script::Overrides& sceneParams) {
         recordError(path_ + ": " + e.what(), path_, 0);
         throw;
     }
+    reload_.note = keepBareRange(scene_.render, next.render);
+    if (!reload_.note.empty()) std::fprintf(stderr, "sphsim: %s\n", reload_.note.c_str());
+    reload_.keptEdits.clear();
     solver_ = std::move(solver);
     probes_ = std::move(probes);
     guards_ = guardsOf(next.desc);

@@ -33,6 +33,10 @@ struct ReloadStatus {
     int motionFallbacks = 0;       // reloaded motions that failed later and gave way to the last good ones
     double lastReloadTime = -1.0;  // simulated time when the last reload took effect
     std::chrono::system_clock::time_point lastReloadWall{};
+    // The slider edits the last reload kept ("viscosity = 0.5356"): parameters the save did not
+    // change in the file keep the value they were edited to.
+    std::vector<std::string> keptEdits;
+    std::string note;  // what else the user should know of the last reload or reset ("" if nothing)
 };
 
 // A frame that needs more solver steps than the plan allows (ScenePlan.h): the run stops.

@@ -28,7 +28,10 @@ SimulationThread::SimulationThread(std::unique_ptr<Simulation> sim, const Option
       paused_(options.paused),
       realTime_(options.realTime),
       speed_(std::clamp(options.speed, kMinSpeed, kMaxSpeed)),
-      pauseAt_(options.pauseAtFrame) {
+      pauseAt_(options.pauseAtFrame),
+      endFrame_(options.endFrame == kSceneEnd ? sim_->scene().output.frames : options.endFrame),
+      endFromScene_(options.endFrame == kSceneEnd),
+      lockstep_(options.lockstep != 0) {
     thread_ = std::thread([this] { run(); });
 }
 
@@ -45,6 +48,7 @@ std::uint64_t SimulationThread::setPaused(bool paused) {
         if (paused_ && !paused) reanchor();
         paused_ = paused;
         stepsRequested_ = 0;
+        resumedPastEnd();
     });
 }
 
@@ -53,6 +57,7 @@ std::uint64_t SimulationThread::togglePause() {
         if (paused_) reanchor();
         paused_ = !paused_;
         stepsRequested_ = 0;
+        resumedPastEnd();
     });
 }
 
@@ -60,6 +65,7 @@ std::uint64_t SimulationThread::step() {
     return post([this](Simulation&) {
         paused_ = true;
         ++stepsRequested_;
+        resumedPastEnd();
     });
 }
 
@@ -113,6 +119,19 @@ std::uint64_t SimulationThread::setParam(const ParamInfo& param, double value) {
         std::string("param:") + param.name);
 }
 
+std::uint64_t SimulationThread::setLockstep(bool on) {
+    return post([this, on](Simulation&) {
+        lockstep_ = on;
+        if (!on) reanchor();  // real time picks up from here, not from where it was held
+    });
+}
+
+void SimulationThread::resumedPastEnd() {
+    if (!endPaused_) return;
+    endPaused_ = false;
+    endPassed_ = true;
+}
+
 void SimulationThread::reanchor() {
     anchorWall_ = Clock::now();
     anchorSim_ = sim_->solver().time();
@@ -144,6 +163,9 @@ void SimulationThread::publish(bool newFrame) {
     s.speed = speed_;
     s.behind = behind_;
     s.newFrame = newFrame;
+    s.endFrame = endFrame_;
+    s.endPaused = endPaused_ && paused_;
+    publishedSerial_ = f.snapshot.serial;
     s.framesPerSecond = framesPerSecond_;
     s.fps = sim_->fps();
     s.advanceMs = advanceMs_;
@@ -210,6 +232,11 @@ void SimulationThread::advance() {
         stepsRequested_ = 0;
         pauseAt_ = -1;
     }
+    if (endFrame_ >= 0 && !endPassed_ && sim_->frame() == endFrame_) {
+        paused_ = true;
+        stepsRequested_ = 0;
+        endPaused_ = true;
+    }
     ++rateFrames_;
     const double rateSeconds = std::chrono::duration<double>(Clock::now() - rateStart_).count();
     if (rateSeconds >= 0.5) {
@@ -241,6 +268,8 @@ void SimulationThread::doReset() {
             }
         }
         lastGood_ = {};
+        endPaused_ = endPassed_ = false;  // the new run pauses at the end again
+        if (endFromScene_) endFrame_ = sim_->scene().output.frames;
         runError_.clear();
         lastStats_ = {};
         advanceMs_ = 0.0;
@@ -310,6 +339,11 @@ void SimulationThread::run() {
             }
         } else {
             behind_ = false;
+        }
+        if (lockstep_ && shown_.load(std::memory_order_acquire) < publishedSerial_) {
+            // Recording: the frame published last has not been drawn yet.
+            queue_.waitFor(std::chrono::milliseconds(2));
+            continue;
         }
         advance();
     }

@@ -34,6 +34,8 @@ struct SimStatus {
     double speed = 1.0;        // simulated seconds per wall second in real time
     bool behind = false;       // real time, but the solver cannot keep up
     bool newFrame = false;     // false: the same frame again (after an edit while paused)
+    int endFrame = -1;         // the scene's last output frame (output.frames, or --frames); -1: open-ended
+    bool endPaused = false;    // paused there by itself; resuming runs on past it
     double framesPerSecond = 0.0;  // output frames per wall second, recently
     double fps = 120.0;            // output frames per simulated second (the scene's)
     double advanceMs = 0.0;    // wall time of the last frame's solver steps
@@ -65,6 +67,10 @@ public:
         double speed = 1.0;
         bool paused = false;
         int pauseAtFrame = -1;  // >= 0: pause once this frame is published (--quit-after-frames)
+        // >= 0: the scene's last output frame; the run pauses there (endPaused) after every
+        // start and reset, and runs on when resumed.
+        int endFrame = -1;  // kSceneEnd: the scene's output.frames, read again on every reset
+        int lockstep = 0;  // see setLockstep
     };
 
     // Starts the thread, which publishes the initial state at once and then runs.
@@ -96,10 +102,15 @@ public:
     std::uint64_t setSpeed(double speed);  // clamped to [1/64, 64]
     std::uint64_t setRealTime(bool realTime);
     std::uint64_t setParam(const ParamInfo& param, double value);
+    // While on (a recording), a frame is simulated only once the render thread has shown the
+    // one before (markShown), so every output frame is drawn: one video frame each.
+    std::uint64_t setLockstep(bool on);
+    void markShown(std::uint64_t serial) { shown_.store(serial, std::memory_order_release); }
 
     // Ends the thread after the current step (the destructor calls it too).
     void stop();
 
+    static constexpr int kSceneEnd = -2;
     static constexpr double kMinSpeed = 1.0 / 64.0, kMaxSpeed = 64.0;
 
 private:
@@ -109,6 +120,7 @@ private:
     void advance();
     void doReset();
     void reanchor();
+    void resumedPastEnd();
 
     std::unique_ptr<Simulation> sim_;
     CommandQueue queue_;
@@ -119,6 +131,10 @@ private:
     double speed_ = 1.0;
     int stepsRequested_ = 0;
     int pauseAt_ = -1;
+    int endFrame_ = -1;
+    bool endFromScene_ = false;
+    bool endPaused_ = false, endPassed_ = false;  // paused at endFrame_; resumed past it since the last reset
+    bool lockstep_ = false;
     bool resetRequested_ = false;
     bool keepParams_ = false;  // restart: the parameters in use survive the reset
     script::Overrides resetParams_;
@@ -141,6 +157,8 @@ private:
     std::mutex recordsMutex_;
     std::vector<FrameRecord> records_;
 
+    std::atomic<std::uint64_t> shown_{0};  // the snapshot serial the render thread drew last (lockstep)
+    std::uint64_t publishedSerial_ = 0;
     std::atomic<bool> stop_{false};
     std::thread thread_;  // last: starts once everything above is constructed
 };

@@ -66,14 +66,15 @@ private:
     void act(Action action);
     void applyDrag();
     void takeFrame(const SimFrame& f);
-    void takeRecords(double uploadMs, double drawMs);
+    void takeRecords(double uploadMs, double drawMs, bool shown = true);
     render::PixelRect viewPixels(const PanelLayout& layout) const;
     void frameCamera(const SimFrame& f, const render::PixelRect& view);
     void sizeWindowToScene(const render::PixelRect& view);
     void screenshot(const std::filesystem::path& path, const render::PixelRect& view);
     void toggleRecording(const render::PixelRect& view);
     void checkShaders();
-    void say(const std::string& message);
+    void say(const std::string& message, bool error = false);
+    void stopRecording(const std::string& why = {});
     void printSummary(const SimFrame& last) const;
     void release();
 
@@ -107,6 +108,7 @@ private:
     int viewHeight_ = 1;  // framebuffer pixels, for panning
     int sceneWidth_ = 0, sceneHeight_ = 0;  // the scene's image size
     int sizingFrames_ = 0;
+    double recordFrom_ = 0.0, recordTo_ = 0.0;  // simulated time of the first and last frame recorded
     std::string lastShaderErrors_;
 };
 
@@ -139,11 +141,15 @@ WindowApp::WindowApp(const RunOptions& options, std::unique_ptr<Simulation> sim,
     sceneHeight_ = ro.height;
     seenResets_ = sim->resets();
     ui_.watching = options.watch;
+    totals_.window = true;
 
     SimulationThread::Options so;
     // --quit-after-frames N (and --frames N) stop the simulation at frame N, so the last
     // picture is of that frame and not of whichever frame the solver had reached.
     so.pauseAtFrame = options.quitAfterFrames >= 0 ? options.quitAfterFrames : options.frames;
+    // The scene's end (or --frames): a pause with a word in the status line. A run told when
+    // to quit runs to that frame instead.
+    if (options.quitAfterFrames < 0) so.endFrame = options.frames >= 0 ? options.frames : SimulationThread::kSceneEnd;
     sim_ = std::make_unique<SimulationThread>(std::move(sim), so);
     panels_ = std::make_unique<Panels>(*sim_);
 }
@@ -162,8 +168,8 @@ void WindowApp::release() {
     imgui_ = nullptr;
 }
 
-void WindowApp::say(const std::string& message) {
-    ui_.message = message;
+void WindowApp::say(const std::string& message, bool error) {
+    panels_->status.post(message, error);
     std::fprintf(stderr, "sphsim: %s\n", message.c_str());
 }
 
@@ -335,17 +341,20 @@ void WindowApp::sizeWindowToScene(const render::PixelRect& view) {
     if (iw != win.x || ih != win.y) glfwSetWindowSize(window_->window(), iw, ih);
 }
 
-void WindowApp::takeRecords(double uploadMs, double drawMs) {
+void WindowApp::takeRecords(double uploadMs, double drawMs, bool shown) {
     const double fps = sim_->frames().front().status.fps;
     std::vector<FrameRecord> records = sim_->takeRecords();
     for (FrameRecord& rec : records) {
         // The display shows the newest frame; the ones before it were skipped.
-        rec.drawn = &rec == &records.back();
-        if (rec.drawn) rec.surfacePasses = ui_.surfacePasses;
-        // Frames the display skipped carry the upload and draw of the frame it showed.
-        rec.graphicsUpdateMs += uploadMs;
-        rec.drawMs = drawMs;
-        rec.totalMs += uploadMs + drawMs;
+        // Only the frame shown was uploaded and drawn: the ones skipped cost the solver and the
+        // snapshot copy alone, so the run's sums count each draw once.
+        rec.drawn = shown && &rec == &records.back();
+        if (rec.drawn) {
+            rec.surfacePasses = ui_.surfacePasses;
+            rec.graphicsUpdateMs += uploadMs;
+            rec.drawMs = drawMs;
+            rec.totalMs += uploadMs + drawMs;
+        }
         FrameTimingRow r;
         r.neighbor = static_cast<float>(rec.stats.neighborMs);
         r.simulate = static_cast<float>(rec.stats.simulateMs);
@@ -371,19 +380,32 @@ void WindowApp::screenshot(const std::filesystem::path& path, const render::Pixe
     render::writePng(path, image.width, image.height, image.rgba);
 }
 
+// A recording holds the simulation to the display (lockstep), so it has one picture per output
+// frame, and plays at the scene's output fps: a second of video is a simulated second.
 void WindowApp::toggleRecording(const render::PixelRect& view) {
     if (recorder_.active()) {
-        const int n = recorder_.stop();
-        say("recorded " + std::to_string(n) + " frames to " + recorder_.target().string());
+        stopRecording();
         return;
     }
     try {
-        const double fps = sim_->frames().front().status.fps;
-        const auto target = recorder_.start(options_.outDir, view.width & ~1, view.height & ~1, fps);
-        say("recording to " + target.string());
+        const SimStatus& s = sim_->frames().front().status;
+        const auto target = recorder_.start(options_.outDir, view.width & ~1, view.height & ~1, s.fps);
+        recordFrom_ = recordTo_ = -1.0;
+        sim_->setLockstep(true);
+        say(fmt::format("recording to {}: one video frame per output frame at the scene's {:g} fps", target.string(), s.fps));
     } catch (const std::exception& e) {
-        say(e.what());
+        say(e.what(), true);
     }
+}
+
+void WindowApp::stopRecording(const std::string& why) {
+    const int n = recorder_.stop();
+    sim_->setLockstep(false);
+    const double fps = sim_->frames().front().status.fps;
+    std::string text = fmt::format("recorded {} frames to {}: {:.2f} s of video at {:g} fps, one frame per output frame", n,
+                                   recorder_.target().string(), n / fps, fps);
+    if (recordFrom_ >= 0.0) text += fmt::format(" (simulated t = {:.3f} .. {:.3f} s)", recordFrom_, recordTo_);
+    say(why.empty() ? text : why + "; " + text, !why.empty());
 }
 
 void WindowApp::checkShaders() {
@@ -415,7 +437,8 @@ int WindowApp::run() {
     // empty first frame.
     for (int i = 0; i < 500 && !frames.hasFresh(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(2));
 
-    auto lastFrameTime = Clock::now();
+    const auto runStart = Clock::now();
+    auto lastFrameTime = runStart;
     int exitCode = kExitOk;
     bool finalFrameShown = false;
     double uploadMs = 0.0, drawMs = 0.0;
@@ -442,6 +465,7 @@ int WindowApp::run() {
         const render::PixelRect view = viewPixels(layout);
         sizeWindowToScene(view);
         frameCamera(f, view);
+        panels_->status.observe(f.status, renderer_->shaderErrors());
         ui_.recording = recorder_.active();
         ui_.recordTarget = recorder_.target().string();
         ui_.recordedFrames = recorder_.frames();
@@ -474,7 +498,7 @@ int WindowApp::run() {
                 screenshot(path, view);
                 say("screenshot " + path.string());
             } catch (const std::exception& e) {
-                say(e.what());
+                say(e.what(), true);
             }
         }
         if (recordRequested_ || actions.toggleRecording) {
@@ -487,11 +511,13 @@ int WindowApp::run() {
                     throw std::runtime_error("the window changed size; the recording ended");
                 recorder_.add(f.status.frame,
                               renderer_->read({view.x, view.y + (view.height & 1), recorder_.width(), recorder_.height()}).rgba);
+                if (recordFrom_ < 0.0) recordFrom_ = f.status.time;
+                recordTo_ = f.status.time;
             } catch (const std::exception& e) {
-                recorder_.stop();
-                say(e.what());
+                stopRecording(e.what());
             }
         }
+        if (fresh) sim_->markShown(f.snapshot.serial);
         if (actions.resetCamera) applySceneCamera_ = true;
 
         renderer_->drawPanels(ImGui::GetDrawData());
@@ -535,12 +561,10 @@ int WindowApp::run() {
             if (exitCode == kExitOk) exitCode = kExitBadInput;
         }
     }
-    if (recorder_.active()) {
-        const int n = recorder_.stop();
-        std::fprintf(stderr, "sphsim: recorded %d frames to %s\n", n, recorder_.target().string().c_str());
-    }
+    if (recorder_.active()) stopRecording();
     sim_->stop();  // it applies what was still queued and publishes its final state
-    takeRecords(uploadMs, drawMs);
+    takeRecords(0.0, 0.0, false);  // frames simulated after the last one drawn
+    totals_.wallSeconds = std::chrono::duration<double>(Clock::now() - runStart).count();
     frames.acquire();
     printSummary(frames.front());
     return exitCode;

@@ -67,6 +67,11 @@ struct RenderOptions {
     bool showObstacles = true;
     bool showPlanes = true;
     bool showProbes = true;  // the scene's probes as markers (Snapshot::probeLines)
+    // A bare color_range = {lo, hi} belongs to the mode color_by named when it was written:
+    // that mode (-1: the file has none) and what color_ranges said for it (automatic if nothing).
+    // A save that changes color_by but not color_range leaves the range with its mode.
+    int bareRangeMode = -1;
+    ColorRange bareRangeReplaced;
 
     ColorRange& range(ColorBy by) { return ranges[static_cast<int>(by)]; }
     const ColorRange& range(ColorBy by) const { return ranges[static_cast<int>(by)]; }

@@ -253,7 +253,11 @@ sph::RenderOptions readRender(const TableReader& s) {
     for (const sph::ColorMode& m : sph::kColorModes) modeNames.push_back(m.name);
     if (const auto ranges = t->sub("color_ranges", modeNames, "render.color_ranges"))
         for (const sph::ColorMode& m : sph::kColorModes) r.range(m.mode) = readRange(*ranges, m.name);
-    if (t->has("color_range")) r.range() = readRange(*t, "color_range");
+    if (t->has("color_range")) {
+        r.bareRangeMode = static_cast<int>(r.colorBy);
+        r.bareRangeReplaced = r.range();
+        r.range() = readRange(*t, "color_range");
+    }
     r.pointRadius = static_cast<float>(positive(*t, "point_radius", r.pointRadius));
     for (const char* key : {"width", "height"}) {
         if (const auto v = t->integer(key)) {

@@ -45,8 +45,9 @@
 //              (t = 0) so a broken function fails early.
 //   render     camera{eye, target, up, fov (1..179 degrees)}; color_by = speed | density |
 //              pressure | vorticity | kind; color_range = {lo, hi} (lo < hi), the fixed range
-//              of the color_by mode; color_ranges = {speed = {lo, hi}, density = ...}, fixed
-//              ranges per mode (a mode without one is automatic);
+//              of the color_by mode (a hot reload that changes color_by but not color_range
+//              leaves it with the mode it was written for); color_ranges = {speed = {lo, hi},
+//              density = ...}, fixed ranges per mode (a mode without one is automatic);
 //              point_radius > 0; width, height 16..16384; background {r, g, b} in 0..1;
 //              show_obstacles, show_planes, show_probes booleans.
 //   output     fps > 0, frames >= 0 (whole number).
