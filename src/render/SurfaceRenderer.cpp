@@ -19,11 +19,12 @@ namespace {
 // of fluid, less keeps the silhouette within a pixel or two of the points'.
 constexpr float kSurfaceRadius = 1.75f;
 // The filter's radius is this many surface-sphere radii on screen (its Gaussian sigma is half
-// of it), capped in pixels; past kMaxTaps taps a side it samples every second, third, ...
-// texel, so the cost per pixel is bounded at any zoom.
+// of it), capped in pixels, which bounds the cost per pixel at any zoom. Every texel within
+// the radius is a tap: a filter that skips texels (every second, third, ...) aliases the
+// lattice's bumps into speckles and dotted streaks once the sprites are large on screen.
 constexpr float kFilterRadii = 6.0f;
 constexpr float kMaxFilterPixels = 48.0f;
-constexpr int kMaxTaps = 16;
+constexpr int kMaxTaps = static_cast<int>(kMaxFilterPixels);
 // Filtering along x then y twice removes the lattice's bumps that one pass leaves (a separable
 // bilateral filter is only an approximation of the 2D one).
 constexpr int kIterations = 2;
