@@ -331,16 +331,21 @@ std::string Panels::controlMap(const PanelLayout& layout) const {
 }
 
 // The parameter groups in the order the Parameters tab shows them: the groups the running
-// solver uses first (in the table's order), then the other solver's own group, collapsed.
+// solver uses first (in the table's order, the solver's own group right after the fluid's),
+// then the other solver's own group, collapsed.
 std::vector<std::pair<std::string, bool>> Panels::paramGroups(SolverKind solver) {
-    const char* unused = solver == SolverKind::Dfsph ? "wcsph" : "dfsph";
+    const std::string own = solver == SolverKind::Dfsph ? "dfsph" : "wcsph";
+    const std::string unused = solver == SolverKind::Dfsph ? "wcsph" : "dfsph";
     std::vector<std::pair<std::string, bool>> used, rest;
     for (const ParamInfo& info : paramTable()) {
-        const bool inUse = std::string_view(info.group) != unused;
+        const bool inUse = info.group != unused;
         auto& list = inUse ? used : rest;
         if (std::none_of(list.begin(), list.end(), [&](const auto& g) { return g.first == info.group; }))
             list.emplace_back(info.group, inUse);
     }
+    const auto ownAt = std::find_if(used.begin(), used.end(), [&](const auto& g) { return g.first == own; });
+    const auto fluidAt = std::find_if(used.begin(), used.end(), [](const auto& g) { return g.first == "fluid"; });
+    if (ownAt != used.end() && fluidAt != used.end() && ownAt > fluidAt) std::rotate(fluidAt + 1, ownAt, ownAt + 1);
     used.insert(used.end(), rest.begin(), rest.end());
     return used;
 }

@@ -47,7 +47,7 @@ void StatusLog::observe(const SimStatus& s, const std::string& shaderErrors, Clo
         post("scene edit rejected (still running the last good scene): " + r.lastError, true, when);
     if (s.commandError != commandError_ && !s.commandError.empty()) post(s.commandError, true, when);
     if (s.endPaused && !endPaused_)
-        post(fmt::format("end of the scene: paused at its last output frame, {} (t = {:.3f} s); Space runs on past it",
+        post(fmt::format("end of the scene: paused at its last output frame (frame {}, t = {:.3f} s); Space runs on past it",
                          s.frame, s.time),
              false, when);
     if (s.runError != runError_ && !s.runError.empty()) post(s.runError, true, when);
