@@ -7,7 +7,7 @@ namespace sph::app {
 
 const std::vector<KeyBinding>& keyBindings() {
     static const std::vector<KeyBinding> bindings = {
-        {"Space", "pause / resume"},
+        {"Space", "pause / resume; at the scene's end, run on past it"},
         {"N", "single step: one output frame, then pause"},
         {"R", "restart with the current parameters (particles rebuilt from the script)"},
         {"L", "reload from the script: its parameters replace the edited ones"},

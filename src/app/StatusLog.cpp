@@ -30,7 +30,7 @@ void StatusLog::observe(const SimStatus& s, const std::string& shaderErrors, Clo
     }
     // Several changes in one frame: the more important one is posted last, so it shows.
     if (s.resets != resets_)
-        post(fmt::format("started again from the script (reset {}){}", s.resets, r.note.empty() ? "" : "; " + r.note), false,
+        post(fmt::format("restarted from frame 0 (reset {}){}", s.resets, r.note.empty() ? "" : "; " + r.note), false,
              when);
     if (r.reloads != reloads_) {
         std::string text = fmt::format("reloaded {} at t = {:.3f} s", std::filesystem::path(s.scenePath).filename().string(),
