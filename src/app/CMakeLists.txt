@@ -17,11 +17,15 @@ add_library(sph_app STATIC
   KeyBindings.cpp
   WindowInput.cpp
   WindowRun.cpp
+  DataPaths.cpp
+  Scenes.cpp
 )
 target_include_directories(sph_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(sph_app PRIVATE
-  SPHSIM_SOURCE_DIR="${SPHSIM_SOURCE_DIR}"
-  SPHSIM_VERSION="${PROJECT_VERSION}")
+# Only DataPaths.cpp knows the source and build trees (for a run from the build tree), and the
+# version header.
+set_source_files_properties(DataPaths.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SPHSIM_SOURCE_DIR=\"${SPHSIM_SOURCE_DIR}\";SPHSIM_BINARY_DIR=\"${CMAKE_BINARY_DIR}\";SPHSIM_INSTALL_DATA_REL=\"${SPHSIM_INSTALL_DATA_REL}\""
+  INCLUDE_DIRECTORIES "${CMAKE_BINARY_DIR}/generated")
 target_link_libraries(sph_app PUBLIC sph sph_script sph_render CLI11::CLI11 fmt::fmt Threads::Threads)
 # The window: GLFW and ImGui's GLFW platform backend (in Debian's libimgui.a). ImGui's draw data
 # goes through sph::render::ImGuiRenderer, never ImGui's own OpenGL backend, which would load

@@ -6,9 +6,8 @@
 #include <filesystem>
 #include <iostream>
 
-#ifndef SPHSIM_VERSION
-#define SPHSIM_VERSION "0.0.0"
-#endif
+#include "DataPaths.h"
+#include "Scenes.h"
 
 namespace sph::app {
 
@@ -48,22 +47,19 @@ bool splitSets(const std::vector<std::string>& texts, const char* option,
 
 }  // namespace
 
-std::string dataDir() {
-    if (const char* d = std::getenv("SPHSIM_DATA_DIR")) return d;
-    return SPHSIM_SOURCE_DIR;
-}
-
 CommandLine parseCommandLine(int argc, char** argv) {
     CommandLine cl;
     RunOptions& r = cl.run;
     CLI::App app{"sphsim: an interactive SPH fluid simulator (Guy's SPH, controlled by Lua scene files).\n"
                  "Runs SCENE in a window when a display exists, else headless (images and a timing table)."};
-    app.set_version_flag("--version", std::string("sphsim ") + SPHSIM_VERSION);
+    app.set_version_flag("--version", versionText());
+    bool dataPaths = false;
+    app.add_flag("--data-paths", dataPaths, "Print where the program reads its shaders, scenes and reference data, and exit");
     app.require_subcommand(0, 1);
 
     std::vector<std::string> sets;
     int threads = -1;
-    app.add_option("scene", r.scene, "Lua scene file, e.g. scripts/dam_break.lua");
+    app.add_option("scene", r.scene, "Lua scene file, or a shipped scene's name (sphsim scenes lists them), e.g. dam_break");
     app.add_flag("--headless", r.headless, "Run without a window: render through OSMesa (offscreen)");
     app.add_option("--frames", r.frames, "Output frames to simulate (default: the scene's output.frames)")
         ->check(kCount);
@@ -110,6 +106,11 @@ CommandLine parseCommandLine(int argc, char** argv) {
         ->allow_extra_args(false)
         ->excludes("--no-marin");
 
+    CLI::App* scenes = app.add_subcommand("scenes", "List the shipped scenes, or copy one to edit");
+    scenes->add_option("--copy", cl.scenesCopy, "Copy scene NAME (with the files it includes and the meshes it names) to DEST")
+        ->expected(2)
+        ->type_name("NAME DEST");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -118,6 +119,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
         cl.exitCode = code == 0 ? 0 : 2;
         return cl;
     }
+    if (dataPaths) { cl.command = Command::DataPaths; return cl; }
+    if (scenes->parsed()) { cl.command = Command::Scenes; return cl; }
     if (bench->parsed()) { cl.command = Command::Bench; return cl; }
     if (report->parsed()) {
         if (!splitSets(marinSets, "--marin-set", cl.report.marinSets)) {
@@ -136,16 +139,28 @@ CommandLine parseCommandLine(int argc, char** argv) {
     }
     if (threads >= 0) r.sets.emplace_back("threads", std::to_string(threads));
     if (r.scene.empty()) {
-        std::cerr << "sphsim: no scene file given (try: sphsim scripts/dam_break.lua, or sphsim --help)\n";
+        std::cerr << "sphsim: no scene file given (try: sphsim dam_break, sphsim scenes, or sphsim --help)\n";
         cl.command = Command::Exit;
         cl.exitCode = 2;
         return cl;
     }
     if (!std::filesystem::exists(r.scene)) {
-        std::cerr << "sphsim: scene file '" << r.scene << "' does not exist\n";
-        cl.command = Command::Exit;
-        cl.exitCode = 2;
-        return cl;
+        // Not a file: a shipped scene by name (`sphsim dam_break`).
+        std::string why;
+        const auto shipped = dataLocation().dir.empty()
+                                 ? std::nullopt
+                                 : findShippedScene(dataLocation().dir + "/scripts", r.scene, why);
+        if (!shipped) {
+            if (dataLocation().dir.empty())
+                std::cerr << "sphsim: scene file '" << r.scene << "' does not exist, and no shipped scene can be looked up: "
+                          << dataLocation().problem << "\n";
+            else
+                std::cerr << "sphsim: " << why << "\n";
+            cl.command = Command::Exit;
+            cl.exitCode = 2;
+            return cl;
+        }
+        r.scene = *shipped;
     }
     return cl;
 }

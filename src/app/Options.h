@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "DataPaths.h"  // dataDir()
 #include "SceneLoader.h"
 
 namespace sph::app {
@@ -44,7 +45,7 @@ struct ReportOptions {
     std::string outDir = "out/report";
 };
 
-enum class Command { Run, Bench, Report, Exit };
+enum class Command { Run, Bench, Report, Scenes, DataPaths, Exit };
 
 struct CommandLine {
     Command command = Command::Run;
@@ -52,13 +53,11 @@ struct CommandLine {
     RunOptions run;
     BenchOptions bench;
     ReportOptions report;
+    std::vector<std::string> scenesCopy;  // sphsim scenes --copy NAME DEST
 };
 
 // Parses argv; --help and --version print and return Command::Exit with code 0, a bad option
 // prints a message naming it and returns Command::Exit with code 2.
 CommandLine parseCommandLine(int argc, char** argv);
-
-// Where scripts/ and shaders/ are: $SPHSIM_DATA_DIR, else the source tree the program was built from.
-std::string dataDir();
 
 }  // namespace sph::app

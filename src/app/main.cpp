@@ -5,17 +5,31 @@
 #include <vector>
 
 #include "Bench.h"
+#include "DataPaths.h"
 #include "HeadlessRun.h"
 #include "Options.h"
 #include "OutputPaths.h"
 #include "Report.h"
+#include "Scenes.h"
 #include "WindowRun.h"
 
 int main(int argc, char** argv) {
     using namespace sph::app;
     const CommandLine cl = parseCommandLine(argc, argv);
+    if (cl.command == Command::DataPaths) {
+        std::fputs(dataPathsText().c_str(), stdout);
+        return dataLocation().dir.empty() ? kExitBadInput : 0;
+    }
+    // Everything but a run that draws nothing reads the shaders or the shipped scenes.
+    const bool needsData = cl.command != Command::Exit && !(cl.command == Command::Run && cl.run.noRender);
+    if (needsData && dataLocation().dir.empty()) {
+        std::fprintf(stderr, "sphsim: %s\n", dataLocation().problem.c_str());
+        return kExitBadInput;
+    }
     switch (cl.command) {
     case Command::Exit: return cl.exitCode;
+    case Command::DataPaths: return 0;
+    case Command::Scenes: return runScenes(cl.scenesCopy);
     case Command::Bench: return runBench(cl.bench);
     case Command::Report: return runReport(cl.report);
     case Command::Run: break;
