@@ -48,6 +48,15 @@ run "$tmp/dam.trace" dam_break --headless --frames 3 --png-every 3 --no-progress
 [ -s out/frame_000003.png ] || fail "no out/frame_000003.png"
 untouched "$tmp/dam.trace"
 
+# The window's renderer reads the same shaders (ctest runs under xvfb-run in CI).
+if [ -n "${DISPLAY:-}" ]; then
+  run "$tmp/win.trace" dam_break --quit-after-frames 2 --screenshot shot.png --no-progress > "$tmp/win.log" 2>&1 \
+    || { cat "$tmp/win.log"; fail "sphsim dam_break in a window"; }
+  grep -q "in a window" "$tmp/win.log" || { cat "$tmp/win.log"; fail "no window was opened"; }
+  [ -s shot.png ] || fail "no shot.png from the window"
+  untouched "$tmp/win.trace"
+fi
+
 # A scene that include()s another, by name from the installed scenes.
 run "$tmp/mm.trace" validation/dam_break_martin_moyce --headless --frames 1 --no-render --no-progress > "$tmp/mm.log" 2>&1 \
   || { cat "$tmp/mm.log"; fail "sphsim validation/dam_break_martin_moyce"; }
