@@ -26,6 +26,9 @@ echo "$paths"
 grep -qx "data: $prefix/share/sphsim (installed)" <<<"$paths" || fail "--data-paths does not name the moved prefix"
 grep -qx "shaders: $prefix/share/sphsim/shaders" <<<"$paths" || fail "--data-paths: shaders"
 "$exe" --version | grep -q "^sphsim $version" || fail "--version does not start with 'sphsim $version'"
+if [ -e "$src/.git" ] && git -C "$src" rev-parse HEAD > /dev/null 2>&1; then
+  "$exe" --version | grep -qE "^sphsim $version \(git [0-9a-f]{12}\)$" || fail "--version does not name the git commit"
+fi
 
 # strace records every file the program names; usable where the kernel lets it trace.
 traced=()
