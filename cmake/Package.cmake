@@ -4,7 +4,9 @@
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME sphsim)
 set(CPACK_PACKAGE_VERSION "${PROJECT_VERSION}")
-set(CPACK_PACKAGE_CONTACT "sphsim developers <sphsim@localhost>")
+set(SPHSIM_PACKAGE_MAINTAINER "sphsim developers <sphsim@localhost>" CACHE STRING
+    "The package's Maintainer field: whoever builds and hands out the .deb")
+set(CPACK_PACKAGE_CONTACT "${SPHSIM_PACKAGE_MAINTAINER}")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Interactive SPH fluid simulator controlled by Lua scene files")
 set(CPACK_PACKAGE_DESCRIPTION
     "sphsim simulates fluids with smoothed-particle hydrodynamics in a window or headless\n(OSMesa): dam breaks, validation against measurements, a benchmark. Scenes are\nLua files, reloaded when saved; `sphsim scenes` lists the shipped ones.")
