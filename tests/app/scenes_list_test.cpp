@@ -81,7 +81,7 @@ struct DataFolder {
 
 }  // namespace
 
-TEST_CASE("shipped scenes: listed by name with their first sentence; a file another includes is a part, not a scene") {
+TEST_CASE("shipped scenes: listed by name with their first sentence, and a file another includes is a part, not a scene") {
     DataFolder data;
     const auto scenes = sph::app::shippedScenes(data.scripts.string());
     REQUIRE(scenes.size() == 3);
