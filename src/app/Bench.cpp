@@ -1,7 +1,9 @@
 #include "Bench.h"
 
+#include <fcntl.h>
 #include <omp.h>
 #include <sys/resource.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cerrno>
@@ -125,9 +127,8 @@ int runWaterBench(const BenchOptions& opt) {
     return 0;
 }
 
-}  // namespace
-
-int runBench(const BenchOptions& opt) {
+// The paper's dam break, then the water section; what they print is the bench's table.
+int benchTables(const BenchOptions& opt) {
     if (!opt.csv.empty()) {  // checked before the long run, without truncating an existing file
         std::FILE* probe = std::fopen(opt.csv.c_str(), "a");
         if (!probe) {
@@ -266,6 +267,55 @@ int runBench(const BenchOptions& opt) {
         std::fclose(f);
     }
     return runWaterBench(opt);
+}
+
+}  // namespace
+
+int runBench(const BenchOptions& opt) {
+    if (opt.table.empty()) return benchTables(opt);
+    // --table FILE: stdout goes to a temporary file beside FILE for the run, which is then
+    // printed and renamed, so FILE is the whole table or is left as it was.
+    const std::filesystem::path table(opt.table);
+    const std::filesystem::path dir = table.has_parent_path() ? table.parent_path() : std::filesystem::path(".");
+    std::string partName = ".";
+    partName += table.filename().string();
+    partName += ".part-" + std::to_string(getpid());
+    const std::filesystem::path part = dir / partName;
+    std::fflush(stdout);
+    const int fd = ::open(part.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0 || std::filesystem::is_directory(table)) {
+        std::fprintf(stderr, "sphsim bench: --table %s: %s\n", opt.table.c_str(),
+                     fd < 0 ? std::strerror(errno) : "it is a folder");
+        if (fd >= 0) { ::close(fd); std::filesystem::remove(part); }
+        return 2;
+    }
+    const int saved = ::dup(STDOUT_FILENO);
+    ::dup2(fd, STDOUT_FILENO);
+    ::close(fd);
+    const int code = benchTables(opt);
+    const bool flushed = std::fflush(stdout) == 0;
+    ::dup2(saved, STDOUT_FILENO);
+    ::close(saved);
+    std::error_code ec;
+    if (code != 0 || !flushed) {
+        std::filesystem::remove(part, ec);
+        if (flushed) return code;
+        std::fprintf(stderr, "sphsim bench: --table %s: cannot write the table\n", opt.table.c_str());
+        return 3;
+    }
+    {
+        std::ifstream in(part);
+        std::string line;
+        while (std::getline(in, line)) std::printf("%s\n", line.c_str());
+        std::fflush(stdout);
+    }
+    std::filesystem::rename(part, table, ec);
+    if (ec) {
+        std::filesystem::remove(part);
+        std::fprintf(stderr, "sphsim bench: --table %s: %s\n", opt.table.c_str(), ec.message().c_str());
+        return 3;
+    }
+    return 0;
 }
 
 }  // namespace sph::app

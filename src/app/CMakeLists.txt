@@ -10,6 +10,7 @@ add_library(sph_app STATIC
   OutputPaths.cpp
   Validation.cpp ValidationRuns.cpp SvgPlot.cpp Report.cpp MarinValidation.cpp
   Bench.cpp
+  ParamsDoc.cpp
   SimulationThread.cpp
   Recorder.cpp
   Panels.cpp

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -179,45 +180,92 @@ MarinResult runMarin(const std::string& scene, const script::Overrides& sets, co
 
 void writeMarinPlots(const std::string& dir, const MarinResult& r, const MarinSeries& ref) {
     const double tEnd = std::max(r.cost.simulatedSeconds, 0.1);
-    auto series = [&](const std::string& label, const std::vector<double>& t, const std::vector<double>& v,
-                      const char* color, double scale) {
-        PlotSeries s{label, {}, {}, color, true, false, 0.0, {}};
+    auto series = [&](const std::string& label, const std::vector<double>& t, const std::vector<double>& v, double scale) {
+        PlotSeries s{label, {}, {}, "#000000", true, false, 0.0, {}};
         for (std::size_t i = 0; i < t.size(); ++i)
             if (t[i] <= tEnd) { s.x.push_back(t[i]); s.y.push_back(v[i] * scale); }
         return s;
     };
-    const char* simColor[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd"};
-    const std::string what = fmt::format("{}, spacing {:.3g} m", r.solver, r.spacing);
+    // One small panel a probe; the measurement a broad light grey band, the simulation a thin
+    // dark line over it, so the two read apart in colour, width and lightness.
+    auto measured = [](PlotSeries s) {
+        s.label = "measured (experiment)";
+        s.color = "#b0b0b0";
+        s.lineWidth = 3.5;
+        return s;
+    };
+    auto simulated = [](PlotSeries s) {
+        s.label = "simulated (sphsim)";
+        s.color = "#c0392b";
+        s.lineWidth = 1.2;
+        return s;
+    };
+    auto panel = [](const std::string& title, const char* yLabel) {
+        Plot p;
+        p.title = title;
+        p.xLabel = "t (s)";
+        p.yLabel = yLabel;
+        p.width = 520;
+        p.height = 300;
+        p.legendInside = true;  // the plot area's full width
+        p.legend = false;       // the figure's legend, under its title, names the two styles
+        return p;
+    };
+    const std::string what = fmt::format("sphsim ({}, spacing {:.3g} m)", r.solver.empty() ? "?" : r.solver, r.spacing);
 
-    Plot hp{"MARIN dam break: water heights, simulation (" + what + ") against Kleefsman et al. (2005)", "t (s)",
-            "water height (m)", false, false, {}, 960, 600};
-    for (int k = 0; k < 4; ++k) {
-        const std::string h = kHeights[k];
-        hp.series.push_back(series(h + " measured", ref.time, ref.values.at(h), "#555555", 1.0));
-        hp.series.back().color = k % 2 ? "#999999" : "#333333";
-        if (r.sim.values.count(h)) hp.series.push_back(series(h + " simulated", r.sim.time, r.sim.values.at(h), simColor[k], 1.0));
+    const std::vector<PlotSeries> legend{measured(PlotSeries{}), simulated(PlotSeries{})};
+    PanelFigure hf{"MARIN dam break: water heights, " + what + " against Kleefsman et al. (2005)", {}, 2, legend};
+    for (const char* h : kHeights) {
+        Plot p = panel(std::string(h) + " height", "water height (m)");
+        if (ref.values.count(h)) p.series.push_back(measured(series(h, ref.time, ref.values.at(h), 1.0)));
+        if (r.sim.values.count(h)) p.series.push_back(simulated(series(h, r.sim.time, r.sim.values.at(h), 1.0)));
+        hf.panels.push_back(std::move(p));
     }
-    writeSvg((std::filesystem::path(dir) / "marin_heights.svg").string(), hp);
+    writeSvg((std::filesystem::path(dir) / "marin_heights.svg").string(), hf);
 
-    Plot pp{fmt::format("MARIN dam break: pressures on the box (both filtered: {:g} ms running mean), simulation ({}) "
-                        "against experiment", 1000.0 * kMarinFilterSeconds, what),
-            "t (s)", "pressure (kPa)", false, false, {}, 960, 600};
-    const char* names[] = {"P1", "P3", "P5", "P7"};
-    for (int k = 0; k < 4; ++k) {
-        const std::string p = names[k];
-        std::vector<double> te;
-        std::vector<double> ve;
-        for (std::size_t i = 0; i < ref.time.size() && ref.time[i] <= tEnd; ++i) {
+    PanelFigure pf{fmt::format("MARIN dam break: pressures on the box ({:g} ms running mean), {} against Kleefsman et "
+                               "al. (2005)",
+                               1000.0 * kMarinFilterSeconds, what),
+                   {}, 2, legend};
+    for (const char* name : {"P1", "P3", "P5", "P7"}) {
+        const std::string p = name;
+        std::vector<double> te, ve;
+        for (std::size_t i = 0; ref.values.count(p) && i < ref.time.size() && ref.time[i] <= tEnd; ++i) {
             te.push_back(ref.time[i]);
             ve.push_back(ref.values.at(p)[i]);
         }
-        pp.series.push_back(series(p + " measured", te, runningMean(te, ve, kMarinFilterSeconds), k % 2 ? "#999999" : "#333333", 1e-3));
-        if (r.sim.values.count(p)) {
+        Plot panelPlot = panel(p + " pressure", "pressure (kPa)");
+        if (!te.empty()) panelPlot.series.push_back(measured(series(p, te, runningMean(te, ve, kMarinFilterSeconds), 1e-3)));
+        if (r.sim.values.count(p) && !te.empty()) {
             const auto sim = resampled(r.sim.time, r.sim.values.at(p), te);
-            pp.series.push_back(series(p + " simulated", te, runningMean(te, sim, kMarinFilterSeconds), simColor[k], 1e-3));
+            panelPlot.series.push_back(simulated(series(p, te, runningMean(te, sim, kMarinFilterSeconds), 1e-3)));
+        }
+        pf.panels.push_back(std::move(panelPlot));
+    }
+    writeSvg((std::filesystem::path(dir) / "marin_pressures.svg").string(), pf);
+}
+
+bool replotMarin(const std::string& dir) {
+    namespace fs = std::filesystem;
+    const fs::path probes = fs::path(dir) / "marin_probes.csv";
+    if (!fs::exists(probes)) return false;
+    MarinResult r;
+    r.sim = loadMarinReference(probes.string());  // the same layout: time, then one column a probe
+    r.cost.simulatedSeconds = r.sim.time.empty() ? 0.0 : r.sim.time.back();
+    // The solver and spacing for the titles, from the first line of the table beside it.
+    if (std::ifstream md(fs::path(dir) / "marin.md"); md) {
+        std::string line;
+        while (std::getline(md, line)) {
+            const auto a = line.find("Solver "), b = line.find(", particle spacing ");
+            if (a != 0 || b == std::string::npos) continue;
+            r.solver = line.substr(7, b - 7);
+            r.spacing = std::atof(line.c_str() + b + 19);
+            break;
         }
     }
-    writeSvg((std::filesystem::path(dir) / "marin_pressures.svg").string(), pp);
+    writeMarinPlots(dir, r, loadMarinReference(marinReferencePath()));
+    std::printf("sphsim report: marin_heights.svg and marin_pressures.svg redrawn from %s\n", probes.c_str());
+    return true;
 }
 
 }  // namespace sph::app

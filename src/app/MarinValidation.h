@@ -61,8 +61,12 @@ MarinImpact firstImpact(const std::vector<double>& t, const std::vector<double>&
 
 MarinResult runMarin(const std::string& scene, const script::Overrides& sets, const MarinSeries& reference);
 
-// Writes marin_heights.svg (H1-H4) and marin_pressures.svg (P1, P3, P5, P7, filtered) into dir.
+// Writes marin_heights.svg (H1-H4) and marin_pressures.svg (P1, P3, P5, P7, filtered) into dir,
+// one small panel a probe, measured and simulated in two styles.
 void writeMarinPlots(const std::string& dir, const MarinResult& r, const MarinSeries& reference);
+// Redraws the two plots from dir/marin_probes.csv (titles from dir/marin.md); false when there
+// is no probe file. Throws std::runtime_error naming a file that cannot be read or written.
+bool replotMarin(const std::string& dir);
 
 // Targets: H1-H4 each within kMarinHeightTarget RMS; P1's arrival within kMarinArrivalTarget
 // and its filtered peak within kMarinPeakTarget; 6 simulated s in kMarinWallTarget wall s.

@@ -97,6 +97,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
     bench->add_option("--scene", cl.bench.scene, "Scene to time (default scripts/dam_break.lua)");
     bench->add_option("--seconds", cl.bench.seconds, "Simulated seconds per run")->check(CLI::PositiveNumber);
     bench->add_option("--counts", cl.bench.counts, "Particle counts (default 48958 98958 210504)");
+    bench->add_option("--table", cl.bench.table,
+                      "Also write the printed tables to this file, whole at the end (docs/bench.txt)");
 
     CLI::App* report = app.add_subcommand("report", "Run the validation scenes and write the speed-against-error report");
     report->add_flag("--quick", cl.report.quick, "A small sweep that finishes in a few minutes");
@@ -109,6 +111,13 @@ CommandLine parseCommandLine(int argc, char** argv) {
                        "Override a parameter of the MARIN case: NAME=VALUE (repeatable), e.g. particle_spacing=0.0175")
         ->allow_extra_args(false)
         ->excludes("--no-marin");
+    report->add_flag("--plots-only", cl.report.plotsOnly,
+                     "Run nothing: redraw the plots from the CSV files already in --out (table.csv, marin_probes.csv)")
+        ->excludes("--quick")
+        ->excludes("--marin-set");
+
+    CLI::App* params = app.add_subcommand("params", "Print every solver parameter: group, unit, range, default in each preset");
+    params->add_flag("--markdown", cl.paramsMarkdown, "As the Markdown page docs/parameters.md");
 
     try {
         app.parse(argc, argv);
@@ -119,6 +128,7 @@ CommandLine parseCommandLine(int argc, char** argv) {
         return cl;
     }
     if (bench->parsed()) { cl.command = Command::Bench; return cl; }
+    if (params->parsed()) { cl.command = Command::Params; return cl; }
     if (report->parsed()) {
         if (!splitSets(marinSets, "--marin-set", cl.report.marinSets)) {
             cl.command = Command::Exit;

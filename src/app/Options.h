@@ -34,6 +34,7 @@ struct BenchOptions {
     std::string scene;  // default: scripts/dam_break.lua
     double seconds = 0.0;  // simulated interval per run (0: the default for the mode)
     std::vector<long long> counts;  // default: the paper's three
+    std::string table;  // also write the printed tables to this file (docs/bench.txt)
 };
 
 struct ReportOptions {
@@ -42,9 +43,10 @@ struct ReportOptions {
     bool noMarin = false;    // everything but the MARIN dam break
     script::Overrides marinSets;  // --marin-set NAME=VALUE: replace the report's own settings of the MARIN case
     std::string outDir = "out/report";
+    bool plotsOnly = false;  // redraw the plots from the CSV files already in outDir
 };
 
-enum class Command { Run, Bench, Report, Exit };
+enum class Command { Run, Bench, Report, Params, Exit };
 
 struct CommandLine {
     Command command = Command::Run;
@@ -52,6 +54,7 @@ struct CommandLine {
     RunOptions run;
     BenchOptions bench;
     ReportOptions report;
+    bool paramsMarkdown = false;  // sphsim params --markdown
 };
 
 // Parses argv; --help and --version print and return Command::Exit with code 0, a bad option

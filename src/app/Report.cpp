@@ -74,7 +74,67 @@ std::string targetLine(const char* what, double value, double target, const char
                            100.0 * (std::abs(value) / target - 1.0));
 }
 
+// The pressure solver of a sweep setting, from its scene parameters: 0 the water preset's
+// WCSPH, 1 the stabilised WCSPH, 2 DFSPH.
+int solverKindOf(const SweepSetting& st) {
+    std::string solver, summation;
+    for (const auto& [k, v] : st.sets) {
+        if (k == "pressure_solver") solver = v;
+        if (k == "summation_density") summation = v;
+    }
+    return solver == "1" ? 2 : summation == "0" ? 1 : 0;
+}
+
 }  // namespace
+
+void writeSpeedPlot(const std::string& path, const std::vector<SweepSetting>& settings, const std::vector<double>& cost,
+                    const std::vector<double>& err) {
+    const auto front = paretoFront(cost, err);
+    Plot p;
+    p.title = "Dam break: cost against surge-front error (numbered points: the key)";
+    p.xLabel = "wall seconds per simulated second (log)";
+    p.yLabel = "front RMS error, Z = x/a, after shift (log)";
+    p.logX = true;
+    p.logY = true;  // the errors span more than a decade
+    p.width = 900;
+    p.height = 560;
+    // One marker colour per pressure solver, so the solvers can be told apart along the front;
+    // each point carries its row's number, and the key says which setting that is. Settings
+    // at the same point share one label.
+    PlotSeries kinds[] = {{"WCSPH, water preset", {}, {}, "#1f77b4"},
+                          {"WCSPH, stabilised (continuity, delta-SPH)", {}, {}, "#ff7f0e"},
+                          {"DFSPH", {}, {}, "#9467bd"}};
+    std::vector<bool> labelled(settings.size(), false);
+    for (std::size_t k = 0; k < settings.size() && k < cost.size() && k < err.size(); ++k) {
+        PlotSeries& kind = kinds[solverKindOf(settings[k])];
+        kind.x.push_back(cost[k]);
+        kind.y.push_back(err[k]);
+        std::string label;
+        if (!labelled[k])
+            for (std::size_t j = k; j < settings.size() && j < cost.size() && j < err.size(); ++j)
+                if (j == k || (!labelled[j] && cost[j] == cost[k] && err[j] == err[k])) {
+                    label += (label.empty() ? "" : ",") + std::to_string(j + 1);
+                    labelled[j] = true;
+                }
+        kind.pointLabels.push_back(label);
+        p.key.push_back(fmt::format("{:>2}  {}", k + 1, settings[k].label));
+    }
+    PlotSeries pf{"Pareto front", {}, {}, "#d62728", true, true, 6.0};
+    for (auto i : front) { pf.x.push_back(cost[i]); pf.y.push_back(err[i]); }
+    PlotSeries target{"target 0.05 a", {}, {}, "#2ca02c", true, false};
+    target.dash = "6 4";
+    if (!front.empty()) {
+        double lo = 1e300, hi = 0;
+        for (double c : cost) if (std::isfinite(c) && c > 0) { lo = std::min(lo, c); hi = std::max(hi, c); }
+        target.x = {lo, hi};
+        target.y = {kFrontTarget, kFrontTarget};
+    }
+    p.series = {pf};
+    for (auto& k : kinds)
+        if (!k.x.empty()) p.series.push_back(std::move(k));
+    p.series.push_back(target);
+    writeSvg(path, p);
+}
 
 // The MARIN case at the resolution its targets are stated for, on 2 threads: 1/60 m, so that
 // 33 layers make the column's 0.55 m and 60 the tank's width (146,520 particles); --quick:
@@ -175,43 +235,9 @@ int writeReport(const ReportConfig& cfg) {
         std::vector<double> cost, err;
         for (const auto& r : rows) { cost.push_back(r.dam.cost.wallPerSimulatedSecond()); err.push_back(r.dam.frontFit.rms); }
         const auto front = paretoFront(cost, err);
-        Plot p;
-        p.title = "Dam break: cost against surge-front error";
-        p.xLabel = "wall seconds per simulated second";
-        p.yLabel = "front RMS error, Z = x/a (after shift)";
-        p.logX = true;
-        // One marker colour per pressure solver (the scenes' pressure_solver and
-        // summation_density parameters), so the solvers can be told apart along the front.
-        auto value = [](const SweepSetting& st, const std::string& name) {
-            std::string v;
-            for (const auto& [k, val] : st.sets)
-                if (k == name) v = val;
-            return v;
-        };
-        PlotSeries kinds[] = {{"WCSPH, water preset", {}, {}, "#1f77b4"},
-                              {"WCSPH, stabilised (continuity, delta-SPH)", {}, {}, "#ff7f0e"},
-                              {"DFSPH", {}, {}, "#9467bd"}};
-        for (std::size_t k = 0; k < rows.size(); ++k) {
-            const SweepSetting& st = rows[k].setting;
-            const int kind = value(st, "pressure_solver") == "1" ? 2 : value(st, "summation_density") == "0" ? 1 : 0;
-            kinds[kind].x.push_back(cost[k]);
-            kinds[kind].y.push_back(err[k]);
-            kinds[kind].pointLabels.push_back(st.label);
-        }
-        PlotSeries pf{"Pareto front", {}, {}, "#d62728", true, true, 6.0};
-        for (auto i : front) { pf.x.push_back(cost[i]); pf.y.push_back(err[i]); }
-        PlotSeries target{"target 0.05 a", {}, {}, "#2ca02c", true, false};
-        if (!front.empty()) {
-            double lo = 1e300, hi = 0;
-            for (double c : cost) if (std::isfinite(c) && c > 0) { lo = std::min(lo, c); hi = std::max(hi, c); }
-            target.x = {lo, hi};
-            target.y = {kFrontTarget, kFrontTarget};
-        }
-        p.series = {pf};
-        for (auto& k : kinds)
-            if (!k.x.empty()) p.series.push_back(std::move(k));
-        p.series.push_back(target);
-        writeSvg((out / "speed_vs_error.svg").string(), p);
+        std::vector<SweepSetting> settings;
+        for (const auto& r : rows) settings.push_back(r.setting);
+        writeSpeedPlot((out / "speed_vs_error.svg").string(), settings, cost, err);
 
         // The simulated curves (each shifted by its best shift) against the measurements.
         const char* colors[] = {"#d62728", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf",
@@ -309,7 +335,68 @@ int writeReport(const ReportConfig& cfg) {
     return 0;
 }
 
+namespace {
+
+std::vector<std::string> csvFields(const std::string& line) {
+    std::vector<std::string> f(1);
+    bool quoted = false;
+    for (char c : line) {
+        if (c == '"') quoted = !quoted;
+        else if (c == ',' && !quoted) f.emplace_back();
+        else f.back() += c;
+    }
+    return f;
+}
+
+}  // namespace
+
+int replotReport(const std::string& outDir) {
+    const fs::path out(outDir);
+    int drawn = 0;
+    try {
+        if (std::ifstream in(out / "table.csv"); in) {
+            std::string line;
+            std::getline(in, line);
+            const std::size_t columns = csvFields(line).size();
+            std::vector<SweepSetting> known = fullSweep();
+            for (auto& q : quickSweep()) known.push_back(q);
+            std::vector<SweepSetting> settings;
+            std::vector<double> cost, err;
+            while (std::getline(in, line)) {
+                if (line.empty()) continue;
+                auto f = csvFields(line);
+                // A setting's label may hold a comma (the file does not quote it): the label is
+                // whatever precedes the last columns - 1 fields.
+                if (f.size() < columns) throw std::runtime_error((out / "table.csv").string() + ": a row of too few columns");
+                const std::size_t extra = f.size() - columns;
+                std::string label = f[0];
+                for (std::size_t k = 1; k <= extra; ++k) label += "," + f[k];
+                SweepSetting st{label, {}};
+                for (const auto& q : known)
+                    if (q.label == label) st.sets = q.sets;
+                settings.push_back(st);
+                cost.push_back(std::stod(f[4 + extra]));
+                err.push_back(std::stod(f[5 + extra]));
+            }
+            writeSpeedPlot((out / "speed_vs_error.svg").string(), settings, cost, err);
+            fmt::print("sphsim report: {} redrawn from {} ({} settings)\n", (out / "speed_vs_error.svg").string(),
+                       (out / "table.csv").string(), settings.size());
+            ++drawn;
+        }
+        if (replotMarin(outDir)) ++drawn;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sphsim report: --plots-only: %s\n", e.what());
+        return 2;
+    }
+    if (drawn == 0) {
+        std::fprintf(stderr, "sphsim report: --plots-only: neither table.csv nor marin_probes.csv is in %s\n", outDir.c_str());
+        return 2;
+    }
+    return 0;
+}
+
 int runReport(const ReportOptions& options) {
+    if (options.plotsOnly) return replotReport(options.outDir);
     ReportConfig cfg;
     cfg.outDir = options.outDir;
     cfg.scriptsDir = (fs::path(dataDir()) / "scripts" / "validation").string();

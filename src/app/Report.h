@@ -3,6 +3,7 @@
 // grid), and writes into the output folder
 //   table.csv, table.md     one row per setting: wall seconds per simulated second and errors
 //   speed_vs_error.svg      cost against the dam break's front error, Pareto front marked
+//                           (--plots-only redraws it and the MARIN plots from the CSV files)
 //   front.svg, height.svg   simulated surge front and residual height against Martin & Moyce
 //   summary.md              the errors of the baseline against the targets, and the checks
 // and prints the table and the target lines to stdout.
@@ -54,6 +55,13 @@ int writeReport(const ReportConfig& config);
 
 // The command: the sweep chosen by --quick, scenes from dataDir()/scripts/validation.
 int runReport(const ReportOptions& options);
+
+// report --plots-only: redraws speed_vs_error.svg from outDir/table.csv and the MARIN plots from
+// outDir/marin_probes.csv (and marin.md), whichever are there, without running anything.
+int replotReport(const std::string& outDir);
+// The cost against front-error plot: one numbered point a setting, a key, the Pareto front.
+void writeSpeedPlot(const std::string& path, const std::vector<SweepSetting>& settings, const std::vector<double>& cost,
+                    const std::vector<double>& err);
 
 // Files and table formatting, exposed for tests.
 std::string reportCsv(const std::vector<ReportRow>& rows);

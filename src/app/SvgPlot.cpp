@@ -1,10 +1,12 @@
 #include "SvgPlot.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
 
 #include <fmt/core.h>
 
@@ -110,10 +112,15 @@ std::string renderSvg(const Plot& plot) {
     constexpr double kLegendFont = 12, kPointFont = 9;
     double legendText = 0;
     for (const auto& ser : plot.series) legendText = std::max(legendText, textWidth(ser.label, kLegendFont));
-    const double left = 80, top = 40, bottom = 60;
-    const double pw = plot.width - left - 200, ph = plot.height - top - bottom;
-    const double right = std::max(60.0, 30 + legendText + 12);
-    const double W = left + pw + right, H = plot.height;
+    double keyText = 0;
+    for (const auto& k : plot.key) keyText = std::max(keyText, textWidth(k, kLegendFont) - 18);
+    const double left = plot.legendInside ? 60 : 80, top = 40, bottom = plot.legendInside ? 45 : 60;
+    const double pw = plot.width - left - (plot.legendInside ? 20 : 200), ph = plot.height - top - bottom;
+    const double right = plot.legendInside ? 20 : std::max(60.0, 40 + std::max(legendText, keyText) + 12);
+    const double W = left + pw + right;
+    // The key's lines run down the legend column and may lengthen the document.
+    const double keyBottom = plot.key.empty() ? 0 : top + 18 * (plot.series.size() + plot.key.size()) + 10;
+    const double H = std::max<double>(plot.height, keyBottom);
     const Axis ax = fit(plot.series, true, plot.logX), ay = fit(plot.series, false, plot.logY);
     auto X = [&](double v) { return left + ax.map(v) * pw; };
     auto Y = [&](double v) { return top + (1.0 - ay.map(v)) * ph; };
@@ -137,21 +144,34 @@ std::string renderSvg(const Plot& plot) {
     s += fmt::format("<text transform=\"translate(18,{}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n", top + ph / 2,
                      escape(plot.yLabel));
     // Point labels are placed one by one at the first of a few spots around their point that
-    // overlaps no label placed before (else the spot that overlaps least); one moved away from
-    // its point gets a thin leader line.
-    std::vector<Box> placed;
+    // overlaps no marker and no label placed before (else the spot that overlaps least); one
+    // moved away from its point gets a thin leader line. They are drawn last, over everything.
+    std::vector<Box> placed, markers;
+    for (const auto& ser : plot.series)
+        if (ser.markers)
+            for (std::size_t k = 0; k < ser.x.size() && k < ser.y.size(); ++k)
+                if (ax.usable(ser.x[k]) && ay.usable(ser.y[k])) {
+                    const double px = X(ser.x[k]), py = Y(ser.y[k]), r = ser.markerRadius;
+                    markers.push_back({px - r, py - r, px + r, py + r});
+                }
     auto placeLabel = [&](double px, double py, const std::string& text) {
         const double w = textWidth(text, kPointFont), h = kPointFont + 1;
-        const double offsets[][2] = {{5, -4}, {5, 12}, {-5 - w, -4}, {-5 - w, 12}, {5, -16}, {5, 24},
-                                     {-5 - w, -16}, {-5 - w, 24}, {5, -28}, {5, 36}, {-5 - w, -28}, {-5 - w, 36}};
+        // Rings of spots ever further above and below the point, right of it and left of it.
+        std::vector<std::array<double, 2>> offsets;
+        for (int ring = 0; ring < 8; ++ring)
+            for (double dy : {-4.0 - 12 * ring, 12.0 + 12 * ring})
+                for (double dx : {5.0, -5.0 - w}) offsets.push_back({dx, dy});
         double best = std::numeric_limits<double>::infinity();
         Box chosen{};
         double bx = 0, by = 0;
         for (const auto& o : offsets) {
             const double x = px + o[0], y = py + o[1];
             const Box b{x, y - kPointFont, x + w, y - kPointFont + h};
+            // Labels keep a gap of a few pixels, so that two numbers side by side do not read as one.
+            const Box padded{b.x0 - 3, b.y0 - 1, b.x1 + 3, b.y1 + 1};
             double cost = 0;
-            for (const Box& q : placed) cost += b.overlap(q);
+            for (const Box& q : placed) cost += padded.overlap(q);
+            for (const Box& q : markers) cost += b.overlap(q);
             if (b.x0 < left || b.x1 > left + pw || b.y0 < top || b.y1 > top + ph) cost += 0.5 * w * h;  // outside the frame
             if (cost < best) { best = cost; chosen = b; bx = x; by = y; }
             if (cost == 0) break;
@@ -160,13 +180,14 @@ std::string renderSvg(const Plot& plot) {
         std::string out;
         if (std::abs(by - (py - 4)) > 1 || bx < px) {
             const double lx = std::clamp(px, chosen.x0, chosen.x1), ly = std::clamp(py, chosen.y0, chosen.y1);
-            out += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#aaa\" stroke-width=\"0.6\"/>\n",
+            out += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#666\" stroke-width=\"0.8\"/>\n",
                                px, py, lx, ly);
         }
-        out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"9\" fill=\"#444\">{}</text>\n", bx, by, escape(text));
+        out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"9\" fill=\"#333\">{}</text>\n", bx, by, escape(text));
         return out;
     };
     int legend = 0;
+    std::vector<std::tuple<double, double, std::string>> labels;
     for (const auto& ser : plot.series) {
         std::vector<std::pair<double, double>> line;
         for (std::size_t k = 0; k < ser.x.size() && k < ser.y.size(); ++k) {
@@ -176,25 +197,106 @@ std::string renderSvg(const Plot& plot) {
             if (ser.markers)
                 s += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"{}\" fill=\"{}\" fill-opacity=\"0.8\"/>\n", px, py,
                                  ser.markerRadius, ser.color);
-            if (k < ser.pointLabels.size() && !ser.pointLabels[k].empty()) s += placeLabel(px, py, ser.pointLabels[k]);
+            if (k < ser.pointLabels.size() && !ser.pointLabels[k].empty()) labels.emplace_back(px, py, ser.pointLabels[k]);
         }
         if (ser.line && !line.empty()) {
             std::string poly;
             for (const auto& [px, py] : decimated(line)) poly += fmt::format("{:.1f},{:.1f} ", px, py);
-            s += fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"/>\n", poly, ser.color);
+            s += fmt::format("<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{:g}\"{}/>\n", poly,
+                             ser.color, ser.lineWidth,
+                             ser.dash.empty() ? std::string() : fmt::format(" stroke-dasharray=\"{}\"", ser.dash));
         }
-        const double ly = top + 10 + 18 * legend++;
-        s += fmt::format("<rect x=\"{}\" y=\"{:.1f}\" width=\"12\" height=\"12\" fill=\"{}\"/>\n", left + pw + 12, ly - 10, ser.color);
-        s += fmt::format("<text x=\"{}\" y=\"{:.1f}\">{}</text>\n", left + pw + 30, ly, escape(ser.label));
+    }
+    for (const auto& [px, py, text] : labels) s += placeLabel(px, py, text);
+    // The legend: a sample of each series' line or marker and its label, in the column right of
+    // the plot, or boxed in the plot's top right corner.
+    const double legendX = plot.legendInside ? left + pw - legendText - 40 : left + pw + 12;
+    if (!plot.legend) {
+        s += "</svg>\n";
+        return s;
+    }
+    if (plot.legendInside && !plot.series.empty())
+        s += fmt::format("<rect x=\"{:.1f}\" y=\"{}\" width=\"{:.1f}\" height=\"{}\" fill=\"white\" fill-opacity=\"0.85\" "
+                         "stroke=\"#ccc\"/>\n",
+                         legendX - 6, top + 4, legendText + 40, 18 * plot.series.size() + 4);
+    for (const auto& ser : plot.series) {
+        const double ly = top + 18 + 18 * legend++;
+        if (ser.line)
+            s += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"{}\" stroke-width=\"{:g}\"{}/>\n",
+                             legendX, ly - 4, legendX + 22, ly - 4, ser.color, ser.lineWidth,
+                             ser.dash.empty() ? std::string() : fmt::format(" stroke-dasharray=\"{}\"", ser.dash));
+        if (ser.markers || !ser.line)
+            s += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"{}\" fill=\"{}\"/>\n", legendX + 11, ly - 4,
+                             std::min(ser.markerRadius, 5.0), ser.color);
+        s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n", legendX + 28, ly, escape(ser.label));
+    }
+    for (std::size_t k = 0; k < plot.key.size(); ++k)
+        s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"{:g}\" fill=\"#222\">{}</text>\n", legendX,
+                         top + 18 + 18 * (plot.series.size() + k) + 8, kLegendFont, escape(plot.key[k]));
+    s += "</svg>\n";
+    return s;
+}
+
+std::string renderSvg(const PanelFigure& figure) {
+    if (figure.panels.empty()) {
+        Plot empty;
+        empty.title = figure.title;
+        return renderSvg(empty);
+    }
+    const int columns = std::max(1, figure.columns);
+    const int rows = (static_cast<int>(figure.panels.size()) + columns - 1) / columns;
+    double cellW = 0, cellH = 0;
+    std::vector<std::string> parts;
+    for (const Plot& p : figure.panels) {
+        parts.push_back(renderSvg(p));
+        const std::string head = parts.back().substr(0, parts.back().find('>'));
+        auto number = [&](const char* name) {
+            const auto at = head.find(std::string(name) + "=\"");
+            return at == std::string::npos ? 0.0 : std::stod(head.substr(at + std::string(name).size() + 2));
+        };
+        cellW = std::max(cellW, number("width"));
+        cellH = std::max(cellH, number("height"));
+    }
+    const double kTitle = figure.legend.empty() ? 36 : 60;
+    // As wide as the panels, or as the title where that is longer.
+    const double W = std::max(cellW * columns, textWidth(figure.title, 16) + 40), H = kTitle + cellH * rows;
+    std::string s = fmt::format(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" font-family=\"sans-serif\" "
+        "font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
+        W, H);
+    s += fmt::format("<text x=\"{}\" y=\"24\" font-size=\"16\" text-anchor=\"middle\">{}</text>\n", W / 2,
+                     escape(figure.title));
+    // The legend's entries side by side, centred under the title.
+    double legendWidth = 0;
+    for (const auto& ser : figure.legend) legendWidth += 28 + textWidth(ser.label, 12) + 24;
+    double lx = (W - legendWidth) / 2;
+    for (const auto& ser : figure.legend) {
+        s += fmt::format("<line x1=\"{:.1f}\" y1=\"44\" x2=\"{:.1f}\" y2=\"44\" stroke=\"{}\" stroke-width=\"{:g}\"{}/>\n", lx,
+                         lx + 22, ser.color, ser.lineWidth,
+                         ser.dash.empty() ? std::string() : fmt::format(" stroke-dasharray=\"{}\"", ser.dash));
+        s += fmt::format("<text x=\"{:.1f}\" y=\"48\">{}</text>\n", lx + 28, escape(ser.label));
+        lx += 28 + textWidth(ser.label, 12) + 24;
+    }
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+        const double x = (W - cellW * columns) / 2 + cellW * static_cast<double>(k % columns), y = kTitle + cellH * static_cast<double>(k / columns);
+        // Each panel is a nested document placed in its cell.
+        s += fmt::format("<svg x=\"{}\" y=\"{}\"", x, y) + parts[k].substr(4);
     }
     s += "</svg>\n";
     return s;
 }
 
-void writeSvg(const std::string& path, const Plot& plot) {
+namespace {
+
+void writeText(const std::string& path, const std::string& text) {
     std::ofstream out(path, std::ios::trunc);
-    out << renderSvg(plot);
+    out << text;
     if (!out) throw std::runtime_error("cannot write " + path);
 }
+
+}  // namespace
+
+void writeSvg(const std::string& path, const Plot& plot) { writeText(path, renderSvg(plot)); }
+void writeSvg(const std::string& path, const PanelFigure& figure) { writeText(path, renderSvg(figure)); }
 
 }  // namespace sph::app

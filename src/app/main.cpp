@@ -1,4 +1,4 @@
-// sphsim: see README.md. Dispatches to the window, the headless run, the bench or the report.
+// sphsim: see README.md. Dispatches to the window, the headless run, the bench, the report or the parameter list.
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -8,6 +8,7 @@
 #include "HeadlessRun.h"
 #include "Options.h"
 #include "OutputPaths.h"
+#include "ParamsDoc.h"
 #include "Report.h"
 #include "WindowRun.h"
 
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
     case Command::Exit: return cl.exitCode;
     case Command::Bench: return runBench(cl.bench);
     case Command::Report: return runReport(cl.report);
+    case Command::Params: return runParams(cl.paramsMarkdown);
     case Command::Run: break;
     }
     const char* display = std::getenv("DISPLAY");

@@ -124,7 +124,7 @@ void applyBoundaries(const Model& m, SimData& data, const BoundarySet& solids) {
     }
     // Without shapes, a particle behind no plane and in no box is left as it is. Which might
     // be is found tile by tile in loops the compiler vectorises (a plane and box test per
-    // particle in the loop above was 5 % of the paper preset's step); a margin relative to the
+    // particle in the loop above costs more); a margin relative to the
     // coordinates covers their rounding, so the particles resolve() leaves alone are exactly
     // those it would have.
     constexpr std::size_t kTile = 2048;

@@ -26,7 +26,7 @@ void BoundaryContacts::build(const BoundarySet& solids, const std::vector<glm::v
     }
     // Which planes may be within h of each particle, as bits, plane by plane over tiles of
     // particles (a loop the compiler vectorises): most particles are near none, and a plane
-    // test per particle and plane in the list pass cost 7 % of the paper preset's step. The
+    // test per particle and plane in the list pass was a measurable share of the step. The
     // bits are a superset (a margin relative to the coordinates covers the vector loop's
     // rounding); each is then tested as before (exactBits), so the contacts are the same.
     near_.resize(n);

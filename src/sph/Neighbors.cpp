@@ -35,10 +35,8 @@ void NeighborSearch::ListStorage::Free::operator()(std::uint32_t* p) const { std
 void NeighborSearch::ListStorage::resize(std::size_t n) {
     if (n > capacity_) {
         // Large lists in 2 MB pages where the system allows them (transparent huge pages on
-        // request): new memory's page faults are what a growing list costs. The whole paper dam
-        // break at 98,958 particles, whose fluid gathers from 26 to 65 neighbours a particle,
-        // takes 0.97 x the time a step without the vector's copy and fill, and 0.91 x with
-        // large pages too (README, Benchmark). The start is aligned to a large page; the size
+        // request): new memory's page faults are what a growing list costs (docs/journal.md,
+        // the benchmark). The start is aligned to a large page; the size
         // is not rounded up to one (the tail stays in small pages), so the storage holds no
         // more than it did. The old storage goes first, so that both are never held at once;
         // if the new one cannot be had, the storage is left empty.

@@ -145,9 +145,8 @@ private:
     void padBlocks(std::size_t n);
 
     // Storage that each build rewrites: it grows without keeping its contents and is never
-    // zero-filled, so new memory is first touched by the build's threads (a vector copied
-    // the old lists and filled the rest, 5 % of the paper preset's steps while its fluid
-    // gathered). Only what a build writes is read.
+    // zero-filled, so new memory is first touched by the build's threads (a vector's copy and
+    // fill cost more). Only what a build writes is read.
     class ListStorage {
     public:
         void resize(std::size_t n);
@@ -185,10 +184,8 @@ void NeighborSearch::buildLists(const float* xs, const float* ys, const float* z
     const vi lane = simd::laneIndices();
     // One block of consecutive particles per thread, the same halves (for two threads) as
     // every other pass's static schedule, so that each thread finds its particles' data in its
-    // own cache. Blocks taken in turn as threads came free (four a thread) balanced the dense
-    // and sparse regions, but the next pass then wrote data the other core held: the paper
-    // preset's step at 98,958 particles took 11.2 ms against 10.5 (the gather of the pair
-    // arrays 0.39 ms against 0.12).
+    // own cache. Blocks taken in turn as threads came free balanced the dense and sparse
+    // regions, but the next pass then wrote data the other core held, and was slower.
     const std::size_t blocks = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
     start_.resize(n);
     count_.resize(n);

@@ -269,7 +269,8 @@ std::optional<SolverParams> preset(std::string_view name, double spacing, double
         // a Reynolds number U a / nu of ~150 instead of water's ~1e5. The stabilised alternative
         // (density = continuity with density_diffusion, artificial_viscosity on approaching
         // pairs, viscosity = 1e-6) and DFSPH (solver = dfsph) let the shear viscosity be water's
-        // own; see the README's Accuracy section for what each costs and where each falls short.
+        // own; docs/solvers.md and docs/validation.md say what each costs and where each falls
+        // short.
         constexpr double kWaterViscosityAlpha = 0.1;   // scripts/validation/ use the same default
         p.viscosity = kWaterViscosityAlpha * p.smoothingRadius * c0 / 8.0;
         p.gravityY = -9.81;

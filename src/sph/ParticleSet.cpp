@@ -24,8 +24,8 @@ void ParticleSet::permute(const std::vector<std::uint32_t>& order, std::vector<s
         T* out = reinterpret_cast<T*>(scratch.data());
         const T* in = a.data();
         T* back = a.data();
-        // The copy back in the same parallel region: a serial memcpy of every array was a
-        // tenth of the step's single-threaded time on the paper preset.
+        // The copy back in the same parallel region: a serial copy of every array was a
+        // measurable share of the step (docs/journal.md).
 #pragma omp parallel
         {
 #pragma omp for schedule(static)

@@ -4,8 +4,8 @@
 //
 // We write the lanes out rather than rely on `#pragma omp simd`: GCC 12 vectorised those loops
 // but took the scalar fallback at run time for the short candidate ranges (3 cells of a row).
-// Rejected: replacing sqrt and the division by an rsqrt estimate plus a Newton step measured
-// 8 % slower on the dam break (AMD EPYC): the square root and division are not what limits it.
+// sqrt and the division stay: they are not what limits the loops (an rsqrt estimate with a
+// Newton step was slower; docs/journal.md).
 #pragma once
 
 #include <cmath>
@@ -20,7 +20,7 @@
 namespace sph::simd {
 
 #if defined(__AVX__)
-inline constexpr int kLanes = 8;  // 16-lane AVX-512 measured no faster: the ranges are short
+inline constexpr int kLanes = 8;  // 16 lanes (AVX-512) gain nothing on ranges this short
 #else
 inline constexpr int kLanes = 4;
 #endif
@@ -48,8 +48,7 @@ inline vi firstLanes(std::ptrdiff_t count) {
 }
 inline vf select(vi mask, vf a, vf b) { return mask ? a : b; }
 // Loads p[index[0]], ..., p[index[kLanes - 1]]: the lanes of a neighbour list, as scalar
-// loads. The AVX2 gather instruction was slower (AMD EPYC, water bench, 2 threads: DFSPH's
-// factor pass took 1,829 perf samples with it against 1,277, the viscosity pass 1,273 against 735).
+// loads, which beat the AVX2 gather instruction on the CPUs measured (docs/journal.md).
 inline vf gather(const float* p, const std::uint32_t* index) {
 #if defined(__AVX__)
     const __m128 lo = _mm_setr_ps(p[index[0]], p[index[1]], p[index[2]], p[index[3]]);
@@ -138,10 +137,8 @@ inline unsigned bits(vi mask) {
 // Writes the lanes of index selected by mask (bit k: lane k) to out[0..popcount-1], in lane
 // order, and returns their number. All kLanes entries of out are written: the ones past the
 // count hold don't-care values.
-// Measured and rejected on an AVX-512 machine (AMD EPYC): AVX-512's compress instruction
-// (vpcompressd) instead of the table and permutation: the paper preset's list pass 5.46 ->
-// 5.66 ms a step, the step 9.31 -> 9.52 (98,958 particles, 2 threads, means of six
-// alternating pairs; identical lists).
+// A table and a permutation rather than AVX-512's compress instruction, which was slower
+// (docs/journal.md).
 inline unsigned leftPack(vi index, unsigned mask, std::uint32_t* out) {
 #if defined(__AVX2__)
     // Per 8-bit mask, the selected lanes' numbers packed to the front, as 8 bytes.

@@ -65,8 +65,8 @@ void SortedGrid::build(const std::vector<glm::vec3>& position, float h) {
     // particle down, which leaves each cell's start behind. The ranges never overlap, so
     // nothing is merged; every thread reads all the keys, and keeps those in its range. The
     // ranges split at the keys of evenly spaced particles: the particles are still in the
-    // last step's cell order, so those are close to the keys' quantiles. (A histogram per
-    // thread over all the keys, merged after, measured no faster than one serial sort.)
+    // last step's cell order, so those are close to the keys' quantiles. Nothing is merged, so
+    // the order is the same for any thread count.
     const int threads = std::max(1, std::min(omp_get_max_threads(), static_cast<int>(n / 4096 + 1)));
     // Thread t sorts keys [split[t], split[t + 1]); total[t + 1] is how many particles it holds.
     std::vector<std::uint32_t> split(static_cast<std::size_t>(threads) + 1, 0), total(split.size(), 0);

@@ -10,10 +10,8 @@
 // its 27 cells one by one, deduplicating keys that collide.
 //
 // Per-step neighbour lists (NeighborSearch) are built from these ranges in one pass, which for
-// the paper preset's WCSPH also sums the density. For that solver a list build of its own, in
-// two passes (count, then pack), cost about what the cheaper force sum over lists saved;
-// packing each particle's candidates within h on the fly, without storing them, was slower
-// still.
+// the paper preset's WCSPH also sums the density (the alternatives tried are in
+// docs/journal.md).
 #pragma once
 
 #include <algorithm>
@@ -29,27 +27,15 @@ namespace sph {
 
 class SortedGrid {
 public:
-    // Cells are h / kReach wide and a particle visits kReach cells each way. Measured on the
-    // dam break and rejected: half-width cells (kReach = 2) visit a (2.5 h)^3 block instead of
-    // (3 h)^3, 42 % fewer candidates, but in 25 shorter ranges instead of 9: no faster. Skipping
-    // the rows and end cells the sphere cannot reach: 13 % slower (the branches cost more than
-    // the masked vector lanes they save). Ordering the particles of a cell by octant, so that
-    // more 8-candidate chunks are entirely out of reach and skipped: no faster.
+    // Cells are h / kReach wide and a particle visits kReach cells each way: 9 long ranges beat
+    // more, shorter ones (half-width cells, skipped rows; docs/journal.md).
     static constexpr int kReach = 1;
     // In dense mode the cells are cut along x into up to kMaxSub sub-cells h / sub wide, and
     // a row takes only the 2 sub + 1 sub-cells within h of the particle along x: 2.25 h of
     // the 3 cells' 3 h at 4 sub-cells, up to 25 % fewer candidates in as many ranges and
     // without a branch. Fewer sub-cells where the box would need more keys than the memory
-    // bound allows. The paper dam break's step at 98,958 particles over 0.5-2 s: 12.2 against
-    // 11.4 ms (2 threads, three alternating pairs; 8 sub-cells no faster, 2 between). Not in
-    // its first 0.2 s, the bench's: the lattice's particles h / 2 apart put a column at
-    // exactly +-h, inside any range, so a row still holds 5 of the 6 columns, and the
-    // 8-candidate chunks stay 3 a row (23.8 million in 10 frames, 24.2 without sub-cells).
-    // Measured and rejected: trimming each row (j, k) further to the sub-cells within
-    // sqrt(h^2 - d^2) of x, d the distance from x to the row's cells across, none where
-    // d >= h (the 8 rows' widths in one vector pass): 16.6 million chunks, 30 % fewer even on
-    // the lattice, but the bench's step 10.2-10.4 ms against 9.6-9.8 (the rows' varying trip
-    // counts cost more in mispredicted loop exits than the chunks they save).
+    // bound allows. It pays once the fluid has left its lattice; trimming each row further
+    // costs more in loop exits than it saves (docs/journal.md).
     static constexpr int kMaxSub = 4;
     // Computes the cell of every particle and the order that sorts them by cell; the cell
     // ranges then describe the particles once the caller has permuted its arrays by order()

@@ -78,8 +78,7 @@ inline void densityGroup(simd::vf mass, simd::vf r2, simd::vi inside, simd::vf H
     using namespace simd;
     const vf zero = splat(0.0f), one = splat(1.0f);
     // No branch on an empty group (as the force loop has): this loop is short, and the
-    // mispredictions cost more than the lanes (paper preset, 98,958 particles, 2 threads:
-    // 11,070 perf samples with the branch, 6,598 without).
+    // mispredictions cost more than the lanes (docs/journal.md).
     const vf dm = select(inside, H2 - r2, zero);
     acc.sum += mass * dm * dm * dm;
     acc.count += select(inside & (mass > zero), one, zero);
@@ -287,7 +286,7 @@ void collectStats(const Model& m, SimData& d, StepStats& s) {
 
 void listObstacleParticles(SimData& d) {
     // The threads find them, each in its block of indices (a serial pass over every particle
-    // was 1 % of the paper preset's step), and the blocks follow in order.
+    // costs a share of the step), and the blocks follow in order.
     const std::size_t n = d.particles.size();
     const std::uint8_t* kind = d.particles.kind.data();
     const int threads = std::max(1, omp_get_max_threads());

@@ -30,8 +30,7 @@
 // carries the mean curvature H of its surface (Boundary.h) is looked up in a second set of
 // tables: the same integrals over a ball of radius 1/H, exact for a sphere and right to first
 // order in H for a cylinder's side (only the mean curvature enters at that order), tabulated in
-// d/h and H h <= 2. A fixed sphere of radius 6 spacings in a resting tank felt 1.17 x its
-// buoyancy taken as flat, 1.08 x with these (the README's Accuracy section has the rest).
+// d/h and H h <= 2 (what it changed for a sphere's buoyancy: docs/journal.md).
 #pragma once
 
 #include <algorithm>

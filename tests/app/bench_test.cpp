@@ -36,11 +36,18 @@ std::vector<WaterRow> waterRows(const std::string& out) {
 
 }  // namespace
 
-TEST_CASE("the bench's water section times each solver, and WCSPH at a lower c0 trades accuracy for steps") {
+TEST_CASE("the bench's water section times each solver, and WCSPH at a lower c0 trades accuracy for steps; --table writes it") {
     TempDir dir("bench");
-    apptest::Process p({"bench", "--quick", "--counts", "2000"}, dir / "out.txt", dir / "err.txt");
+    apptest::Process p({"bench", "--quick", "--counts", "2000", "--table", (dir / "table.txt").string()}, dir / "out.txt",
+                       dir / "err.txt");
     REQUIRE(p.wait(std::chrono::milliseconds(60000)) == 0);
     const std::string out = apptest::readFile(dir / "out.txt");
+    // --table writes what the bench prints (docs/bench.txt is made so), and leaves no temporary file.
+    CHECK(apptest::readFile(dir / "table.txt") == out);
+    CHECK(out.find("Table 1. Minutes per simulated second") != std::string::npos);
+    int files = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path)) files += e.is_regular_file();
+    CHECK(files == 3);  // out.txt, err.txt, table.txt
     REQUIRE(out.find("Water dam break") != std::string::npos);
     const auto rows = waterRows(out);
     REQUIRE(rows.size() == 3);

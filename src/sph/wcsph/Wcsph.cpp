@@ -131,10 +131,8 @@ class Wcsph final : public PressureSolver {
 public:
     SolverKind kind() const override { return SolverKind::Wcsph; }
     // With the density by summation, the lists' pass over the candidates sums it too
-    // (findNeighbors), and the force sum over the lists costs half of one over the ranges: the
-    // paper preset's step at 98,958 particles and 2 threads took 12.0-12.7 ms against
-    // 12.5-13.1 in the bench's first 0.2 s, 16.4 against 20.2 over a 2-s run. The continuity
-    // density needs no sum, and the lists would cost what they save (13.8 against 13.6 ms).
+    // (findNeighbors), and the force sum over the lists costs half of one over the ranges. The
+    // continuity density needs no sum, and the lists would cost what they save.
     bool wantsNeighborLists(const Model& m) const override {
         return m.params.densityMode() == DensityMode::Summation;
     }
@@ -188,9 +186,8 @@ void Wcsph::computeDensityPressure(const StepContext& c) {
     const bool symmetric = m.params.pressureForm() == PressureForce::Symmetric;
     const float rho0 = m.rho0();
     // The paper's form over lists reads no mass in its force pass: the records' fourth float
-    // becomes the volume, one gather a neighbour fewer (the step at 98,958 particles: 2.8 ms
-    // of forces against 2.3). The padding keeps 0 (its mass and volume). One 32-byte record
-    // of position, volume, velocity and pressure a neighbour measured 1.02 x slower.
+    // becomes the volume, one gather a neighbour fewer. The padding keeps 0 (its mass and
+    // volume).
     float* const volumeRecords =
         c.neighbors.hasLists() && !symmetric && !stabilised(m) ? d.records.data() : nullptr;
 #pragma omp parallel for schedule(static)
