@@ -36,7 +36,7 @@ std::vector<WaterRow> waterRows(const std::string& out) {
 
 }  // namespace
 
-TEST_CASE("the bench's water section times each solver, and WCSPH at a lower c0 trades accuracy for steps; --table writes it") {
+TEST_CASE("the bench's water section times each solver, and WCSPH at a lower c0 trades accuracy for steps, and --table writes it") {
     TempDir dir("bench");
     apptest::Process p({"bench", "--quick", "--counts", "2000", "--table", (dir / "table.txt").string()}, dir / "out.txt",
                        dir / "err.txt");
