@@ -239,7 +239,8 @@ void Panels::drawRunControls(const SimStatus& s, const UiInfo& ui, PanelActions&
     tooltip("P: write the view (without the panels) as a PNG");
     ImGui::SameLine();
     if (ImGui::Button(ui.recording ? "Stop recording" : "Record")) actions.toggleRecording = true;
-    tooltip("V: record every displayed frame (a video when ffmpeg is on PATH, else PNG files)");
+    tooltip("V: record one video frame per output frame, played at the scene's output fps (a video when ffmpeg is on "
+            "PATH, else PNG files); the simulation waits for each frame to be drawn");
     ImGui::SameLine();
     if (ImGui::Button("Camera")) actions.resetCamera = true;
     tooltip("Home: back to the scene's camera");
