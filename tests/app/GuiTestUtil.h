@@ -1,4 +1,4 @@
-// Helpers of the window tests that drive the GUI: a private X server (Xvfb), xdotool, the
+// Shared code of the window tests that drive the GUI: a private X server (Xvfb), xdotool, the
 // --ui-map file, and pictures of the screen (ffmpeg's x11grab).
 #pragma once
 
