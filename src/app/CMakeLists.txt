@@ -7,6 +7,7 @@ add_library(sph_app STATIC
   FrameRecord.cpp
   Progress.cpp
   HeadlessRun.cpp
+  Checkpoint.cpp
   OutputPaths.cpp
   Validation.cpp ValidationRuns.cpp SvgPlot.cpp Report.cpp MarinValidation.cpp
   Bench.cpp

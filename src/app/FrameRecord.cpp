@@ -12,8 +12,28 @@
 
 namespace sph::app {
 
-StatsCsv::StatsCsv(const std::string& path, std::vector<std::string> obstacles)
+StatsCsv::StatsCsv(const std::string& path, std::vector<std::string> obstacles, long long continueAt)
     : path_(path), obstacles_(std::move(obstacles)) {
+    if (continueAt >= 0) {
+        file_ = std::fopen(path.c_str(), "r+");
+        if (!file_) throw std::runtime_error("cannot continue the stats file " + path + ": " + std::strerror(errno));
+        std::setvbuf(file_, nullptr, _IONBF, 0);
+        std::fseek(file_, 0, SEEK_END);
+        const long long size = std::ftell(file_);
+        auto close = [this] { std::fclose(file_); file_ = nullptr; };  // the destructor does not run after a throw
+        if (size < continueAt) {
+            close();
+            throw std::runtime_error("the stats file " + path + " has " + std::to_string(size) + " bytes, fewer than the " +
+                                     std::to_string(continueAt) + " the checkpoint recorded: it is not the file that run wrote");
+        }
+        if (::ftruncate(::fileno(file_), continueAt) != 0 || std::fseek(file_, continueAt, SEEK_SET) != 0) {
+            const std::string why = std::strerror(errno);
+            close();
+            throw WriteError("cannot continue the stats file " + path + ": " + why);
+        }
+        good_ = continueAt;
+        return;
+    }
     file_ = std::fopen(path.c_str(), "w");
     if (!file_) throw std::runtime_error("cannot write the stats file " + path + ": " + std::strerror(errno));
     // Unbuffered: each row goes out in one write, and nothing of a failed row stays behind.

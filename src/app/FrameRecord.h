@@ -45,12 +45,15 @@ public:
     // obstacle_<name>_fx, _fy, _fz, _tx, _ty, _tz (a row fills them by name; an obstacle a
     // reload removed leaves them empty). Throws std::runtime_error naming the path if it cannot
     // be opened, WriteError if the header cannot be written; write() throws WriteError.
-    explicit StatsCsv(const std::string& path, std::vector<std::string> obstacles = {});
+    // continueAt >= 0: continue a checkpointed run's file instead, after its first continueAt
+    // bytes (its header and whole rows; what follows is cut off); the file must hold them.
+    explicit StatsCsv(const std::string& path, std::vector<std::string> obstacles = {}, long long continueAt = -1);
     ~StatsCsv();
     StatsCsv(const StatsCsv&) = delete;
     StatsCsv& operator=(const StatsCsv&) = delete;
     void write(const FrameRecord& r);
     static const char* header();
+    long long bytes() const { return good_; }  // header and whole rows written
 
 private:
     void append(const std::string& text);

@@ -14,6 +14,7 @@
 
 #include <fmt/core.h>
 
+#include "Checkpoint.h"
 #include "Export.h"
 #include "OutputPaths.h"
 #include "FrameLoop.h"
@@ -69,6 +70,38 @@ int badOutput(const std::string& option, const std::string& value, const std::st
     return kExitBadInput;
 }
 
+// Puts a checkpoint's state into the freshly loaded sim, once its scene is found to be the
+// checkpoint's (or --resume-anyway); 0, or the exit code after a message.
+int resumeRun(CheckpointData& c, Simulation& sim, const SceneIdentity& now, const RunOptions& opt) {
+    const std::vector<std::string> changes = sceneChanges(c.scene, now);
+    if (!changes.empty()) {
+        std::fprintf(stderr, "sphsim: --resume %s: %s since the checkpoint:\n", opt.resume.c_str(),
+                     opt.resumeAnyway ? "resuming anyway, although the scene has changed" : "the scene has changed");
+        for (const std::string& line : changes) std::fprintf(stderr, "  %s\n", line.c_str());
+        if (!opt.resumeAnyway) {
+            std::fprintf(stderr, "  (run the scene as it was, or add --resume-anyway to continue with it as it is)\n");
+            return kExitBadInput;
+        }
+    }
+    if (c.scene.threads != now.threads)
+        std::fprintf(stderr, "sphsim: --resume: the checkpoint's run used %d solver threads, this one %d: the result may "
+                             "differ from the uninterrupted run's in the last digits\n", c.scene.threads, now.threads);
+    if (c.progress.stats && opt.statsFile.empty())
+        std::fprintf(stderr, "sphsim: --resume: the checkpoint's run wrote a stats file; without --stats it is not continued\n");
+    if (c.run.probeFiles > 0 && opt.probesFile.empty())
+        std::fprintf(stderr, "sphsim: --resume: the checkpoint's run wrote a probe file; without --probes it is not continued\n");
+    try {
+        const double time = c.solver.time;
+        const int frame = c.run.frame;
+        restoreCheckpoint(c, sim, opt.resume, opt.probesFile);
+        std::fprintf(stderr, "sphsim: resuming %s at frame %d (t = %.4f s)\n", opt.resume.c_str(), frame, time);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "sphsim: --resume: %s\n", e.what());
+        return kExitBadInput;
+    }
+    return 0;
+}
+
 }  // namespace
 
 int runHeadless(const RunOptions& opt) {
@@ -77,8 +110,23 @@ int runHeadless(const RunOptions& opt) {
         std::fprintf(stderr, "sphsim: --screenshot is ignored with --no-render (nothing is drawn)\n");
     if (!render && opt.pngEvery > 0)
         std::fprintf(stderr, "sphsim: --png-every is ignored with --no-render (nothing is drawn)\n");
-    std::unique_ptr<Simulation> sim = Simulation::open(opt.scene, opt.sets, opt.watch, opt.probesFile);
+    // --resume: the checkpoint is checked before the scene loads, and the probe file is
+    // continued from it rather than started again.
+    std::optional<CheckpointData> resume;
+    if (!opt.resume.empty()) {
+        try {
+            resume = readCheckpoint(opt.resume);
+        } catch (const CheckpointError& e) {
+            std::fprintf(stderr, "sphsim: --resume: %s\n", e.what());
+            return kExitBadInput;
+        }
+    }
+    std::unique_ptr<Simulation> sim =
+        Simulation::open(opt.scene, opt.sets, opt.watch, resume ? std::string() : opt.probesFile);
     if (!sim) return kExitBadInput;
+    SceneIdentity identity = identify(*sim, opt.sets);
+    if (resume)
+        if (const int code = resumeRun(*resume, *sim, identity, opt)) return code;
     const int frames = opt.frames >= 0 ? opt.frames : sim->scene().output.frames;
     const auto format = parseExportFormat(opt.exportFormat);
 
@@ -103,6 +151,9 @@ int runHeadless(const RunOptions& opt) {
             return badOutput("--screenshot", opt.screenshot, *why);
     if (!opt.video.empty())
         if (auto why = outputFileProblem(opt.video, sceneFiles)) return badOutput("--video", opt.video, *why);
+    const std::string checkpointPath = opt.checkpointFile.empty() ? defaultCheckpointPath(opt.outDir) : opt.checkpointFile;
+    if (opt.checkpointEvery > 0)
+        if (auto why = outputFileProblem(checkpointPath, sceneFiles)) return badOutput("--checkpoint", checkpointPath, *why);
 
     std::unique_ptr<StatsCsv> csv;
     std::unique_ptr<render::OffscreenContext> context;
@@ -113,7 +164,8 @@ int runHeadless(const RunOptions& opt) {
         if (!opt.statsFile.empty()) {
             std::vector<std::string> names;  // a force and torque column group per obstacle
             for (const ObstacleDesc& o : sim->solver().obstacles()) names.push_back(o.name);
-            csv = std::make_unique<StatsCsv>(opt.statsFile, names);
+            const bool continued = resume && resume->progress.stats;  // after the checkpoint's rows
+            csv = std::make_unique<StatsCsv>(opt.statsFile, names, continued ? resume->progress.statsBytes : -1);
         }
     } catch (const WriteError& e) {
         std::fprintf(stderr, "sphsim: %s\n", e.what());
@@ -152,10 +204,11 @@ int runHeadless(const RunOptions& opt) {
         return kExitDiverged;
     };
 
-    RunTotals totals;
+    RunTotals totals = resume ? resume->progress.totals : RunTotals{};
+    int identityReloads = sim->reloadStatus().reloads;
     Snapshot snapshot;
     render::Image image;
-    for (int f = 1; f <= frames; ++f) {
+    for (int f = sim->frame() + 1; f <= frames; ++f) {
         const auto t0 = Clock::now();
         FrameStep step;
         try {
@@ -210,6 +263,17 @@ int runHeadless(const RunOptions& opt) {
             return writeFailed(f, e);
         }
         totals.add(rec, 1.0 / sim->fps());
+        if (opt.checkpointEvery > 0 && f % opt.checkpointEvery == 0) {
+            if (sim->reloadStatus().reloads != identityReloads) {  // the scene the run goes on with
+                identity = identify(*sim, opt.sets);
+                identityReloads = sim->reloadStatus().reloads;
+            }
+            try {
+                writeCheckpoint(checkpointPath, *sim, identity, {csv != nullptr, csv ? csv->bytes() : 0, totals});
+            } catch (const std::exception& e) {
+                return writeFailed(f, e);
+            }
+        }
         progress.update(f, rec.stats.time);
     }
     progress.finish();

@@ -90,6 +90,14 @@ CommandLine parseCommandLine(int argc, char** argv) {
     app.add_option("--ui-map", r.uiMap,
                    "Window: keep this file listing where the view and each parameter's control are (for scripted tests)");
     app.add_flag("!--no-progress", r.progress, "No progress line on stderr");
+    app.add_option("--checkpoint-every", r.checkpointEvery,
+                   "Headless: save the whole run every K output frames, to --resume it after a crash (0 = never)")
+        ->check(kCount);
+    app.add_option("--checkpoint", r.checkpointFile, "The checkpoint file (default: OUT/checkpoint.sphck)");
+    app.add_option("--resume", r.resume,
+                   "Headless: continue the run saved in this checkpoint (give the run's other options again)");
+    app.add_flag("--resume-anyway", r.resumeAnyway, "Resume even if the scene or its parameters changed since the checkpoint")
+        ->needs("--resume");
 
     CLI::App* bench = app.add_subcommand("bench", "Time the paper's dam break for each grid and thread count");
     bench->add_flag("--quick", cl.bench.quick, "A shorter run that finishes in under a minute");

@@ -26,6 +26,10 @@ struct RunOptions {
     std::string video;         // headless: every rendered frame into this video (ffmpeg)
     std::string uiMap;         // window: where the controls are, for scripted GUI tests
     bool progress = true;
+    int checkpointEvery = 0;     // headless: a checkpoint every K output frames (0: none)
+    std::string checkpointFile;  // "": <outDir>/checkpoint.sphck
+    std::string resume;          // headless: continue the run of this checkpoint
+    bool resumeAnyway = false;   // even if the scene changed since
 };
 
 struct BenchOptions {

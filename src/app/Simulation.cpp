@@ -98,6 +98,43 @@ void Simulation::setProbeFile(const std::string& path) {
     probes_ = makeProbes(scene_.desc);
 }
 
+Simulation::RunState Simulation::runState() const {
+    RunState s;
+    s.frame = frame_;
+    s.reloads = reload_.reloads;
+    s.failures = reload_.failures;
+    s.probes = probes_ != nullptr;
+    if (probes_) {
+        s.probeColumns = probes_->columns();
+        s.schedule = probes_->schedule();
+        s.probeBytes = probes_->fileBytes();
+    }
+    s.probeFiles = probeFiles_;
+    return s;
+}
+
+void Simulation::resumeRun(const RunState& s, const std::string& probeFile) {
+    const bool sameProbes = s.probes && !scene_.desc.probes.empty() && s.probeColumns == probeColumns(scene_.desc.probes);
+    if (!probeFile.empty()) {
+        probePath_ = probeFile;
+        probeFiles_ = s.probeFiles;
+        if (scene_.desc.probes.empty()) {
+            probes_.reset();
+        } else if (sameProbes && s.probeFiles > 0) {
+            auto r = std::make_unique<ProbeRecorder>(scene_.desc.probes, scene_.desc.probeRate, kProbeHistory);
+            r->continueFile(s.probeFiles == 1 ? probePath_ : probeFileWithSuffix(probePath_, s.probeFiles - 1),
+                            s.probeBytes);
+            probes_ = std::move(r);
+        } else {
+            probes_ = makeProbes(scene_.desc);  // a new file: the checkpoint's rows were of other probes
+        }
+    }
+    if (probes_ && sameProbes) probes_->setSchedule(s.schedule);
+    frame_ = s.frame;
+    reload_.reloads = s.reloads;
+    reload_.failures = s.failures;
+}
+
 void Simulation::fillProbeMarkers(std::vector<glm::vec3>& lines, float floorY, float topY) const {
     lines.clear();
     if (!probes_) return;

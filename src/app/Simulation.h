@@ -127,6 +127,23 @@ public:
         solver_->restoreState(c.state);
         frame_ = c.frame;
     }
+    // Where a run stands beyond the solver's data, for checkpoints (Checkpoint.h).
+    struct RunState {
+        int frame = 0;
+        int reloads = 0, failures = 0;
+        bool probes = false;  // whether a probe recorder runs
+        std::vector<std::string> probeColumns;
+        ProbeRecorder::Schedule schedule;
+        int probeFiles = 0;          // probe files opened so far
+        long long probeBytes = 0;    // written to the current one
+    };
+    RunState runState() const;
+    // Continues a checkpointed run: its frame, reload counts and probe schedule. With
+    // probeFile (the run's --probes) the probe file the checkpoint was writing goes on after
+    // its recorded rows (cut there); a probe set that differs from the checkpoint's starts the
+    // next suffix file instead. Throws std::runtime_error naming the file.
+    void resumeRun(const RunState& state, const std::string& probeFile);
+
     // Output frames per simulated second; an edit of output.fps takes effect on reset, so the
     // frame grid stays regular while the scene runs.
     double fps() const { return fps_; }

@@ -22,6 +22,10 @@ int main(int argc, char** argv) {
     }
     const char* display = std::getenv("DISPLAY");
     if (!cl.run.headless && display && *display) {
+        if (cl.run.checkpointEvery > 0 || !cl.run.resume.empty()) {
+            std::fprintf(stderr, "sphsim: --checkpoint-every and --resume are for headless runs: add --headless\n");
+            return kExitBadInput;
+        }
         // The window writes --screenshot at its end: check it now (the headless run checks
         // all its outputs itself, once the scene has loaded).
         if (!cl.run.screenshot.empty()) {

@@ -1,6 +1,10 @@
 #include "Probes.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -363,6 +367,33 @@ void ProbeRecorder::openFile(const std::string& path) {
     for (const auto& c : sampler_.columns()) std::fprintf(file_, ",%s", c.c_str());
     std::fputc('\n', file_);
     std::fflush(file_);
+}
+
+void ProbeRecorder::continueFile(const std::string& path, long long bytes) {
+    std::FILE* f = std::fopen(path.c_str(), "r+");
+    if (!f) throw std::runtime_error("cannot continue the probe file '" + path + "': " + std::strerror(errno));
+    std::fseek(f, 0, SEEK_END);
+    const long long size = std::ftell(f);
+    if (size < bytes) {
+        std::fclose(f);
+        throw std::runtime_error("the probe file '" + path + "' has " + std::to_string(size) +
+                                 " bytes, fewer than the " + std::to_string(bytes) +
+                                 " the checkpoint recorded: it is not the file that run wrote");
+    }
+    if (::ftruncate(::fileno(f), bytes) != 0 || std::fseek(f, bytes, SEEK_SET) != 0) {
+        const std::string why = std::strerror(errno);
+        std::fclose(f);
+        throw std::runtime_error("cannot continue the probe file '" + path + "': " + why);
+    }
+    if (file_) std::fclose(file_);
+    file_ = f;
+    path_ = path;
+}
+
+long long ProbeRecorder::fileBytes() const {
+    if (!file_) return 0;
+    std::fflush(file_);
+    return std::ftell(file_);
 }
 
 void ProbeRecorder::update(std::vector<ProbeDesc> probes, double rate) {

@@ -116,6 +116,28 @@ public:
     // Takes a sample if one is due at the solver's current time (at most one per time).
     bool poll(const Solver& solver);
 
+    // Continues the CSV file of a checkpointed run: the file must hold at least bytes (the
+    // rows written up to the checkpoint); what follows them is cut off, and new rows go after.
+    // Throws std::runtime_error naming the file.
+    void continueFile(const std::string& path, long long bytes);
+    // Bytes of the file written so far (header and whole rows; 0 without a file).
+    long long fileBytes() const;
+
+    // The sampling schedule, for checkpoints: once restored, the recorder takes the samples
+    // the saved run would have taken next.
+    struct Schedule {
+        double lastTime = -1.0, nextTime = 0.0;
+        bool any = false;
+        std::size_t samples = 0;
+    };
+    Schedule schedule() const { return {lastTime_, nextTime_, any_, samples_}; }
+    void setSchedule(const Schedule& s) {
+        lastTime_ = s.lastTime;
+        nextTime_ = s.nextTime;
+        any_ = s.any;
+        samples_ = s.samples;
+    }
+
     // New positions, rate or obstacle indices for the same columns (a reload that keeps the set).
     void update(std::vector<ProbeDesc> probes, double rate);
 

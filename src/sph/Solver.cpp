@@ -128,6 +128,40 @@ void Solver::restoreState(const State& s) {
     shapes_.update(data_);
 }
 
+void Solver::restoreData(SimData saved) {
+    const ParticleSet& now = data_.particles;
+    const ParticleSet& p = saved.particles;
+    auto mismatch = [](const char* what, std::size_t had, std::size_t has) {
+        return SceneError("the saved state has " + std::to_string(had) + " " + what + ", the scene builds " +
+                          std::to_string(has));
+    };
+    if (p.size() != now.size()) throw mismatch("particles", p.size(), now.size());
+    if (saved.fluidCount != data_.fluidCount) throw mismatch("fluid particles", saved.fluidCount, data_.fluidCount);
+    if (p.obstacleOffset.size() != now.obstacleOffset.size() || p.firstObstacleId != now.firstObstacleId)
+        throw mismatch("obstacle particles", p.obstacleOffset.size(), now.obstacleOffset.size());
+    if (saved.obstaclePoses.size() != model_.obstacles.size())
+        throw mismatch("obstacles", saved.obstaclePoses.size(), model_.obstacles.size());
+    bool sized = true;  // every array empty (a solver's state it does not keep) or one entry a particle
+    p.forEachArray([&](const auto& a) { sized = sized && (a.empty() || a.size() == p.size()); });
+    if (!sized) throw SceneError("the saved state's particle arrays have different lengths");
+    for (const std::int32_t o : p.obstacle)
+        if (o >= static_cast<std::int32_t>(model_.obstacles.size()))
+            throw SceneError("the saved state's particles name an obstacle the scene does not have");
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.obstacle[i] >= 0 && (p.id[i] < p.firstObstacleId || p.id[i] - p.firstObstacleId >= p.obstacleOffset.size()))
+            throw SceneError("the saved state's obstacle particles have ids outside the scene's");
+    data_.particles = std::move(saved.particles);
+    data_.time = saved.time;
+    data_.previousDt = saved.previousDt;
+    data_.obstaclePoses = std::move(saved.obstaclePoses);
+    data_.obstacleForces = std::move(saved.obstacleForces);
+    data_.obstacleTorques = std::move(saved.obstacleTorques);
+    data_.obstacleForces.resize(model_.obstacles.size(), glm::dvec3(0.0));
+    data_.obstacleTorques.resize(model_.obstacles.size(), glm::dvec3(0.0));
+    fitSolverState();  // a state saved under another pressure solver
+    shapes_.update(data_);
+}
+
 StepStats Solver::step(double maxDt) {
     if (model_.params.threads > 0) omp_set_num_threads(model_.params.threads);
     const auto t0 = Clock::now();

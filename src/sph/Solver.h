@@ -110,6 +110,15 @@ public:
     State saveState() const { return {data_.particles, data_.time, data_.previousDt}; }
     void restoreState(const State& s);
 
+    // Everything a step reads from the steps before it, for checkpoints: the particles (every
+    // array of ParticleSet::forEachArray, in their current order), the time, the integrator's
+    // memory and the obstacles' poses and forces. restoreData puts it back exactly: the poses
+    // are not evaluated again (the last step of a frame placed them at t + dt, which rounding
+    // may set apart from the frame's end), so the next step is the one the saved run took.
+    // Throws SceneError, changing nothing, when the counts do not fit this solver's scene.
+    const SimData& data() const { return data_; }
+    void restoreData(SimData saved);
+
     // Why the run should stop (NaN, escapes, density error, step collapse), or nothing.
     std::optional<std::string> divergence(const StepStats& s) const;
 
