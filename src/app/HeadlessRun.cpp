@@ -151,9 +151,16 @@ int runHeadless(const RunOptions& opt) {
             return badOutput("--screenshot", opt.screenshot, *why);
     if (!opt.video.empty())
         if (auto why = outputFileProblem(opt.video, sceneFiles)) return badOutput("--video", opt.video, *why);
+    std::error_code exists;
+    if (resume && !opt.video.empty() && fs::exists(opt.video, exists))
+        return badOutput("--video", opt.video,
+                         "a video cannot be continued, and this one may hold the interrupted run's frames: name another file");
     const std::string checkpointPath = opt.checkpointFile.empty() ? defaultCheckpointPath(opt.outDir) : opt.checkpointFile;
-    if (opt.checkpointEvery > 0)
+    if (opt.checkpointEvery > 0) {
         if (auto why = outputFileProblem(checkpointPath, sceneFiles)) return badOutput("--checkpoint", checkpointPath, *why);
+    } else if (!opt.checkpointFile.empty()) {
+        std::fprintf(stderr, "sphsim: --checkpoint is ignored without --checkpoint-every (nothing is saved)\n");
+    }
 
     std::unique_ptr<StatsCsv> csv;
     std::unique_ptr<render::OffscreenContext> context;

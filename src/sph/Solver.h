@@ -112,10 +112,10 @@ public:
 
     // Everything a step reads from the steps before it, for checkpoints: the particles (every
     // array of ParticleSet::forEachArray, in their current order), the time, the integrator's
-    // memory and the obstacles' poses and forces. restoreData puts it back exactly: the poses
-    // are not evaluated again (the last step of a frame placed them at t + dt, which rounding
-    // may set apart from the frame's end), so the next step is the one the saved run took.
-    // Throws SceneError, changing nothing, when the counts do not fit this solver's scene.
+    // memory and the obstacles' poses and forces. restoreData puts it back exactly, the poses
+    // as saved rather than evaluated again from the scene's motions, so the next step is the
+    // one the saved run took. Throws SceneError, changing nothing, when the counts do not fit
+    // this solver's scene.
     const SimData& data() const { return data_; }
     void restoreData(SimData saved);
 

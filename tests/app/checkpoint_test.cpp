@@ -254,3 +254,18 @@ TEST_CASE("resuming with a changed scene or --set is refused with exit 2 saying 
     CHECK(rows[5][0] == "5");
     CHECK(rows[6][0] == "6");
 }
+
+TEST_CASE("a window run refuses --checkpoint-every and --resume with exit 2 (checkpoints are for headless runs)") {
+    const char* display = std::getenv("DISPLAY");
+    if (!display || !*display) return;  // without a display every run is headless
+    TempDir dir("checkpoint-window");
+    const path scene = apptest::testScene("small_tank.lua");
+    for (const std::vector<std::string>& extra :
+         {std::vector<std::string>{"--checkpoint-every", "2"}, std::vector<std::string>{"--resume", (dir / "c.sphck").string()}}) {
+        std::vector<std::string> args{scene.string(), "--no-watch", "--quit-after-frames", "1", "--out", (dir / "out").string()};
+        args.insert(args.end(), extra.begin(), extra.end());
+        const Result r = run(args, dir);
+        CHECK(r.code == 2);
+        CHECK_MESSAGE(r.err.find("--checkpoint-every and --resume are for headless runs: add --headless") != std::string::npos, r.err);
+    }
+}
