@@ -347,7 +347,11 @@ CheckpointData readPayload(In& in) {
 
 std::string readWhole(const std::string& path) {
     std::error_code ec;
-    if (fs::is_directory(path, ec)) throw CheckpointError("cannot read the checkpoint " + path + ": it is a folder");
+    const auto status = fs::status(path, ec);
+    if (fs::is_directory(status)) throw CheckpointError("cannot read the checkpoint " + path + ": it is a folder");
+    // A FIFO or a device would block or never end.
+    if (fs::exists(status) && !fs::is_regular_file(status))
+        throw CheckpointError("cannot read the checkpoint " + path + ": it is not a regular file");
     std::ifstream f(path, std::ios::binary);
     if (!f) throw CheckpointError("cannot read the checkpoint " + path + ": " + std::strerror(errno));
     std::string data((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());

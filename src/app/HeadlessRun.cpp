@@ -70,6 +70,22 @@ int badOutput(const std::string& option, const std::string& value, const std::st
     return kExitBadInput;
 }
 
+// The checkpoint is renamed over its path: only a regular file may be there, and no other output.
+std::optional<std::string> checkpointPathProblem(const fs::path& path, const RunOptions& opt) {
+    std::error_code ec;
+    const auto status = fs::status(path, ec);
+    if (fs::exists(status) && !fs::is_regular_file(status)) return std::string("it is not a regular file");
+    const std::pair<const char*, const std::string*> others[] = {
+        {"--stats", &opt.statsFile}, {"--probes", &opt.probesFile}, {"--screenshot", &opt.screenshot}, {"--video", &opt.video}};
+    for (const auto& [option, other] : others) {
+        if (other->empty()) continue;
+        const bool same = fs::exists(*other, ec) ? fs::equivalent(path, *other, ec)
+                                                 : fs::weakly_canonical(path, ec) == fs::weakly_canonical(*other, ec);
+        if (same) return std::string("it is also the ") + option + " file";
+    }
+    return std::nullopt;
+}
+
 // Puts a checkpoint's state into the freshly loaded sim, once its scene is found to be the
 // checkpoint's (or --resume-anyway); 0, or the exit code after a message.
 int resumeRun(CheckpointData& c, Simulation& sim, const SceneIdentity& now, const RunOptions& opt) {
@@ -125,8 +141,6 @@ int runHeadless(const RunOptions& opt) {
         Simulation::open(opt.scene, opt.sets, opt.watch, resume ? std::string() : opt.probesFile);
     if (!sim) return kExitBadInput;
     SceneIdentity identity = identify(*sim, opt.sets);
-    if (resume)
-        if (const int code = resumeRun(*resume, *sim, identity, opt)) return code;
     const int frames = opt.frames >= 0 ? opt.frames : sim->scene().output.frames;
     const auto format = parseExportFormat(opt.exportFormat);
 
@@ -158,9 +172,14 @@ int runHeadless(const RunOptions& opt) {
     const std::string checkpointPath = opt.checkpointFile.empty() ? defaultCheckpointPath(opt.outDir) : opt.checkpointFile;
     if (opt.checkpointEvery > 0) {
         if (auto why = outputFileProblem(checkpointPath, sceneFiles)) return badOutput("--checkpoint", checkpointPath, *why);
+        if (auto why = checkpointPathProblem(checkpointPath, opt)) return badOutput("--checkpoint", checkpointPath, *why);
     } else if (!opt.checkpointFile.empty()) {
         std::fprintf(stderr, "sphsim: --checkpoint is ignored without --checkpoint-every (nothing is saved)\n");
     }
+
+    // Once every output has passed its checks: resuming cuts the probe file back to the checkpoint.
+    if (resume)
+        if (const int code = resumeRun(*resume, *sim, identity, opt)) return code;
 
     std::unique_ptr<StatsCsv> csv;
     std::unique_ptr<render::OffscreenContext> context;
@@ -198,7 +217,10 @@ int runHeadless(const RunOptions& opt) {
     }
 
     const Solver& solver = sim->solver();
-    Progress progress(frames, sim->fps(), opt.progress);
+    Progress progress(frames, sim->fps(), opt.progress, sim->frame());
+    if (resume && sim->frame() >= frames)
+        std::fprintf(stderr, "sphsim: the checkpoint is at frame %d, the run has %d: nothing is left to run\n", sim->frame(),
+                     frames);
     fmt::print(stderr, "sphsim: {} - {} fluid + {} obstacle particles, h = {:g}, spacing = {:.4g}, {} frames at {:g} fps, grid {}\n",
                sim->scene().name, solver.fluidCount(), solver.obstacleCount(), solver.params().smoothingRadius,
                solver.particleSpacing(), frames, sim->fps(), findParam("grid")->format(solver.params()));

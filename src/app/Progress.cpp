@@ -6,8 +6,8 @@
 
 namespace sph::app {
 
-Progress::Progress(int totalFrames, double fps, bool enabled)
-    : total_(totalFrames), fps_(fps), enabled_(enabled), tty_(isatty(STDERR_FILENO) != 0),
+Progress::Progress(int totalFrames, double fps, bool enabled, int startFrame)
+    : total_(totalFrames), startFrame_(startFrame), fps_(fps), enabled_(enabled), tty_(isatty(STDERR_FILENO) != 0),
       start_(Clock::now()), last_(start_) {}
 
 void Progress::update(int frame, double simulatedTime) {
@@ -18,7 +18,7 @@ void Progress::update(int frame, double simulatedTime) {
     if (std::chrono::duration<double>(now - last_).count() < interval && frame != total_) return;
     last_ = now;
     const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double rate = elapsed > 0 ? frame / elapsed : 0.0;
+    const double rate = elapsed > 0 ? (frame - startFrame_) / elapsed : 0.0;
     const double eta = rate > 0 ? (total_ - frame) / rate : 0.0;
     std::fprintf(stderr, "%sframe %d/%d  t = %.3f s  %.2f frames/s  (%.3f simulated s per wall s)  ETA %dm%02ds%s",
                  tty_ ? "\r" : "", frame, total_, simulatedTime, rate, rate / fps_, static_cast<int>(eta) / 60,

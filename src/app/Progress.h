@@ -9,12 +9,13 @@ namespace sph::app {
 
 class Progress {
 public:
-    Progress(int totalFrames, double fps, bool enabled);
+    // startFrame: the frame the run starts after (a resumed run's checkpoint), for the rate.
+    Progress(int totalFrames, double fps, bool enabled, int startFrame = 0);
     void update(int frame, double simulatedTime);  // prints at most twice a second
     void finish();
 
 private:
-    int total_;
+    int total_, startFrame_;
     double fps_;
     bool enabled_, tty_;
     bool printed_ = false;

@@ -6,6 +6,7 @@
 
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <chrono>
@@ -207,9 +208,28 @@ TEST_CASE("a truncated, corrupted or foreign checkpoint is refused with exit 2 n
     }
     std::vector<std::string> missing = args;
     missing.insert(missing.end(), {"--resume", (dir / "none.sphck").string()});
-    const Result r = run(missing, dir);
+    Result r = run(missing, dir);
     CHECK(r.code == 2);
-    CHECK(r.err.find((dir / "none.sphck").string()) != std::string::npos);
+    CHECK(r.err.find("cannot read the checkpoint " + (dir / "none.sphck").string()) != std::string::npos);
+
+    // A FIFO with no writer would block a read for ever.
+    const path fifo = dir / "fifo.sphck";
+    REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
+    std::vector<std::string> fromFifo = args;
+    fromFifo.insert(fromFifo.end(), {"--resume", fifo.string()});
+    r = run(fromFifo, dir);
+    CHECK(r.code == 2);
+    CHECK_MESSAGE(r.err.find("cannot read the checkpoint " + fifo.string() + ": it is not a regular file") !=
+                      std::string::npos, r.err);
+
+    // The checkpoint may not be another output of the run.
+    std::vector<std::string> onStats = args;
+    onStats.insert(onStats.end(), {"--checkpoint", (out / "stats.csv").string()});
+    r = run(onStats, dir);
+    CHECK(r.code == 2);
+    CHECK_MESSAGE(r.err.find("--checkpoint " + (out / "stats.csv").string() + ": it is also the --stats file") !=
+                      std::string::npos, r.err);
+    CHECK(readFile(out / "stats.csv") == stats);
 }
 
 TEST_CASE("resuming with a changed scene or --set is refused with exit 2 saying what changed, unless --resume-anyway") {
