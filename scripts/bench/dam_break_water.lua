@@ -2,7 +2,7 @@
 -- of 4 x 3 x 1.5 m, a cube of water standing in the low-x, low-z corner on a lattice of spacing
 -- 2/94 m (46 particles a side: 97,336 particles), kinematic viscosity 0.01 m^2/s.
 local n = param("particles_per_side", 46, { min = 4, max = 200, description = "particles along each side of the cube" })
-local solver = param("pressure_solver", 1, { min = 0, max = 1, description = "0: wcsph, 1: dfsph" })
+local solver = param("pressure_solver", 1, { min = 0, max = 1, description = "0: wcsph, 1: dfsph (the water preset's)" })
 local mach = param("sound_speed_factor", 10, { min = 2, max = 40,
   description = "WCSPH: c0 = this x the surge speed sqrt(2 g side) (10: the water preset's Mach 0.1)" })
 local spacing = 2 / 94
@@ -16,19 +16,11 @@ scene {
   spacing = spacing,
   expected_speed = vmax,
   params = {
-    solver = solver == 1 and "dfsph" or "wcsph",
     viscosity = 0.01,
-    -- WCSPH at this viscosity needs its stabilisation (DFSPH ignores both).
-    density = "continuity",
-    artificial_viscosity = 0.1,
-    -- DFSPH's state keeps its density to 0.05 % at frame ends with a step of 0.2 of the CFL
-    -- bound and a solve to 0.03 %: at 0.3 and 0.05 % the prediction of each step (rho + dt
-    -- D rho / Dt) misses by more than the solve's tolerance (0.07 %; README, Water section).
-    courant_factor = solver == 1 and 0.2 or 0.4,
-    dfsph_density_tolerance = solver == 1 and 0.03 or nil,
-    -- Tait's B is formed from c0; density errors scale as (v / c0)^2.
-    sound_speed = mach * vmax,
-    max_time_step = 0.005,
+    -- The bench's WCSPH rows (pressure_solver = 0) at sound_speed_factor x the surge speed; the
+    -- water preset's own c0 is 10 x.
+    solver = solver == 0 and "wcsph" or nil,
+    sound_speed = mach ~= 10 and mach * vmax or nil,
   },
   domain = { min = { 0, 0, 0 }, max = { 4, 3, 1.5 } },
   fluid = { block { min = { 0, 0, 0 }, max = { side + pad, side + pad, side + pad }, spacing = spacing } },

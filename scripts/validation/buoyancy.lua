@@ -3,14 +3,7 @@
 -- of the water it displaces, rho0 g V. The water is made viscous (alpha below) so that the
 -- tank settles within a second: the buoyancy at rest does not depend on the viscosity.
 --
--- A resting load needs a resting pressure field. The solver is the stabilised WCSPH (the
--- continuity density with delta-SPH density diffusion), whose pressure is smooth, with the
--- solids' mirrored fluid carrying the hydrostatic gradient (wall_hydrostatic). The water
--- preset's summation density (summation_density = 1) leaves a particle-scale pressure noise of
--- about 10 % between lattice layers at rest, which the force on a sphere of 4 spacings
--- samples: it drifts between 1.06 and 1.19 x over 10 s. The density diffusion's delta is 0.3,
--- three times the usual, so that the pressure next to the sphere (5-9 % above the far field
--- after the release) relaxes within the run: at 0.1 it takes about 5 s.
+-- The scene gives the physics and the geometry only; the water preset chooses the solver.
 
 local depth = param("water_depth", 0.3, { min = 0.05, max = 10, description = "water depth, m (also the tank's width)" })
 local radius = param("radius", 0.06, { min = 0.005, max = 5, description = "sphere radius, m" })
@@ -18,9 +11,6 @@ local resolution = param("resolution", 4, { min = 1, max = 50, description = "pa
 local alpha = param("viscosity_alpha", 2, { min = 0, max = 10,
   description = "viscosity nu = alpha h c0 / 8 (the water preset uses 0.1; larger settles faster)" })
 local seconds = param("duration", 2.0, { min = 0.1, max = 100, description = "simulated time, s" })
-local summation = param("summation_density", 0, { min = 0, max = 1,
-  description = "1: the water preset's summation density, without the walls' hydrostatic gradient" })
-
 local g = 9.81
 local spacing = radius / resolution
 local vmax = 2 * math.sqrt(g * depth)
@@ -37,10 +27,7 @@ scene {
   expected_speed = vmax,
   params = {
     viscosity = alpha * 2 * spacing * c0 / 8,
-    use_boundary_repulsion = false,
-    density = summation == 1 and "summation" or "continuity",
-    density_diffusion = 0.3,
-    wall_hydrostatic = summation == 0,
+    gravity = { 0, -g, 0 },
   },
   domain = { min = { 0, 0, 0 }, max = { depth, depth + 0.3 * depth, depth } },
   fluid = { block { min = { 0, 0, 0 }, max = { depth + pad, depth + pad, depth + pad }, spacing = spacing } },

@@ -5,30 +5,20 @@
 --
 -- The flow is two-dimensional, so the scene is a slab a few particles deep between two planes:
 -- the planes act as mirrored fluid (WallIntegrals.h) and exert no friction, so the slab behaves
--- like a 2D cut through a wide channel at a fraction of the cost of a 3D column.
+-- like a 2D cut through a wide channel at a fraction of the cost of a 3D column. The scene
+-- gives the physics and the geometry only: the water preset chooses the solver and its settings
+-- (`sphsim report` varies them one a row).
 
 local a = param("column_width", 0.1, { min = 0.01, max = 10, description = "column width a, m (height 2a)" })
 local resolution = param("resolution", 20, { min = 4, max = 200, description = "particles across the column width a" })
 local layers = param("layers", 4, { min = 1, max = 64, description = "particle layers across the slab" })
-local c0_factor = param("sound_speed_factor", 10, { min = 1, max = 200,
-  description = "speed of sound as a multiple of Ritter's front speed 2 sqrt(g 2a)" })
 local duration = param("duration", 7.5, { min = 0.1, max = 50, description = "simulated time in units of sqrt(a/g)" })
-
-local solver = param("pressure_solver", 0, { min = 0, max = 1, description = "0: wcsph, 1: dfsph" })
-local nu = param("kinematic_viscosity", 0, { min = 0, max = 1, description = "kinematic viscosity added to the artificial one, m^2/s (water: 1e-6)" })
-local monaghan = param("monaghan_alpha", 0, { min = 0, max = 1,
-  description = "alpha of Monaghan's artificial viscosity on approaching pairs (wcsph)" })
-local alpha = param("viscosity_alpha", 0.1, { min = 0, max = 1,
-  description = "laminar artificial viscosity nu = alpha h c0 / 8 added to nu (the water preset's rule)" })
-local summation = param("summation_density", 1, { min = 0, max = 1,
-  description = "1: the paper's summation density instead of the continuity equation (wcsph)" })
 
 local g = 9.81
 local spacing = a / resolution
 local depth = layers * spacing
 -- Ritter's shallow-water front speed for the initial depth 2a bounds every speed in the flow.
 local vmax = 2 * math.sqrt(g * 2 * a)
-local c0 = c0_factor * vmax
 -- The tank is long enough that the surge reflected from its far end does not reach the back
 -- wall before the last measured residual height (tau = 7.4).
 local length = 15 * a
@@ -36,14 +26,12 @@ local length = 15 * a
 -- dropping a layer.
 local pad = 1e-3 * spacing
 
-local water_params = include("water_params.lua")
-
 scene {
   name = "dam_break_martin_moyce",
   preset = "water",
   spacing = spacing,
   expected_speed = vmax,
-  params = water_params(spacing, c0, g, { solver = solver, nu = nu, alpha = alpha, monaghan = monaghan, summation = summation == 1 }),
+  params = { gravity = { 0, -g, 0 } },
   domain = { min = { 0, 0, 0 }, max = { length, 4 * a, depth } },
   fluid = { block { min = { 0, 0, 0 }, max = { a + pad, 2 * a + pad, depth + pad }, spacing = spacing } },
   render = {

@@ -1,5 +1,5 @@
 -- Free fall: a blob of water with no boundary to touch. Internal forces cancel pairwise, so the
--- centre of mass must follow y0 - g t^2 / 2; viscosity has nothing to act on and is switched off.
+-- centre of mass must follow y0 - g t^2 / 2.
 
 local size = param("size", 0.1, { min = 0.01, max = 10, description = "blob edge, m" })
 local resolution = param("resolution", 8, { min = 2, max = 100, description = "particles across the blob" })
@@ -15,7 +15,7 @@ scene {
   preset = "water",
   spacing = spacing,
   expected_speed = 1.0,
-  params = { gravity = { 0, -g, 0 }, use_viscosity = false, use_obstacles = false, use_boundary_repulsion = false },
+  params = { gravity = { 0, -g, 0 } },
   fluid = { block { min = { 0, 0, 0 }, max = { size + pad, size + pad, size + pad }, spacing = spacing } },
   render = {
     camera = { eye = { 0, -1, 4 }, target = { 0, -1, 0 } },

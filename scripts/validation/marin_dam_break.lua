@@ -7,8 +7,8 @@
 -- The experiment is z-up; this project is y-up, so its (x, y, z) is our (x, z, y). x runs from
 -- the wall the water hits (x = 0) to the wall behind the column (x = 3.22).
 --
--- The pressure solver is the solver parameter: --set solver=dfsph (the default) or
--- --set solver=wcsph, which at water's viscosity needs its stabilisation or viscosity_alpha=0.1.
+-- The scene gives the physics and the geometry only: the water preset chooses the solver and
+-- its settings (--set solver=wcsph gives the stabilised WCSPH).
 
 local spacing = param("particle_spacing", 0.02, { min = 0.004, max = 0.1,
   description = "particle spacing, m (0.02: 82,350 water particles)" })
@@ -71,24 +71,9 @@ scene {
   spacing = spacing,
   expected_speed = vmax,
   params = {
-    solver = "dfsph",
-    dfsph_walls = "images",  -- the wall pressures and loads right (README, Pressure solvers)
-    dfsph_renormalise = true,  -- and the pressure consistent off the lattice (the same)
-    -- Half of the last step's pressure as the solve's start, as the hydrostatic scene: with all
-    -- of it the column, held up against gravity from rest, ratchets its floor pressure up until
-    -- the bottom layers burst (at 0.02 m: 4.6 m/s and a 78 % density error at 0.04 s, and the
-    -- filtered peak at P1 +31 % against -0.4 %; README, MARIN).
-    dfsph_warm_start = 0.5,
-    sound_speed = c0,
-    -- DFSPH needs no artificial viscosity: the shear viscosity is water's own (1e-6 m^2/s).
-    -- With 0.1 (nu = 0.023 m^2/s) the surge reached P1 0.047 s late instead of 0.025 s.
-    viscosity = math.max(1e-6, alpha * 2 * spacing * c0 / 8),
-    -- The step follows DFSPH's CFL condition (about 4 ms here) rather than the water preset's
-    -- 1 ms cap: 1,509 steps for 6 s instead of 6,000.
-    max_time_step = 0.005,
-    stiffness = c0 * c0,
+    -- Water's own viscosity (the preset's), or more with viscosity_alpha.
+    viscosity = alpha > 0 and alpha * 2 * spacing * c0 / 8 or nil,
     gravity = { 0, -g, 0 },
-    use_boundary_repulsion = false,
   },
   domain = { min = { 0, 0, 0 }, max = { tank_length, 1.0, tank_width } },
   fluid = { block { min = { column_min_x, 0, 0 }, max = { tank_length, column_top, column_width }, spacing = spacing } },

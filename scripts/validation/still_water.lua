@@ -19,7 +19,7 @@ scene {
   preset = "water",
   spacing = spacing,
   expected_speed = vmax,
-  params = { gravity = { 0, -g, 0 }, use_obstacles = false, use_boundary_repulsion = false },
+  params = { gravity = { 0, -g, 0 } },
   domain = { min = { 0, 0, 0 }, max = { side, side, side } },
   fluid = { block { min = { 0, 0, 0 }, max = { side + pad, fill + pad, side + pad }, spacing = spacing } },
   render = {

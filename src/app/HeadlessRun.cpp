@@ -145,6 +145,7 @@ int runHeadless(const RunOptions& opt) {
                solver.particleSpacing(), frames, sim->fps(), findParam("grid")->format(solver.params()));
     fmt::print(stderr, "sphsim: plan: neighbours per particle about {:.0f}, solver steps per frame about {:.0f} at the start\n",
                sim->plan().neighborsPerParticle, sim->plan().stepsPerFrame);
+    fmt::print(stderr, "sphsim: plan: {}\n", sim->plan().model);
     // A write that fails during the run: exit 3 naming the file (what was written is whole).
     auto writeFailed = [&](int f, const std::exception& e) {
         progress.finish();

@@ -568,6 +568,7 @@ void Panels::drawDiagnostics(const Context& c) {
     row("NaN", "%zu", l.nanCount);
     row("escaped", "%zu", l.escaped);
     ImGui::EndTable();
+    if (!frame.status.model.empty()) ImGui::TextWrapped("model: %s", frame.status.model.c_str());
     if (!frame.status.runError.empty()) {
         ImGui::PushStyleColor(ImGuiCol_Text, kErrorColor);
         ImGui::TextWrapped("%s", frame.status.runError.c_str());

@@ -34,31 +34,17 @@ std::vector<SweepSetting> around(const std::string& res, const std::vector<std::
         for (const auto& m : more) o.emplace_back(m.first, m.second);
         return o;
     };
-    // The water preset's WCSPH (summation density, laminar artificial viscosity), and its knobs.
+    // The water preset's defaults, then one solver setting a row.
     s.push_back(setting("water res " + res, base));
     for (const auto& r : resolutions) s.push_back(setting("water res " + r, {{"resolution", r}}));
     s.push_back(setting("res " + res + " courant 0.2", with({{"courant_factor", "0.2"}})));
     s.push_back(setting("res " + res + " courant 0.8", with({{"courant_factor", "0.8"}})));
-    s.push_back(setting("res " + res + " c0 x5", with({{"sound_speed_factor", "5"}})));
-    s.push_back(setting("res " + res + " c0 x20", with({{"sound_speed_factor", "20"}})));
-    s.push_back(setting("res " + res + " ideal gas", with({{"eos", "ideal_gas"}})));
+    s.push_back(setting("res " + res + " dfsph tol 0.01 %", with({{"dfsph_density_tolerance", "0.01"}})));
+    s.push_back(setting("res " + res + " dfsph tol 0.5 %", with({{"dfsph_density_tolerance", "0.5"}})));
+    s.push_back(setting("res " + res + " continuum walls", with({{"dfsph_walls", "continuum"}})));
+    s.push_back(setting("res " + res + " no renormalisation", with({{"dfsph_renormalise", "false"}})));
     s.push_back(setting("res " + res + " hash grid", with({{"grid", "hash"}})));
-    s.push_back(setting("res " + res + " visc alpha 0.02", with({{"viscosity_alpha", "0.02"}})));
-    // At water's viscosity: the stabilised WCSPH and DFSPH, with DFSPH's tolerances.
-    const std::initializer_list<std::pair<std::string, std::string>> water{
-        {"viscosity_alpha", "0"}, {"kinematic_viscosity", "1e-6"}};
-    auto waterWith = [&](std::initializer_list<std::pair<std::string, std::string>> more) {
-        script::Overrides o = base;
-        for (const auto& m : water) o.emplace_back(m.first, m.second);
-        for (const auto& m : more) o.emplace_back(m.first, m.second);
-        return o;
-    };
-    s.push_back(setting("res " + res + " stabilised wcsph, water nu",
-                        waterWith({{"summation_density", "0"}, {"monaghan_alpha", "0.1"}})));
-    s.push_back(setting("res " + res + " dfsph, water nu", waterWith({{"pressure_solver", "1"}})));
-    s.push_back(setting("res " + res + " dfsph tol 0.01 %", waterWith({{"pressure_solver", "1"}, {"dfsph_density_tolerance", "0.01"}})));
-    s.push_back(setting("res " + res + " dfsph tol 0.5 %", waterWith({{"pressure_solver", "1"}, {"dfsph_density_tolerance", "0.5"}})));
-    s.push_back(setting("res " + res + " dfsph courant 0.8", waterWith({{"pressure_solver", "1"}, {"courant_factor", "0.8"}})));
+    s.push_back(setting("res " + res + " solver wcsph (stabilised)", with({{"solver", "wcsph"}})));
     return s;
 }
 
@@ -180,8 +166,8 @@ int writeReport(const ReportConfig& cfg) {
         p.xLabel = "wall seconds per simulated second";
         p.yLabel = "front RMS error, Z = x/a (after shift)";
         p.logX = true;
-        // One marker colour per pressure solver (the scenes' pressure_solver and
-        // summation_density parameters), so the solvers can be told apart along the front.
+        // One marker colour per pressure solver (the rows' solver and density settings), so the
+        // solvers can be told apart along the front.
         auto value = [](const SweepSetting& st, const std::string& name) {
             std::string v;
             for (const auto& [k, val] : st.sets)
@@ -193,7 +179,7 @@ int writeReport(const ReportConfig& cfg) {
                               {"DFSPH", {}, {}, "#9467bd"}};
         for (std::size_t k = 0; k < rows.size(); ++k) {
             const SweepSetting& st = rows[k].setting;
-            const int kind = value(st, "pressure_solver") == "1" ? 2 : value(st, "summation_density") == "0" ? 1 : 0;
+            const int kind = value(st, "solver") != "wcsph" ? 2 : value(st, "density") == "summation" ? 0 : 1;
             kinds[kind].x.push_back(cost[k]);
             kinds[kind].y.push_back(err[k]);
             kinds[kind].pointLabels.push_back(st.label);

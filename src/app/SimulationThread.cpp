@@ -157,6 +157,7 @@ void SimulationThread::publish(bool newFrame) {
     s.reload = sim_->reloadStatus();
     s.resets = sim_->resets();
     s.sceneName = sim_->scene().name;
+    s.model = sim_->plan().model;
     s.scenePath = sim_->scenePath();
     s.sceneParams = sim_->scene().sceneParams;
     s.particleSpacing = sim_->solver().particleSpacing();

@@ -48,6 +48,7 @@ struct SimStatus {
     ReloadStatus reload;
     int resets = 0;
     std::string sceneName, scenePath;
+    std::string model;  // what the program chose and why (ScenePlan::model)
     std::vector<SceneParam> sceneParams;  // as declared, values as in use
     double particleSpacing = 0.0;
     ProbeView probes;  // the scene's probes and their recent samples

@@ -103,12 +103,14 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
                 p.fail("at", "the height probe '" + probe.name + "' is outside the domain (beyond plane " +
                                  std::to_string(k + 1) + ")");
             if (const auto reads = p.string("reads")) {
-                const std::vector<std::string_view> ways{"surface", "wetted"};
+                const std::vector<std::string_view> ways{"surface", "wetted", "volume"};
                 if (*reads == "wetted") probe.wetted = true;
+                else if (*reads == "volume") probe.volume = true;
                 else if (*reads != "surface")
                     p.fail("reads", "unknown height reading '" + *reads +
-                                        "' (\"surface\": the highest wet point of the line; \"wetted\": its wet length, "
-                                        "as a wave gauge reads)" + didYouMean(*reads, ways));
+                                        "' (\"surface\": the highest wet point of the line; \"wetted\": its wet length; "
+                                        "\"volume\": the integral of the fluid fraction along it, as a resistance gauge "
+                                        "reads aerated water)" + didYouMean(*reads, ways));
             }
             // number() fails itself on a value that is not a number.
             if (const auto f = p.number("wet_fraction")) {

@@ -2,7 +2,7 @@
 //
 //   probes = {
 //     probe { name = "P1", kind = "pressure", point = {x, y, z} [, normal = {nx, ny, nz}] },
-//     probe { name = "H1", kind = "height", at = {x, z} [, reads = "surface" | "wetted"]
+//     probe { name = "H1", kind = "height", at = {x, z} [, reads = "surface" | "wetted" | "volume"]
 //             [, wet_fraction = 0.5] },
 //     probe { name = "F",  kind = "force", obstacle = "box" },
 //   },

@@ -101,7 +101,7 @@ sph::SolverParams readPreset(const TableReader& s, const std::vector<sph::FluidB
     return *sph::preset(name, spacing, speed);
 }
 
-void readParams(const TableReader& s, sph::SolverParams& params) {
+void readParams(const TableReader& s, sph::SolverParams& params, std::vector<std::string>& names) {
     std::vector<std::string_view> allowed{"gravity"};
     for (const auto& info : sph::paramTable()) allowed.push_back(info.name);
     const auto p = s.sub("params", allowed, "params");
@@ -112,10 +112,12 @@ void readParams(const TableReader& s, sph::SolverParams& params) {
         params.gravityX = (*p->numbers("gravity", 3))[0];
         params.gravityY = (*p->numbers("gravity", 3))[1];
         params.gravityZ = (*p->numbers("gravity", 3))[2];
+        names.insert(names.end(), {"gravity_x", "gravity_y", "gravity_z"});
     }
     for (const auto& f : p->value().fields) {
         if (f.key == "gravity" || f.value.type == LuaValue::Type::Nil) continue;
         const sph::ParamInfo& info = *sph::findParam(f.key);
+        names.push_back(f.key);
         std::optional<std::string> error;
         if (info.type == sph::ParamType::Choice) {
             if (f.value.type != LuaValue::Type::String) {
@@ -298,7 +300,8 @@ sph::SceneDesc buildScene(const LuaValue& scene, const std::shared_ptr<LuaState>
     if (d.name.empty()) s.fail("name", "the scene's 'name' must not be empty");
     d.fluids = readFluids(s);
     d.params = readPreset(s, d.fluids);
-    readParams(s, d.params);
+    d.preset = s.string("preset").value_or("paper");
+    readParams(s, d.params, d.setParams);
     d.planes = readPlanes(s);
     d.obstacles = readObstacles(s, state, static_cast<float>(d.params.smoothingRadius));
     render = readRender(s);

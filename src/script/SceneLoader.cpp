@@ -1,5 +1,7 @@
 #include "SceneLoader.h"
 
+#include "ScenePlan.h"
+
 #include <lua.hpp>
 
 #include <cmath>
@@ -315,7 +317,9 @@ void finish(LoadedScene& out, LoaderContext& ctx, const std::string& file) {
         if (auto error = sph::setParamFromString(out.desc.params, name, value))
             throw ScriptError(file, 0, "--set " + name + "=" + value + ": " + *error);
         out.overrides.push_back({name, value, OverrideUse::Target::SolverParam});
+        out.desc.setParams.push_back(name);
     }
+    sph::chooseWaterModel(out.desc);
     if (auto error = sph::validate(out.desc.params)) throw ScriptError(scene.chunk, scene.lineOf("params"), *error);
     rebuildMeshGrids(out.desc, sceneH);  // distance grids for the smoothing radius after --set
 }

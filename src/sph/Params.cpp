@@ -1,5 +1,6 @@
 #include "Params.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -237,6 +238,17 @@ std::optional<std::string> validate(const SolverParams& p) {
 
 std::vector<std::string> presetNames() { return {"paper", "water"}; }
 
+void waterWcsphDefaults(SolverParams& p, const std::vector<std::string>& keep) {
+    auto free = [&](const char* name) { return std::find(keep.begin(), keep.end(), name) == keep.end(); };
+    // At water's viscosity WCSPH needs its stabilisation: the continuity density with delta-SPH
+    // diffusion and Monaghan's viscosity on approaching pairs; at a Courant factor of 0.4 or
+    // 0.3 the Martin & Moyce surge blows up after it hits the far wall, at 0.2 it runs.
+    if (free("density")) p.density = static_cast<int>(DensityMode::Continuity);
+    if (free("density_diffusion")) p.densityDiffusion = 0.1;
+    if (free("artificial_viscosity")) p.artificialViscosity = 0.1;
+    if (free("courant_factor")) p.courantFactor = 0.2;
+}
+
 double eosSoundSpeed(const SolverParams& p) {
     if (p.eos() == EquationOfState::Tait)
         return p.soundSpeed > 0.0 ? p.soundSpeed : std::sqrt(p.stiffness);
@@ -262,20 +274,25 @@ std::optional<SolverParams> preset(std::string_view name, double spacing, double
         p.taitExponent = 7.0;
         p.soundSpeed = c0;
         p.stiffness = c0 * c0;  // B = rho0 c0^2 / 7 is formed from c0 in the EOS
-        // Water's kinematic viscosity, 1e-6 m^2/s, damps nothing at these resolutions: the
-        // particle noise of a weakly compressible fluid with a summation density is damped by an
-        // artificial viscosity, here Monaghan's alpha form nu = alpha h c0 / 8 with alpha =
-        // kWaterViscosityAlpha. For a 0.1 m column at 20 particles across this is ~7e-4 m^2/s,
-        // a Reynolds number U a / nu of ~150 instead of water's ~1e5. The stabilised alternative
-        // (density = continuity with density_diffusion, artificial_viscosity on approaching
-        // pairs, viscosity = 1e-6) and DFSPH (solver = dfsph) let the shear viscosity be water's
-        // own; see the README's Accuracy section for what each costs and where each falls short.
-        constexpr double kWaterViscosityAlpha = 0.1;   // scripts/validation/ use the same default
-        p.viscosity = kWaterViscosityAlpha * p.smoothingRadius * c0 / 8.0;
+        // The validated model: DFSPH at water's own viscosity. Its step follows the CFL and
+        // viscous conditions alone (max_time_step is no bound); the wall model follows the scene
+        // (chooseWaterModel, ScenePlan.h). solver = wcsph takes the stabilised WCSPH's own
+        // defaults (waterWcsphDefaults).
+        p.solver = static_cast<int>(SolverKind::Dfsph);
+        p.viscosity = kWaterViscosity;
         p.gravityY = -9.81;
-        p.courantFactor = 0.4;
-        p.maxTimeStep = 1e-3;
+        // A Courant factor of 0.2 on h (0.4 spacings a step at 1 m/s, SPlisHSPlasH's 0.5 particle
+        // diameters) and a 0.03 % tolerance keep the state within 0.05 % of the rest density at
+        // frame ends: each step's prediction misses by the step's own error, which a tighter
+        // tolerance does not touch. From rest, 0.4 made a resting tank's first steps hit the
+        // solve's 100 iterations.
+        p.courantFactor = 0.2;
+        p.dfsphDensityTolerance = 0.03;
+        p.maxTimeStep = 1.0;
         p.restitution = 0.0;
+        p.dfsphWalls = static_cast<int>(DfsphWalls::Images);
+        p.dfsphRenormalise = 1;
+        p.dfsphWarmStart = 0.5;
         return p;
     }
     return std::nullopt;

@@ -119,6 +119,13 @@ std::vector<std::string> presetNames();
 std::optional<SolverParams> preset(std::string_view name, double particleSpacing = 0.0,
                                    double expectedMaxSpeed = 0.0);
 
+// Water's kinematic viscosity, m^2/s.
+inline constexpr double kWaterViscosity = 1e-6;
+
+// The water preset's defaults for solver = wcsph (the stabilised WCSPH), leaving the parameters
+// named in keep (set by the scene or the command line) as they are.
+void waterWcsphDefaults(SolverParams& p, const std::vector<std::string>& keep);
+
 // Derived quantities shown next to the parameters.
 double eosSoundSpeed(const SolverParams& p);  // reference speed of sound of the EOS, m/s
 

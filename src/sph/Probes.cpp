@@ -68,9 +68,37 @@ double floorOf(const std::vector<Plane>& planes) {
 // the line would read as about 1.8 spacings of water. With the rest volume it reads 0.2.
 double heightAt(const ParticleSet& p, const std::vector<std::uint32_t>& candidates, const Kernels& k,
                 const std::vector<Plane>& planes, double x, double z, double floorY, double spacing, double rho0,
-                bool wetted, double wetFraction) {
+                bool wetted, bool volume, double wetFraction) {
     const bool hasFloor = !std::isnan(floorY);
     if (candidates.empty()) return hasFloor ? floorY : 0.0;
+    if (volume) {
+        // The fraction's integral along the line, each particle's in closed form: the Poly6
+        // kernel at lateral distance r integrates along the line to W(r) (32/35) sqrt(h^2 - r^2).
+        // The floor's image gives back the part of a particle's kernel below the floor, so each
+        // particle counts whole; vertical walls within h are mirrored as below. Each particle
+        // counts as the lattice cell it was built in (spacing^3): its rest volume m / rho0 is
+        // 0.99 of that at h = 2 spacings, and a column read 1.8 % short with it.
+        const double h2 = double(k.h) * k.h, cell = spacing * spacing * spacing;
+        std::vector<const Plane*> walls;
+        for (const Plane& pl : planes)
+            if (std::abs(pl.normal.y) < 1e-6f && pl.signedDistance({float(x), 0.0f, float(z)}) < k.h) walls.push_back(&pl);
+        double sum = 0.0;
+        for (std::uint32_t j : candidates) {
+            const glm::dvec3 xj(p.position[j]);
+            if (hasFloor && xj.y < floorY) continue;
+            for (std::size_t mask = 0; mask < (std::size_t(1) << walls.size()); ++mask) {
+                glm::dvec3 y = xj;
+                for (std::size_t m = 0; m < walls.size(); ++m)
+                    if (mask & (std::size_t(1) << m)) {
+                        const glm::dvec3 n(walls[m]->normal);
+                        y -= 2.0 * (glm::dot(n, y) - walls[m]->offset) * n;
+                    }
+                const double r2 = (y.x - x) * (y.x - x) + (y.z - z) * (y.z - z);
+                if (r2 < h2) sum += cell * k.poly6(static_cast<float>(r2)) * (32.0 / 35.0) * std::sqrt(h2 - r2);
+            }
+        }
+        return (hasFloor ? floorY : 0.0) + sum;
+    }
     std::vector<const Plane*> mirrors;
     for (const Plane& pl : planes) {
         const bool floor = pl.normal.y > 0.999f && pl.offset / pl.normal.y == floorY;
@@ -323,7 +351,7 @@ void ProbeSampler::sample(const Solver& s, std::vector<double>& values) {
             break;
         case ProbeKind::Height:
             values.push_back(heightAt(p, sc.found[k], s.kernels(), s.planes(), x.x, x.z, floorY, s.particleSpacing(),
-                                      s.params().restDensity, d.wetted, d.wetFraction));
+                                      s.params().restDensity, d.wetted, d.volume, d.wetFraction));
             break;
         case ProbeKind::Force: {
             const bool present = d.obstacle < static_cast<int>(s.obstacleForces().size());

@@ -26,6 +26,12 @@
 //             least wet_fraction. For water standing on the floor the two readings agree; a
 //             jet or sheet crossing the line above the water adds its thickness, not its
 //             elevation.
+//             With reads = "volume" the probe reads the floor's elevation plus the integral of
+//             the fluid fraction along the line (the water on the line per unit area, in m),
+//             with no threshold: a sheet or a spray adds the water it holds, a layer of
+//             aerated water at fraction f over a length L adds f L. A resistance gauge's
+//             conductance grows with the water between its wires in the same way, so this is
+//             the reading closest to such a gauge in aerated water.
 //   force     the force of the fluid on an obstacle, N, and its torque about the obstacle's
 //             position, N m (six columns: name_x, name_y, name_z, name_tx, name_ty, name_tz):
 //             the solver's own sums at the last step (Solver::obstacleForces and
@@ -59,6 +65,7 @@ struct ProbeDesc {
     glm::vec3 normal{0.0f};  // pressure: unit normal into the fluid, zero for a point in the fluid
     int obstacle = -1;       // force: the obstacle's index
     bool wetted = false;     // height: the wetted length of the line, not its highest wet point
+    bool volume = false;     // height: the fraction's integral along the line (no threshold)
     double wetFraction = 0.5;  // height: the fluid fraction from which the line counts as wet
     int line = 0;            // scene file line, for messages
 };

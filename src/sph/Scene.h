@@ -127,6 +127,8 @@ struct SceneDesc {
     std::vector<SceneParam> sceneParams;
     std::vector<ProbeDesc> probes;  // pressure, height and force probes (Probes.h)
     double probeRate = 0.0;         // samples per simulated second; 0: every step
+    std::string preset = "paper";   // the preset the parameters started from
+    std::vector<std::string> setParams;  // solver parameters the scene or the command line set
 };
 
 // Six inward-facing planes bounding the box [lo, hi].

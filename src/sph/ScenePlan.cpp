@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "Params.h"
+#include "Probes.h"
 #include "Solver.h"  // SceneError
 
 namespace sph {
@@ -80,14 +82,100 @@ ScenePlan planScene(const SceneDesc& scene, double fps, double seconds) {
     }
 
     plan.soundSpeed = eosSoundSpeed(p);
-    // The solver's velocity and sound-speed criteria (Solver::timeStepCriteria); the
-    // acceleration one is not known before the run.
+    // The solver's velocity and sound-speed criteria (Solver::timeStepCriteria; DFSPH has no
+    // sound-speed limit); the acceleration one is not known before the run.
     const double C = p.courantFactor;
     double dt = C * h / std::max(1.0, plan.maxSpeed);
-    if (plan.soundSpeed > 0.0) dt = std::min(dt, C * h / plan.soundSpeed);
+    if (plan.soundSpeed > 0.0 && p.solverKind() == SolverKind::Wcsph) dt = std::min(dt, C * h / plan.soundSpeed);
+    const double nu = p.useViscosity ? p.viscosity : 0.0;
+    if (nu > 0.0) dt = std::min(dt, p.viscousFactor * h * h / nu);
     plan.timeStep = std::min(dt, p.maxTimeStep);
     if (plan.timeStep > 0.0) plan.stepsPerFrame = std::ceil(frame / plan.timeStep - 1e-9);
+    plan.model = describeModel(scene);
     return plan;
+}
+
+namespace {
+
+bool wasSet(const SceneDesc& scene, std::string_view name) {
+    return std::find(scene.setParams.begin(), scene.setParams.end(), name) != scene.setParams.end();
+}
+
+}  // namespace
+
+void chooseWaterModel(SceneDesc& scene) {
+    if (scene.preset != "water") return;
+    SolverParams& p = scene.params;
+    if (p.solverKind() == SolverKind::Wcsph) {
+        waterWcsphDefaults(p, scene.setParams);
+        return;
+    }
+    // DFSPH's wall model: the mirror images carry the pressure at walls (a resting tank's wall
+    // and floor probes, loads on bodies), the continuum share is cheaper and throws less spray
+    // in free-surface flows. So the images where the scene measures or feels a wall's pressure:
+    // a pressure or force probe, or a shaped solid (whose load the fluid's reaction gives).
+    const bool images = loadsAtWalls(scene);
+    if (!wasSet(scene, "dfsph_walls"))
+        p.dfsphWalls = static_cast<int>(images ? DfsphWalls::Images : DfsphWalls::Continuum);
+    const bool mirrored = p.dfsphWallModel() == DfsphWalls::Images;
+    // The renormalised gradient with the images (a settled floor 3-4 % high without it); not in
+    // free-surface flows with the continuum, where it throws more spray.
+    if (!wasSet(scene, "dfsph_renormalise")) p.dfsphRenormalise = mirrored ? 1 : 0;
+    // Half the last step's pressure keeps a resting tank from bouncing on its floor; 0.7 keeps a
+    // released column from bursting at fewer iterations.
+    if (!wasSet(scene, "dfsph_warm_start")) p.dfsphWarmStart = mirrored ? 0.5 : 0.7;
+}
+
+bool loadsAtWalls(const SceneDesc& scene) {
+    for (const ProbeDesc& d : scene.probes)
+        if (d.kind == ProbeKind::Pressure || d.kind == ProbeKind::Force) return true;
+    for (const ObstacleDesc& o : scene.obstacles)
+        if (o.shape) return true;
+    return false;
+}
+
+std::string describeModel(const SceneDesc& scene) {
+    const SolverParams& p = scene.params;
+    const bool water = scene.preset == "water";
+    auto why = [&](std::string_view name, const std::string& reason) {
+        return wasSet(scene, name) ? std::string(" (as set)") : reason.empty() ? "" : " (" + reason + ")";
+    };
+    std::string out;
+    const bool dfsph = p.solverKind() == SolverKind::Dfsph;
+    if (dfsph) {
+        out = "DFSPH" + why("solver", water ? "the water preset's: incompressible" : "");
+        const bool images = p.dfsphWallModel() == DfsphWalls::Images;
+        const bool loads = loadsAtWalls(scene);
+        out += std::string(", walls as ") + (images ? "mirror images" : "a continuum share") +
+               why("dfsph_walls", !water ? std::string()
+                                  : images ? (loads ? "the scene measures pressures or loads at solids: they are right with the images"
+                                                    : "")
+                                           : (loads ? "" : "no pressure or load is measured: the cheaper model, less spray")) +
+               (p.dfsphRenormalise ? ", renormalised pressure gradient" + why("dfsph_renormalise", "") : "") +
+               ", warm start " + num(p.dfsphWarmStart) + ", tolerance " + num(p.dfsphDensityTolerance) + " %";
+    } else {
+        out = "WCSPH" + why("solver", "");
+        out += p.densityMode() == DensityMode::Continuity
+                   ? ", continuity density with delta-SPH " + num(p.densityDiffusion)
+                   : std::string(", summation density");
+        if (p.artificialViscosity > 0.0) out += ", Monaghan alpha " + num(p.artificialViscosity);
+        if (water && !wasSet(scene, "density") && p.densityMode() == DensityMode::Continuity)
+            out += " (the water preset's stabilisation at water's viscosity)";
+        out += ", walls as a continuum share";
+    }
+    if (p.useViscosity)
+        out += ", viscosity " + num(p.viscosity) + " m^2/s" +
+               why("viscosity", water && p.viscosity == kWaterViscosity ? "water's" : "");
+    out += "; step: Courant " + num(p.courantFactor) + " on the speed" +
+           std::string(dfsph ? "" : ", the speed of sound") + " and the acceleration";
+    if (p.useViscosity && p.viscosity > 0.0) out += ", the viscous limit";
+    out += p.maxTimeStep < 1.0 ? ", at most " + num(p.maxTimeStep) + " s" + why("max_time_step", "")
+                               : std::string(", no fixed cap");
+    const bool lists = dfsph || p.densityMode() == DensityMode::Summation;
+    out += std::string("; neighbours: ") + (p.gridKind() == GridKind::Sorted ? "sorted grid" : "hash grid") +
+           (lists ? ", lists built each step (the solver's sums run over them)"
+                  : ", no lists (the continuity density sums once a step)");
+    return out;
 }
 
 std::optional<std::string> checkPlan(const SceneDesc& scene, const ScenePlan& plan, const PlanLimits& limits) {

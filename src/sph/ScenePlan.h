@@ -33,7 +33,22 @@ struct ScenePlan {
     std::string fastest;                // what moves at maxSpeed ("" when it is the fluid)
     double timeStep = 0.0;              // s, planned
     double stepsPerFrame = 0.0;
+    // What the program chose and why: the solver, its wall model, the time-step criteria and
+    // the neighbour search, each with its reason (the start-up plan line, the Diagnostics panel).
+    std::string model;
 };
+
+// The water preset's choices that depend on what the scene contains, for every solver
+// parameter the scene and the command line left alone (scene.setParams): solver = wcsph takes
+// the stabilised WCSPH's defaults (waterWcsphDefaults). Other presets are left as they are.
+void chooseWaterModel(SceneDesc& scene);
+
+// Whether the scene measures or feels the pressure at its solids: a pressure or force probe,
+// or a shaped obstacle.
+bool loadsAtWalls(const SceneDesc& scene);
+
+// The model line of the plan (ScenePlan::model).
+std::string describeModel(const SceneDesc& scene);
 
 // seconds: how far ahead to sample the obstacles' motions (the run's length); a motion that
 // throws is skipped (the run reports it). Does not throw.

@@ -34,15 +34,13 @@ TEST_CASE("the Martin & Moyce surge at water's viscosity stays coherent with the
     // Res 24: at 16 the front error of this solver sits at the limit (0.048-0.059 a, depending on
     // the Courant factor); at 24 it is 0.045 a, and the run goes to the end (no divergence).
     const DamBreakResult r = runDamBreak(validationScene("dam_break_martin_moyce.lua"),
-                                         {{"resolution", "24"}, {"kinematic_viscosity", "1e-6"}, {"viscosity_alpha", "0"},
-                                          {"summation_density", "0"}, {"monaghan_alpha", "0.1"}});
+                                         {{"resolution", "24"}, {"solver", "wcsph"}});
     checkCoherentSurge(r, "wcsph", 0.01);
 }
 
 TEST_CASE("the Martin & Moyce surge at water's viscosity stays coherent with DFSPH") {
     const DamBreakResult r = runDamBreak(validationScene("dam_break_martin_moyce.lua"),
-                                         {{"resolution", "16"}, {"kinematic_viscosity", "1e-6"}, {"viscosity_alpha", "0"},
-                                          {"pressure_solver", "1"}});
+                                         {{"resolution", "16"}, {"dfsph_walls", "continuum"}, {"dfsph_renormalise", "false"}});
     checkCoherentSurge(r, "dfsph", 0.01);
     CHECK(r.cost.iterationsPerStep() >= 2.0);  // the solves ran
     CHECK(r.densityErrorMean < 0.002);
@@ -87,8 +85,7 @@ TEST_CASE("DFSPH holds a hydrostatic column at its density tolerance, with its w
     // linear field's), +0.3-0.7 % renormalised. Without the ghosts' hydrostatic gradient
     // (wall_hydrostatic off) it reads +4 to +6 % at res 12.
     auto run = [](const sph::script::Overrides& sets) {
-        sph::script::Overrides all{{"pressure_solver", "1"}, {"duration", "3.0"}, {"viscosity_alpha", "0"},
-                                   {"kinematic_viscosity", "0.01"}};
+        sph::script::Overrides all{{"duration", "3.0"}, {"viscosity", "0.01"}};
         all.insert(all.end(), sets.begin(), sets.end());
         const TankResult r = runTank(validationScene("hydrostatic_tank.lua"), all);
         INFO("floor pressure error ", 100.0 * r.pressureError(), " %, mean density error ", 100.0 * r.densityErrorMean,
@@ -112,7 +109,7 @@ TEST_CASE("the stabilised WCSPH rests on the floor with its hydrostatic pressure
     // floor for the column to rest (+8.7 % of the weight there at res 20). With wall_hydrostatic
     // the mirrored fluid carries the rest: +1.7 % (+0.7 % of rho0 g H0: the lattice's masses make
     // the fluid 1 % lighter than rho0 H0 per floor area).
-    const sph::script::Overrides common{{"threads", "1"}, {"summation_density", "0"}, {"monaghan_alpha", "0.1"}};
+    const sph::script::Overrides common{{"threads", "1"}, {"solver", "wcsph"}};
     auto floorError = [&](const char* wallHydrostatic) {
         sph::script::Overrides sets = common;
         sets.push_back({"wall_hydrostatic", wallHydrostatic});

@@ -93,9 +93,9 @@ TEST_CASE("a tiny report run writes the table and the plots") {
     cfg.scriptsDir = (apptest::sourceDir() / "scripts/validation").string();
     // Coarse and short: seconds, not minutes; the numbers are not judged here.
     const sph::script::Overrides small{{"threads", "1"}, {"resolution", "6"}, {"duration", "1.5"}};
-    cfg.sweep = {{"coarse", small}, {"coarse courant 0.8", small}, {"coarse dfsph", small}};
+    cfg.sweep = {{"coarse", small}, {"coarse courant 0.8", small}, {"coarse wcsph", small}};
     cfg.sweep[1].sets.emplace_back("courant_factor", "0.8");
-    cfg.sweep[2].sets.emplace_back("pressure_solver", "1");
+    cfg.sweep[2].sets.emplace_back("solver", "wcsph");
     cfg.checks = false;
     std::FILE* devnull = std::fopen("/dev/null", "w");
     cfg.log = devnull;
@@ -108,7 +108,7 @@ TEST_CASE("a tiny report run writes the table and the plots") {
     const std::string pareto = apptest::readFile(dir / "speed_vs_error.svg");
     CHECK(pareto.find("Pareto front") != std::string::npos);
     // Each pressure solver has its own marker colour and legend entry.
-    CHECK(pareto.find(">WCSPH, water preset<") != std::string::npos);
+    CHECK(pareto.find(">WCSPH, stabilised (continuity, delta-SPH)<") != std::string::npos);
     CHECK(pareto.find(">DFSPH<") != std::string::npos);  // (its point: NaN error here, not drawn)
     // The short run does not cover the measured range: the front error is NaN, and the
     // summary says the target was not measured rather than met.
