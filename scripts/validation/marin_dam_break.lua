@@ -46,15 +46,20 @@ local pressure = {
 }
 local heights = { H1 = 0.496, H2 = 0.992, H3 = 1.488, H4 = 2.638 }  -- x, on the centre line y = 0.5
 
--- The gauges are resistance wave probes: they read the wet length of their wire, so the jet
--- thrown over the box, which crosses H1 and H2 high up in the first two seconds, adds only its
--- thickness (reads = "wetted"; the highest wet point read up to 0.5 m too high there).
--- The wire counts as wet where the fluid fraction reaches gauge_wet_fraction (0.5, the free
--- surface's usual level). The water falling back from the far wall is aerated; in the
--- simulation its particles are scattered, at fractions of 0.2-0.5 (README, MARIN).
+-- The gauges are resistance wave probes: the conductance between their wires grows with the
+-- water between them, so in aerated water (the water falling back from the far wall, scattered
+-- in the simulation at fractions of 0.2-0.5) they read the integral of the water fraction along
+-- the wire, which reads = "volume" models without a threshold. The same gauges' wetted length
+-- (the line where the fraction reaches gauge_wet_fraction) and highest wet point are recorded
+-- beside them (H1_wetted, H1_surface, ...).
 local probes = {}
 for _, name in ipairs({ "H1", "H2", "H3", "H4" }) do
-  probes[#probes + 1] = probe { name = name, kind = "height", at = { heights[name], 0.5 }, reads = "wetted",
+  probes[#probes + 1] = probe { name = name, kind = "height", at = { heights[name], 0.5 }, reads = "volume" }
+end
+for _, name in ipairs({ "H1", "H2", "H3", "H4" }) do
+  probes[#probes + 1] = probe { name = name .. "_wetted", kind = "height", at = { heights[name], 0.5 }, reads = "wetted",
+                                wet_fraction = wet_fraction }
+  probes[#probes + 1] = probe { name = name .. "_surface", kind = "height", at = { heights[name], 0.5 },
                                 wet_fraction = wet_fraction }
 end
 for k = 1, 8 do

@@ -149,14 +149,18 @@ MarinResult runMarin(const std::string& scene, const script::Overrides& sets, co
     std::vector<double> at;
     for (double t : ref.time)
         if (t <= tEnd) at.push_back(t);
-    for (const char* h : kHeights) {
-        if (!r.sim.values.count(h)) { r.heightRms[h] = kNaN; continue; }
-        const auto sim = resampled(r.sim.time, r.sim.values[h], at);
+    for (const char* h : kHeights) r.heightRms[h] = kNaN;
+    // H1-H4, and the same gauges' other readings (H1_wetted, H1_surface, ...) against the same
+    // measurement.
+    for (const auto& [column, values] : r.sim.values) {
+        const std::string h = column.substr(0, column.find('_'));
+        if (std::find(std::begin(kHeights), std::end(kHeights), h) == std::end(kHeights)) continue;
+        const auto sim = resampled(r.sim.time, values, at);
         double sum = 0.0;
         std::size_t n = 0;
         for (std::size_t i = 0; i < at.size(); ++i)
             if (std::isfinite(sim[i])) { sum += std::pow(sim[i] - ref.values.at(h)[i], 2); ++n; }
-        r.heightRms[h] = n ? std::sqrt(sum / n) : kNaN;
+        r.heightRms[column] = n ? std::sqrt(sum / n) : kNaN;
     }
 
     // P1's first impact, both signals on the experiment's time points and filtered alike.
@@ -266,6 +270,12 @@ std::string writeMarinReport(const std::string& scene, const script::Overrides& 
         md += fmt::format("| {} height RMS (m) | | | {} | <= {:g} m: {} |\n", h, f3(e), kMarinHeightTarget,
                           verdict(e, kMarinHeightTarget));
         csv += fmt::format("{}_height_rms_m,,,{},{}\n", h, f3(e), kMarinHeightTarget);
+    }
+    for (const auto& [column, e] : r.heightRms) {
+        if (column.find('_') == std::string::npos) continue;
+        md += fmt::format("| {} height RMS (m), {} reading | | | {} | (beside) |\n", column.substr(0, column.find('_')),
+                          column.substr(column.find('_') + 1), f3(e));
+        csv += fmt::format("{}_height_rms_m,,,{},\n", column, f3(e));
     }
     md += fmt::format("| P1 arrival (s) | {} | {} | {} | +-{:g} s: {} |\n", f3(r.p1Sim.arrival), f3(r.p1Exp.arrival),
                       f3(r.arrivalError()), kMarinArrivalTarget, verdict(r.arrivalError(), kMarinArrivalTarget));

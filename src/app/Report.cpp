@@ -268,6 +268,18 @@ int writeReport(const ReportConfig& cfg) {
                                              "rho0 g V = {:.3f} N, {:.3f} x (target within 2 %){}",
                                              by.cost.particles, by.cost.simulatedSeconds, by.force, by.expected, by.ratio(),
                                              by.cost.failure.empty() ? "" : "; FAILED " + by.cost.failure));
+                const auto rt = runRestingTank((scripts / "resting_tank.lua").string(), {});
+                std::string probes;
+                for (const auto& [name, e] : rt.pressureErrors) probes += fmt::format("{}{} {:+.2f} %", probes.empty() ? "" : ", ", name, 100.0 * e);
+                const double worst = rt.worstPressureError();
+                const bool depthMet = std::abs(rt.depth - rt.expectedDepth) <= 0.5 * rt.spacing;
+                checks.push_back(fmt::format("resting tank ({} particles, {:.2f} s, the last third averaged): {} against rho0 g (d - y) "
+                                             "(target every probe within 2 %: {}); depth {:.4f} m against {:.4f} m (target within "
+                                             "half a spacing, {:.4f} m: {}){}",
+                                             rt.cost.particles, rt.cost.simulatedSeconds, probes,
+                                             std::isfinite(worst) && worst <= kPressureTarget ? "met" : "MISSED", rt.depth,
+                                             rt.expectedDepth, 0.5 * rt.spacing, depthMet ? "met" : "MISSED",
+                                             rt.cost.failure.empty() ? "" : "; FAILED " + rt.cost.failure));
             } catch (const std::exception& e) {
                 checks.push_back(std::string("checks failed: ") + e.what());
             }

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "FrameLoop.h"
+#include "Probes.h"
 #include "Solver.h"
 #include "shapes/Shape.h"
 
@@ -216,6 +217,44 @@ FreeFallResult runFreeFall(const std::string& scene, const script::Overrides& se
     const double t = d.solver->time();
     r.drop = y0 - centreY(*d.solver);
     r.expectedDrop = 0.5 * g * t * t;
+    return r;
+}
+
+double RestingTankResult::worstPressureError() const {
+    double worst = pressureErrors.empty() ? kNaN : 0.0;
+    for (const auto& [name, e] : pressureErrors) worst = std::isfinite(e) && std::isfinite(worst) ? std::max(worst, std::abs(e)) : kNaN;
+    return worst;
+}
+
+RestingTankResult runRestingTank(const std::string& scene, const script::Overrides& sets) {
+    Driver d(scene, sets);
+    RestingTankResult r;
+    const SceneDesc& desc = d.loaded.desc;
+    r.expectedDepth = sceneParam(desc, "water_depth");
+    r.spacing = d.solver->particleSpacing();
+    ProbeSampler sampler(desc.probes);
+    const auto& columns = sampler.columns();
+    std::vector<double> sums(columns.size(), 0.0), values;
+    const int frames = desc.output.frames;
+    int frame = 0, averaged = 0;
+    r.cost = d.run([&](const Solver& solver, const FrameStats&) {
+        if (++frame <= frames - frames / 3) return;
+        values.clear();
+        sampler.sample(solver, values);
+        for (std::size_t c = 0; c < sums.size() && c < values.size(); ++c) sums[c] += values[c];
+        ++averaged;
+    });
+    const SolverParams& p = d.solver->params();
+    const double rhoG = p.restDensity * gravityMagnitude(p);
+    for (std::size_t k = 0, c = 0; k < desc.probes.size(); ++k) {
+        const ProbeDesc& probe = desc.probes[k];
+        const double mean = averaged ? sums[c] / averaged : kNaN;
+        if (probe.kind == ProbeKind::Pressure)
+            r.pressureErrors.emplace_back(probe.name, mean / (rhoG * (r.expectedDepth - probe.point.y)) - 1.0);
+        else if (probe.kind == ProbeKind::Height)
+            r.depth = mean;
+        c += static_cast<std::size_t>(probeColumnCount(probe.kind));
+    }
     return r;
 }
 

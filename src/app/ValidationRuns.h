@@ -86,4 +86,15 @@ struct BuoyancyResult {
 };
 BuoyancyResult runBuoyancy(const std::string& scene, const script::Overrides& sets);
 
+// A resting tank (scripts/validation/resting_tank.lua): each pressure probe averaged over the
+// last third of the output frames against rho0 g (d - y), d the scene's water_depth and y the
+// probe's height, and the height probe's mean against d.
+struct RestingTankResult {
+    RunCost cost;
+    std::vector<std::pair<std::string, double>> pressureErrors;  // probe, relative error
+    double depth = 0.0, expectedDepth = 0.0, spacing = 0.0;      // m
+    double worstPressureError() const;                           // the largest |error| (NaN if none)
+};
+RestingTankResult runRestingTank(const std::string& scene, const script::Overrides& sets);
+
 }  // namespace sph::app

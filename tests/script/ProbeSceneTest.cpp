@@ -68,7 +68,8 @@ TEST_CASE("probe mistakes name the line and the key") {
           "test.lua:7: unknown probe kind 'presure' (kinds: pressure, height, force) (did you mean 'pressure'?)");
     CHECK(message("    probe { kind = 'height', at = {0.1, 0.1}, reads = 'wet' },\n") ==
           "test.lua:7: unknown height reading 'wet' (\"surface\": the highest wet point of the line; \"wetted\": its wet "
-          "length, as a wave gauge reads) (did you mean 'wetted'?)");
+          "length; \"volume\": the integral of the fluid fraction along it, as a resistance gauge reads aerated water) "
+          "(did you mean 'wetted'?)");
     CHECK(message("    probe { kind = 'pressure', point = {0.2, 0.1, 0.2}, reads = 'wetted' },\n") ==
           "test.lua:7: 'reads' is not used by a pressure probe");
     const std::string fraction = "the height probe's 'wet_fraction' must be a number between 0 and 1 (the fluid "

@@ -63,21 +63,28 @@ TEST_CASE("still_water.lua loads") {
     CHECK(s.desc.planes.size() == 6);
 }
 
-TEST_CASE("marin_dam_break.lua: the wave gauges read wetted lengths at the scene's wet fraction") {
-    auto gauges = [](const LoadedScene& s) {
+TEST_CASE("marin_dam_break.lua: the wave gauges read the water on their line, their wetted lengths beside") {
+    auto gauges = [](const LoadedScene& s, const std::string& suffix) {
         std::vector<const sph::ProbeDesc*> out;
         for (const sph::ProbeDesc& p : s.desc.probes)
-            if (p.kind == sph::ProbeKind::Height) out.push_back(&p);
+            if (p.kind == sph::ProbeKind::Height && p.name.size() == 2 + suffix.size() &&
+                p.name.compare(2, std::string::npos, suffix) == 0)
+                out.push_back(&p);
         return out;
     };
     const LoadedScene plain = loadScene(kScripts + "validation/marin_dam_break.lua");
     const LoadedScene set = loadScene(kScripts + "validation/marin_dam_break.lua", {{"gauge_wet_fraction", "0.3"}});
-    REQUIRE(gauges(plain).size() == 4);
-    REQUIRE(gauges(set).size() == 4);
-    for (const sph::ProbeDesc* p : gauges(plain)) {
+    REQUIRE(gauges(plain, "").size() == 4);
+    REQUIRE(gauges(plain, "_wetted").size() == 4);
+    REQUIRE(gauges(plain, "_surface").size() == 4);
+    for (const sph::ProbeDesc* p : gauges(plain, "")) {
+        CHECK(p->volume);
+        CHECK_FALSE(p->wetted);
+    }
+    for (const sph::ProbeDesc* p : gauges(plain, "_wetted")) {
         CHECK(p->wetted);
         CHECK(p->wetFraction == 0.5);
     }
-    for (const sph::ProbeDesc* p : gauges(set)) CHECK(p->wetFraction == doctest::Approx(0.3));
+    for (const sph::ProbeDesc* p : gauges(set, "_wetted")) CHECK(p->wetFraction == doctest::Approx(0.3));
     CHECK_THROWS(loadScene(kScripts + "validation/marin_dam_break.lua", {{"gauge_wet_fraction", "0.99"}}));
 }

@@ -286,3 +286,34 @@ TEST_CASE("a force probe reads the solver's force of the fluid on its obstacle")
     CHECK(v[4] == torque.y);
     CHECK(v[5] == torque.z);
 }
+
+TEST_CASE("a volume height probe reads the water on its line: standing water's depth, and aerated water's content") {
+    // Water 0.1 m deep and, above it from 0.3 m, the same amount of water aerated: spread out to
+    // 1.3 spacings (a fraction of 0.46, below the usual 0.5 threshold). The volume reading
+    // needs no threshold: the depth plus the aerated layer's water, 0.1 m, where the wetted
+    // reading at 0.5 misses it and at 0.3 reads its whole 0.13 m thickness.
+    const double s = 0.02;
+    ProbeDesc volume = heightProbe("volume", 0.2f, 0.1f);
+    volume.volume = true;
+    auto read = [&](const Solver& solver) {
+        ProbeSampler probes({volume});
+        std::vector<double> v;
+        probes.sample(solver, v);
+        REQUIRE(v.size() == 1);
+        return v[0];
+    };
+    Solver still(tank(s, {0.4f, 0.6f, 0.2f}, 0.1f));
+    hydrostatic(still, 0.1);
+    CHECK(std::abs(read(still) - 0.1) <= 0.1 * s);
+
+    Solver solver(tankWithBlock(s, {0.4f, 0.8f, 0.2f}, 0.1f, {0.0f, 0.0f, 0.0f}, {0.4f, 0.1f + 1e-4f, 0.2f}));
+    ParticleSet& p = solver.mutableParticles();
+    const std::size_t water = p.size() / 2;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.id[i] >= water)
+            p.position[i] = glm::vec3(0.2f, 0.3f, 0.1f) + 1.3f * (p.position[i] - glm::vec3(0.2f, 0.0f, 0.1f));
+    hydrostatic(solver, 0.1);
+    // The aerated layer is 1.3 x wider too, so a line through it holds 1 / 1.3^2 of its water
+    // per unit area: 0.1 m / 1.69.
+    CHECK(std::abs(read(solver) - (0.1 + 0.1 / 1.69)) <= 0.25 * s);
+}
