@@ -178,6 +178,33 @@ MarinResult runMarin(const std::string& scene, const script::Overrides& sets, co
     } else {
         r.p1Sim = {kNaN, kNaN};
     }
+
+    struct Window { const char* name; const char* gauge; double from, to; bool peak; };
+    const Window windows[] = {{"H4 returning peak", "H4", 3.3, 4.5, true},
+                              {"H2 second bore", "H2", 4.3, 5.5, false},
+                              {"H1 late rise", "H1", 5.3, 6.0, false}};
+    auto waveTime = [](const std::vector<double>& t, const std::vector<double>& v, const Window& w, double tEndRun) {
+        if (tEndRun < w.to) return kNaN;
+        const std::vector<double> m = runningMean(t, v, 0.05);
+        double best = -std::numeric_limits<double>::infinity(), at = kNaN, low = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < t.size(); ++i) {
+            if (t[i] < w.from || t[i] > w.to) continue;
+            if (w.peak) {
+                if (m[i] > best) { best = m[i]; at = t[i]; }
+            } else {
+                low = std::min(low, m[i]);
+                if (m[i] > low + 0.04) return t[i];
+            }
+        }
+        return at;
+    };
+    for (const Window& w : windows) {
+        MarinResult::WaveTime wt{w.name, kNaN, kNaN};
+        wt.exp = waveTime(ref.time, ref.values.at(w.gauge), w, ref.time.back());
+        if (r.sim.values.count(w.gauge))
+            wt.sim = waveTime(r.sim.time, r.sim.values[w.gauge], w, r.cost.simulatedSeconds);
+        r.waves.push_back(wt);
+    }
     return r;
 }
 
@@ -276,6 +303,11 @@ std::string writeMarinReport(const std::string& scene, const script::Overrides& 
         md += fmt::format("| {} height RMS (m), {} reading | | | {} | (beside) |\n", column.substr(0, column.find('_')),
                           column.substr(column.find('_') + 1), f3(e));
         csv += fmt::format("{}_height_rms_m,,,{},\n", column, f3(e));
+    }
+    for (const auto& w : r.waves) {
+        md += fmt::format("| {} (s) | {} | {} | {} | +-{:g} s: {} |\n", w.name, f3(w.sim), f3(w.exp), f3(w.sim - w.exp),
+                          kMarinWaveTimeTarget, verdict(w.sim - w.exp, kMarinWaveTimeTarget));
+        csv += fmt::format("{}_s,{},{},{},{}\n", w.name, f3(w.sim), f3(w.exp), f3(w.sim - w.exp), kMarinWaveTimeTarget);
     }
     md += fmt::format("| P1 arrival (s) | {} | {} | {} | +-{:g} s: {} |\n", f3(r.p1Sim.arrival), f3(r.p1Exp.arrival),
                       f3(r.arrivalError()), kMarinArrivalTarget, verdict(r.arrivalError(), kMarinArrivalTarget));

@@ -47,6 +47,12 @@ struct MarinResult {
     MarinSeries sim;                       // the probes, at their sampling times
     std::map<std::string, double> heightRms;  // H1-H4, m
     MarinImpact p1Sim, p1Exp;
+    // The returning waves' times, simulation and experiment, both on 50 ms running means:
+    // H4's returning peak (its largest value in 3.3-4.5 s), H2's second bore and H1's late
+    // rise (the first time in 4.3-5.5 s and 5.3-6 s that the signal stands 0.04 m above its
+    // lowest value since the window's start). NaN where the run does not reach the window.
+    struct WaveTime { std::string name; double sim = 0.0, exp = 0.0; };
+    std::vector<WaveTime> waves;
     double arrivalError() const { return p1Sim.arrival - p1Exp.arrival; }
     double peakError() const { return p1Sim.peak / p1Exp.peak - 1.0; }
 };
@@ -69,7 +75,8 @@ void writeMarinPlots(const std::string& dir, const MarinResult& r, const MarinSe
 inline constexpr double kMarinHeightTarget = 0.03;   // m
 inline constexpr double kMarinArrivalTarget = 0.02;  // s
 inline constexpr double kMarinPeakTarget = 0.25;     // relative
-inline constexpr double kMarinWallTarget = 300.0;    // s for 6 simulated s
+inline constexpr double kMarinWallTarget = 150.0;    // s for 6 simulated s
+inline constexpr double kMarinWaveTimeTarget = 0.05;  // s, each returning wave's time
 
 // Runs the case, writes marin.md, marin.csv (the metrics), marin_probes.csv (every sample) and
 // the two plots into outDir, prints the lines to log and returns the report's Markdown section.
