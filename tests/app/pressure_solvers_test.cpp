@@ -124,10 +124,9 @@ TEST_CASE("the stabilised WCSPH rests on the floor with its hydrostatic pressure
 
 TEST_CASE("a resting tank with the water preset's defaults: every wall, floor and corner probe within 2 %, the depth within half a spacing") {
     // The water preset's DFSPH with nothing set: the scene's pressure probes make the program
-    // choose the mirror images and the renormalised gradient. 0.3 m deep at 0.015 m (20
-    // layers), 2 s, the last third averaged.
-    const RestingTankResult r = runRestingTank(validationScene("resting_tank.lua"),
-                                               {{"particle_spacing", "0.015"}, {"threads", "2"}});
+    // choose the mirror images and the renormalised gradient. The scene as shipped: 0.3 m deep
+    // at 0.01 m (30 layers), 2 s, the last third averaged. At 0.015 m the corner reads -3.3 %.
+    const RestingTankResult r = runRestingTank(validationScene("resting_tank.lua"), {{"threads", "2"}});
     REQUIRE(r.cost.failure.empty());
     REQUIRE(r.pressureErrors.size() == 7);
     for (const auto& [name, e] : r.pressureErrors) {
