@@ -34,31 +34,17 @@ std::vector<SweepSetting> around(const std::string& res, const std::vector<std::
         for (const auto& m : more) o.emplace_back(m.first, m.second);
         return o;
     };
-    // The water preset's WCSPH (summation density, laminar artificial viscosity), and its knobs.
+    // The water preset's defaults, then one solver setting a row.
     s.push_back(setting("water res " + res, base));
     for (const auto& r : resolutions) s.push_back(setting("water res " + r, {{"resolution", r}}));
     s.push_back(setting("res " + res + " courant 0.2", with({{"courant_factor", "0.2"}})));
     s.push_back(setting("res " + res + " courant 0.8", with({{"courant_factor", "0.8"}})));
-    s.push_back(setting("res " + res + " c0 x5", with({{"sound_speed_factor", "5"}})));
-    s.push_back(setting("res " + res + " c0 x20", with({{"sound_speed_factor", "20"}})));
-    s.push_back(setting("res " + res + " ideal gas", with({{"eos", "ideal_gas"}})));
+    s.push_back(setting("res " + res + " dfsph tol 0.01 %", with({{"dfsph_density_tolerance", "0.01"}})));
+    s.push_back(setting("res " + res + " dfsph tol 0.5 %", with({{"dfsph_density_tolerance", "0.5"}})));
+    s.push_back(setting("res " + res + " continuum walls", with({{"dfsph_walls", "continuum"}})));
+    s.push_back(setting("res " + res + " no renormalisation", with({{"dfsph_renormalise", "false"}})));
     s.push_back(setting("res " + res + " hash grid", with({{"grid", "hash"}})));
-    s.push_back(setting("res " + res + " visc alpha 0.02", with({{"viscosity_alpha", "0.02"}})));
-    // At water's viscosity: the stabilised WCSPH and DFSPH, with DFSPH's tolerances.
-    const std::initializer_list<std::pair<std::string, std::string>> water{
-        {"viscosity_alpha", "0"}, {"kinematic_viscosity", "1e-6"}};
-    auto waterWith = [&](std::initializer_list<std::pair<std::string, std::string>> more) {
-        script::Overrides o = base;
-        for (const auto& m : water) o.emplace_back(m.first, m.second);
-        for (const auto& m : more) o.emplace_back(m.first, m.second);
-        return o;
-    };
-    s.push_back(setting("res " + res + " stabilised wcsph, water nu",
-                        waterWith({{"summation_density", "0"}, {"monaghan_alpha", "0.1"}})));
-    s.push_back(setting("res " + res + " dfsph, water nu", waterWith({{"pressure_solver", "1"}})));
-    s.push_back(setting("res " + res + " dfsph tol 0.01 %", waterWith({{"pressure_solver", "1"}, {"dfsph_density_tolerance", "0.01"}})));
-    s.push_back(setting("res " + res + " dfsph tol 0.5 %", waterWith({{"pressure_solver", "1"}, {"dfsph_density_tolerance", "0.5"}})));
-    s.push_back(setting("res " + res + " dfsph courant 0.8", waterWith({{"pressure_solver", "1"}, {"courant_factor", "0.8"}})));
+    s.push_back(setting("res " + res + " solver wcsph (stabilised)", with({{"solver", "wcsph"}})));
     return s;
 }
 
@@ -74,15 +60,15 @@ std::string targetLine(const char* what, double value, double target, const char
                            100.0 * (std::abs(value) / target - 1.0));
 }
 
-// The pressure solver of a sweep setting, from its scene parameters: 0 the water preset's
-// WCSPH, 1 the stabilised WCSPH, 2 DFSPH.
+// The pressure solver of a sweep setting, from its solver parameters: 0 WCSPH with the
+// summation density, 1 the stabilised WCSPH, 2 DFSPH (the water preset's).
 int solverKindOf(const SweepSetting& st) {
-    std::string solver, summation;
+    std::string solver, density;
     for (const auto& [k, v] : st.sets) {
-        if (k == "pressure_solver") solver = v;
-        if (k == "summation_density") summation = v;
+        if (k == "solver") solver = v;
+        if (k == "density") density = v;
     }
-    return solver == "1" ? 2 : summation == "0" ? 1 : 0;
+    return solver != "wcsph" ? 2 : density == "summation" ? 0 : 1;
 }
 
 }  // namespace
@@ -101,7 +87,7 @@ void writeSpeedPlot(const std::string& path, const std::vector<SweepSetting>& se
     // One marker colour per pressure solver, so the solvers can be told apart along the front;
     // each point carries its row's number, and the key says which setting that is. Settings
     // at the same point share one label.
-    PlotSeries kinds[] = {{"WCSPH, water preset", {}, {}, "#1f77b4"},
+    PlotSeries kinds[] = {{"WCSPH, summation density", {}, {}, "#1f77b4"},
                           {"WCSPH, stabilised (continuity, delta-SPH)", {}, {}, "#ff7f0e"},
                           {"DFSPH", {}, {}, "#9467bd"}};
     std::vector<bool> labelled(settings.size(), false);
@@ -136,12 +122,11 @@ void writeSpeedPlot(const std::string& path, const std::vector<SweepSetting>& se
     writeSvg(path, p);
 }
 
-// The MARIN case at the resolution its targets are stated for, on 2 threads: 1/60 m, so that
-// 33 layers make the column's 0.55 m and 60 the tank's width (146,520 particles); --quick:
+// The MARIN case at the resolution its targets are stated for, on 2 threads: 0.02 m; --quick:
 // coarse, and only the first impact.
 script::Overrides marinSettings(bool quick) {
     if (quick) return {{"threads", "2"}, {"particle_spacing", "0.05"}, {"duration", "1"}};
-    return {{"threads", "2"}, {"particle_spacing", "0.0166666666667"}, {"duration", "6"}};
+    return {{"threads", "2"}, {"particle_spacing", "0.02"}, {"duration", "6"}};
 }
 
 // Only the MARIN case (report --marin-only).
@@ -308,6 +293,18 @@ int writeReport(const ReportConfig& cfg) {
                                              "rho0 g V = {:.3f} N, {:.3f} x (target within 2 %){}",
                                              by.cost.particles, by.cost.simulatedSeconds, by.force, by.expected, by.ratio(),
                                              by.cost.failure.empty() ? "" : "; FAILED " + by.cost.failure));
+                const auto rt = runRestingTank((scripts / "resting_tank.lua").string(), {});
+                std::string probes;
+                for (const auto& [name, e] : rt.pressureErrors) probes += fmt::format("{}{} {:+.2f} %", probes.empty() ? "" : ", ", name, 100.0 * e);
+                const double worst = rt.worstPressureError();
+                const bool depthMet = std::abs(rt.depth - rt.expectedDepth) <= 0.5 * rt.spacing;
+                checks.push_back(fmt::format("resting tank ({} particles, {:.2f} s, the last third averaged): {} against rho0 g (d - y) "
+                                             "(target every probe within 2 %: {}); depth {:.4f} m against {:.4f} m (target within "
+                                             "half a spacing, {:.4f} m: {}){}",
+                                             rt.cost.particles, rt.cost.simulatedSeconds, probes,
+                                             std::isfinite(worst) && worst <= kPressureTarget ? "met" : "MISSED", rt.depth,
+                                             rt.expectedDepth, 0.5 * rt.spacing, depthMet ? "met" : "MISSED",
+                                             rt.cost.failure.empty() ? "" : "; FAILED " + rt.cost.failure));
             } catch (const std::exception& e) {
                 checks.push_back(std::string("checks failed: ") + e.what());
             }
