@@ -13,34 +13,14 @@
 namespace sph::app {
 
 StatsCsv::StatsCsv(const std::string& path, std::vector<std::string> obstacles)
-    : path_(path), obstacles_(std::move(obstacles)) {
-    file_ = std::fopen(path.c_str(), "w");
-    if (!file_) throw std::runtime_error("cannot write the stats file " + path + ": " + std::strerror(errno));
-    // Unbuffered: each row goes out in one write, and nothing of a failed row stays behind.
-    std::setvbuf(file_, nullptr, _IONBF, 0);
+    : file_(path), obstacles_(std::move(obstacles)) {
     std::string head = header();
     for (const std::string& name : obstacles_)
         for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) head += fmt::format(",obstacle_{}_{}", name, c);
-    append(head + "\n");
+    file_.append(head + "\n");
 }
 
-void StatsCsv::append(const std::string& text) {
-    errno = 0;
-    const bool ok = std::fwrite(text.data(), 1, text.size(), file_) == text.size() && std::fflush(file_) == 0;
-    if (ok) {
-        good_ += static_cast<long long>(text.size());
-        return;
-    }
-    const std::string why = errno ? std::strerror(errno) : "write failed";
-    // Cut off what part of the row got out, so the file ends with the last whole row.
-    std::clearerr(file_);
-    if (::ftruncate(::fileno(file_), good_) == 0) std::fseek(file_, good_, SEEK_SET);
-    throw WriteError("cannot write the stats file " + path_ + ": " + why);
-}
-
-StatsCsv::~StatsCsv() {
-    if (file_) std::fclose(file_);
-}
+StatsCsv::~StatsCsv() = default;
 
 const char* StatsCsv::header() {
     return "frame,time,steps,dt_min,dt_max,fluid_particles,obstacle_particles,total_ms,neighbor_ms,simulate_ms,"
@@ -66,7 +46,7 @@ void StatsCsv::write(const FrameRecord& r) {
         for (double v : load->force) row += fmt::format(",{:.6g}", v);
         for (double v : load->torque) row += fmt::format(",{:.6g}", v);
     }
-    append(row + "\n");
+    file_.append(row + "\n");
 }
 
 void RunTotals::add(const FrameRecord& r, double frameSeconds) {

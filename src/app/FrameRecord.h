@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "OutputFile.h"
 #include "Stats.h"
 #include "SurfaceRenderer.h"
 
@@ -31,11 +32,6 @@ struct FrameRecord {
     int reloads = 0;
 };
 
-// A write to an output file failed (a full disk, an I/O error); the message names the file.
-struct WriteError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
-
 // The stats CSV: one row per frame, flushed after every row so a crashed or killed run keeps
 // what it had. A row that cannot be written whole is cut off again, so the file never ends in
 // a partial row.
@@ -43,8 +39,8 @@ class StatsCsv {
 public:
     // obstacles: the names of the obstacles whose force and torque get columns of their own,
     // obstacle_<name>_fx, _fy, _fz, _tx, _ty, _tz (a row fills them by name; an obstacle a
-    // reload removed leaves them empty). Throws std::runtime_error naming the path if it cannot
-    // be opened, WriteError if the header cannot be written; write() throws WriteError.
+    // reload removed leaves them empty). Opened under the output policy (OutputFile.h); throws
+    // WriteError naming the path if it cannot be opened or written; write() throws WriteError.
     explicit StatsCsv(const std::string& path, std::vector<std::string> obstacles = {});
     ~StatsCsv();
     StatsCsv(const StatsCsv&) = delete;
@@ -53,11 +49,8 @@ public:
     static const char* header();
 
 private:
-    void append(const std::string& text);
-    std::FILE* file_ = nullptr;
-    std::string path_;
+    RowFile file_;
     std::vector<std::string> obstacles_;
-    long long good_ = 0;  // bytes of whole rows written
 };
 
 // Totals over a run, for the paper's Table 1 (minutes per simulated second) and Table 2

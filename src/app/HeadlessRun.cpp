@@ -46,29 +46,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A PNG written whole or not at all: to a temporary name beside it, then renamed.
-void writePngAtomic(const fs::path& path, const render::Image& image) {
-    const fs::path tmp = partialFileFor(path);
-    try {
-        render::writePng(tmp, image.width, image.height, image.rgba);
-    } catch (const std::exception& e) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw WriteError("cannot write " + path.string() + " (" + e.what() + ")");
-    }
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) {
-        fs::remove(tmp, ec);
-        throw WriteError("cannot write " + path.string() + ": " + ec.message());
-    }
-}
-
-int badOutput(const std::string& option, const std::string& value, const std::string& why) {
-    std::fprintf(stderr, "sphsim: %s %s: %s\n", option.c_str(), value.c_str(), why.c_str());
-    return kExitBadInput;
-}
-
 }  // namespace
 
 int runHeadless(const RunOptions& opt) {
@@ -77,32 +54,27 @@ int runHeadless(const RunOptions& opt) {
         std::fprintf(stderr, "sphsim: --screenshot is ignored with --no-render (nothing is drawn)\n");
     if (!render && opt.pngEvery > 0)
         std::fprintf(stderr, "sphsim: --png-every is ignored with --no-render (nothing is drawn)\n");
-    std::unique_ptr<Simulation> sim = Simulation::open(opt.scene, opt.sets, opt.watch, opt.probesFile);
+    // The probe file is opened once every output has been checked.
+    std::unique_ptr<Simulation> sim = Simulation::open(opt.scene, opt.sets, opt.watch);
     if (!sim) return kExitBadInput;
     const int frames = opt.frames >= 0 ? opt.frames : sim->scene().output.frames;
     const auto format = parseExportFormat(opt.exportFormat);
 
-    // Every output path is checked before the run: exit 2 naming it.
-    const std::vector<std::string>& sceneFiles = sim->sceneFiles();
-    const bool images = render && opt.pngEvery > 0, exports = opt.exportEvery > 0;
-    if (images || exports) {
-        if (auto why = writableFolder(opt.outDir)) return badOutput("--out", opt.outDir, *why);
-        static const std::regex ours(R"((frame_\d{6}\.png)|(particles_\d{6}\.(csv|vtk|ply)))");
-        for (const std::string& f : sceneFiles) {
-            std::error_code ec;
-            const fs::path p(f);
-            if (fs::equivalent(p.parent_path().empty() ? "." : p.parent_path(), opt.outDir, ec) &&
-                std::regex_match(p.filename().string(), ours))
-                return badOutput("--out", opt.outDir, "the run would overwrite the scene's file " + f);
+    // Every output path is checked before the run (the output policy, OutputFile.h): exit 2
+    // naming it.
+    sph::OutputSet outputs;
+    if (auto why = claimRunOutputs(opt, sim->sceneFiles(), render, outputs)) {
+        std::fprintf(stderr, "sphsim: %s\n", why->c_str());
+        return kExitBadInput;
+    }
+    if (!opt.probesFile.empty()) {
+        try {
+            sim->setProbeFile(opt.probesFile);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "sphsim: --probes %s\n", e.what());
+            return dynamic_cast<const WriteError*>(&e) ? kExitDiverged : kExitBadInput;
         }
     }
-    if (!opt.statsFile.empty())
-        if (auto why = outputFileProblem(opt.statsFile, sceneFiles)) return badOutput("--stats", opt.statsFile, *why);
-    if (render && !opt.screenshot.empty())
-        if (auto why = outputFileProblem(opt.screenshot, sceneFiles))
-            return badOutput("--screenshot", opt.screenshot, *why);
-    if (!opt.video.empty())
-        if (auto why = outputFileProblem(opt.video, sceneFiles)) return badOutput("--video", opt.video, *why);
 
     std::unique_ptr<StatsCsv> csv;
     std::unique_ptr<render::OffscreenContext> context;
@@ -148,6 +120,11 @@ int runHeadless(const RunOptions& opt) {
     // A write that fails during the run: exit 3 naming the file (what was written is whole).
     auto writeFailed = [&](int f, const std::exception& e) {
         progress.finish();
+        if (!opt.video.empty()) {  // a video cut off mid-run cannot be played
+            video.stop();
+            std::error_code ec;
+            fs::remove(opt.video, ec);
+        }
         std::fprintf(stderr, "sphsim: frame %d: %s\n", f, e.what());
         return kExitDiverged;
     };
@@ -164,6 +141,8 @@ int runHeadless(const RunOptions& opt) {
             progress.finish();
             std::fprintf(stderr, "sphsim: the simulation failed: %s\n", e.what());
             return kExitDiverged;
+        } catch (const WriteError& e) {  // a probe row that could not be written
+            return writeFailed(f, e);
         } catch (const std::exception& e) {  // a motion function failed at run time
             progress.finish();
             std::fprintf(stderr, "sphsim: frame %d: %s\n", f, e.what());
@@ -188,8 +167,8 @@ int runHeadless(const RunOptions& opt) {
         if (render && (png || screenshot || video.active())) {
             image = renderFrame(*sim, *renderer, snapshot, rec);
             try {
-                if (png) writePngAtomic(fs::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image);
-                if (screenshot) writePngAtomic(opt.screenshot, image);
+                if (png) render::writePng(fs::path(opt.outDir) / fmt::format("frame_{:06d}.png", f), image.width, image.height, image.rgba);
+                if (screenshot) render::writePng(opt.screenshot, image.width, image.height, image.rgba);
                 if (video.active()) {
                     if (image.width != video.width() || image.height != video.height())
                         image = render::crop(image, video.width(), video.height());
@@ -216,7 +195,11 @@ int runHeadless(const RunOptions& opt) {
     if (video.active()) {
         const int n = video.stop();
         if (video.failed()) {
-            std::fprintf(stderr, "sphsim: ffmpeg failed writing %s\n", opt.video.c_str());
+            // An unplayable video is not left behind.
+            std::error_code ec;
+            fs::remove(opt.video, ec);
+            std::fprintf(stderr, "sphsim: cannot write %s: the encoder (ffmpeg) failed%s%s\n", opt.video.c_str(),
+                         video.encoderMessage().empty() ? "" : ": ", video.encoderMessage().c_str());
             return kExitDiverged;
         }
         std::fprintf(stderr, "sphsim: wrote %s (%d frames)\n", opt.video.c_str(), n);

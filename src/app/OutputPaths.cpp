@@ -5,6 +5,9 @@
 
 #include <cerrno>
 #include <cstring>
+#include <regex>
+
+#include "Recorder.h"
 
 namespace sph::app {
 
@@ -39,6 +42,56 @@ std::optional<std::string> outputFileProblem(const fs::path& path, const std::ve
     if (fs::is_directory(path, ec)) return std::string("it is a folder");
     if (isSceneFile(path, sceneFiles)) return std::string("it is the scene file or a file the scene includes; refusing to overwrite it");
     if (auto why = writableFolder(path.parent_path())) return "its folder " + path.parent_path().string() + ": " + *why;
+    return std::nullopt;
+}
+
+namespace {
+
+std::string regexEscape(const std::string& s) {
+    static const std::regex special(R"([.^$|()\[\]{}*+?\\])");
+    return std::regex_replace(s, special, R"(\$&)");
+}
+
+}  // namespace
+
+std::optional<std::string> claimRunOutputs(const RunOptions& opt, const std::vector<std::string>& sceneFiles,
+                                           bool render, sph::OutputSet& outputs) {
+    outputs.protect(sceneFiles);
+    auto bad = [](const std::string& option, const std::string& value, const std::string& why) {
+        return std::optional<std::string>(option + " " + value + ": " + why);
+    };
+    const bool images = render && opt.pngEvery > 0, exports = opt.exportEvery > 0;
+    if (images || exports)
+        if (auto why = writableFolder(opt.outDir)) return bad("--out", opt.outDir, *why);
+    if (images)
+        if (auto why = outputs.claimSeries(opt.outDir, R"(frame_\d{6}\.png)", "--png-every"))
+            return bad("--out", opt.outDir, *why);
+    if (exports)
+        if (auto why = outputs.claimSeries(opt.outDir, R"(particles_\d{6}\.(csv|vtk|ply))", "--export-every"))
+            return bad("--out", opt.outDir, *why);
+    auto file = [&](const std::string& option, const std::string& path) -> std::optional<std::string> {
+        if (auto why = outputs.claim(path, option)) return bad(option, path, *why);
+        const fs::path parent = fs::path(path).parent_path();
+        if (auto why = writableFolder(parent)) return bad(option, path, "its folder " + parent.string() + ": " + *why);
+        return std::nullopt;
+    };
+    if (!opt.statsFile.empty())
+        if (auto why = file("--stats", opt.statsFile)) return why;
+    if (!opt.probesFile.empty()) {
+        if (auto why = file("--probes", opt.probesFile)) return why;
+        // A changed probe set continues in probes.1.csv, probes.2.csv, ... beside it.
+        const fs::path p(opt.probesFile);
+        if (auto why = outputs.claimSeries(p.parent_path(),
+                                           regexEscape(p.stem().string()) + R"(\.\d+)" + regexEscape(p.extension().string()),
+                                           "--probes, for a changed probe set"))
+            return bad("--probes", opt.probesFile, *why);
+    }
+    if (render && !opt.screenshot.empty())
+        if (auto why = file("--screenshot", opt.screenshot)) return why;
+    if (!opt.video.empty()) {
+        if (auto why = videoFormatProblem(opt.video)) return bad("--video", opt.video, *why);
+        if (auto why = file("--video", opt.video)) return why;
+    }
     return std::nullopt;
 }
 

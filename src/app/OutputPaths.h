@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "OutputFile.h"
+#include "Options.h"
+
 namespace sph::app {
 
 // Whether a file can be created in folder (made first if missing); why not.
@@ -18,5 +21,13 @@ bool isSceneFile(const std::filesystem::path& path, const std::vector<std::strin
 // An output file: not a folder, not one of sceneFiles, and its folder can take it; why not.
 std::optional<std::string> outputFileProblem(const std::filesystem::path& path,
                                              const std::vector<std::string>& sceneFiles);
+
+// Claims every output of a run in outputs (OutputFile.h), the scene's files protected: the
+// folder of --png-every and --export-every with their numbered files, --stats, --probes with
+// the suffix files a changed probe set continues in, --screenshot and --video (its format
+// too) where images are drawn (render). Returns "--option value: why" for the first output
+// that may not be written (exit 2 before the run), or nothing.
+std::optional<std::string> claimRunOutputs(const RunOptions& opt, const std::vector<std::string>& sceneFiles,
+                                           bool render, sph::OutputSet& outputs);
 
 }  // namespace sph::app

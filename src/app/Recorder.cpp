@@ -1,8 +1,11 @@
 #include "Recorder.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -12,10 +15,12 @@
 #include <fmt/core.h>
 
 #include "ImageWriter.h"
+#include "OutputFile.h"
 
 namespace sph::app {
 
 namespace {
+std::atomic<int> encoderLogCount{0};  // encoder logs made by this process, for unique names
 // A longer gap (a stall, a reset) is not worth repeating a frame for.
 constexpr int kMaxRepeat = 30;
 
@@ -31,6 +36,15 @@ std::filesystem::path nextFreePath(const std::filesystem::path& dir, const std::
         std::filesystem::path p = dir / fmt::format("{}_{:04d}{}{}", stem, i, ext.empty() ? "" : ".", ext);
         if (!std::filesystem::exists(p)) return p;
     }
+}
+
+std::optional<std::string> videoFormatProblem(const std::filesystem::path& file) {
+    std::string ext = file.extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    for (const char* known : {".mp4", ".m4v", ".mov", ".mkv", ".webm", ".avi"})
+        if (ext == known) return std::nullopt;
+    return (ext.empty() ? std::string("the file name has no extension") : "unknown video format '" + ext + "'") +
+           ": name a .mp4, .m4v, .mov, .mkv, .webm or .avi file";
 }
 
 bool ffmpegOnPath() {
@@ -62,10 +76,17 @@ void Recorder::begin(int width, int height) {
 }
 
 void Recorder::openPipe(const std::filesystem::path& file, double fps) {
+    // A dying encoder must fail the write (EPIPE), not kill the program.
+    ::signal(SIGPIPE, SIG_IGN);
+    // What ffmpeg says goes to a temporary file (not beside the video: that disk may be the
+    // full one): any message is an error (-loglevel error), whatever ffmpeg's exit status.
+    std::error_code ec;
+    encoderLog_ = std::filesystem::temp_directory_path(ec) / fmt::format("sphsim-ffmpeg-{}-{}.log", ::getpid(), ++encoderLogCount);
+    encoderMessage_.clear();
     // Raw RGBA in, rows top-down; yuv420p out for players that know nothing else.
     const std::string cmd =
-        fmt::format("ffmpeg -loglevel error -y -f rawvideo -pix_fmt rgba -s {}x{} -r {:g} -i - -pix_fmt yuv420p {}",
-                    width_, height_, fps, shellQuote(file.string()));
+        fmt::format("ffmpeg -nostdin -loglevel error -y -f rawvideo -pix_fmt rgba -s {}x{} -r {:g} -i - -pix_fmt yuv420p {} 2>{}",
+                    width_, height_, fps, shellQuote(file.string()), shellQuote(encoderLog_.string()));
     pipe_ = ::popen(cmd.c_str(), "w");
     if (!pipe_) throw std::runtime_error("cannot start ffmpeg for " + file.string() + ": " + std::strerror(errno));
     target_ = file;
@@ -94,13 +115,18 @@ void Recorder::startVideo(const std::filesystem::path& file, int width, int heig
 
 void Recorder::write(const std::vector<std::uint8_t>& rgba) {
     if (pipe_) {
-        if (std::fwrite(rgba.data(), 1, rgba.size(), pipe_) != rgba.size()) {
+        if (std::fwrite(rgba.data(), 1, rgba.size(), pipe_) != rgba.size() || std::fflush(pipe_) != 0) {
             stop();
-            throw std::runtime_error("ffmpeg stopped taking frames; the recording ended");
+            throw sph::WriteError("cannot write " + target_.string() + ": the encoder (ffmpeg) stopped taking frames" +
+                                  (encoderMessage_.empty() ? std::string() : ": " + encoderMessage_));
         }
     } else {
         const auto path = target_ / fmt::format("frame_{:06d}.png", written_ + 1);
-        render::writePng(path, width_, height_, rgba);
+        try {
+            render::writePng(path, width_, height_, rgba);
+        } catch (const std::exception& e) {
+            throw sph::WriteError(e.what());
+        }
         lastPng_ = path;
     }
     ++written_;
@@ -134,6 +160,20 @@ int Recorder::stop() {
     if (pipe_) {
         failed_ = ::pclose(pipe_) != 0;
         pipe_ = nullptr;
+        std::FILE* log = std::fopen(encoderLog_.c_str(), "r");
+        if (log) {
+            char buf[512];
+            const std::size_t n = std::fread(buf, 1, sizeof buf - 1, log);
+            std::fclose(log);
+            encoderMessage_.assign(buf, n);
+            while (!encoderMessage_.empty() && std::isspace(static_cast<unsigned char>(encoderMessage_.back())))
+                encoderMessage_.pop_back();
+            for (char& c : encoderMessage_)
+                if (c == '\n') c = ' ';
+        }
+        std::error_code ec;
+        std::filesystem::remove(encoderLog_, ec);
+        failed_ = failed_ || !encoderMessage_.empty();
     }
     return written_;
 }

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,10 @@ std::filesystem::path nextFreePath(const std::filesystem::path& dir, const std::
 
 // Whether an executable named ffmpeg is in one of PATH's folders.
 bool ffmpegOnPath();
+
+// Why file cannot be a video (its extension names no container the recorder writes), or
+// nothing: .mp4, .m4v, .mov, .mkv, .webm, .avi.
+std::optional<std::string> videoFormatProblem(const std::filesystem::path& file);
 
 class Recorder {
 public:
@@ -34,14 +39,17 @@ public:
     // Starts a video into file (any format ffmpeg knows by its extension, e.g. .mp4). Throws
     // std::runtime_error naming the file when ffmpeg is not on PATH or cannot start.
     void startVideo(const std::filesystem::path& file, int width, int height, double fps);
-    // Adds the image of output frame `frame` (RGBA, rows top-down).
+    // Adds the image of output frame `frame` (RGBA, rows top-down). Throws sph::WriteError
+    // naming the file when the encoder stopped taking frames (it died) or a PNG cannot be written.
     void add(int frame, const std::vector<std::uint8_t>& rgba);
     // Finishes the file(s); returns how many frames were written.
     int stop();
 
     bool active() const { return active_; }
-    // After stop(): ffmpeg ended with an error (the video may be unusable).
+    // After stop(): ffmpeg ended with an error or reported one (the video is unusable);
+    // encoderMessage() is what it said.
     bool failed() const { return failed_; }
+    const std::string& encoderMessage() const { return encoderMessage_; }
     bool video() const { return pipe_ != nullptr; }
     const std::filesystem::path& target() const { return target_; }
     int frames() const { return written_; }
@@ -55,7 +63,8 @@ private:
 
     bool active_ = false, failed_ = false;
     std::FILE* pipe_ = nullptr;
-    std::filesystem::path target_, lastPng_;
+    std::filesystem::path target_, lastPng_, encoderLog_;
+    std::string encoderMessage_;
     int width_ = 0, height_ = 0;
     int lastFrame_ = -1;
     int written_ = 0;

@@ -4,9 +4,11 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 
 #include "Vorticity.h"
+#include "shapes/Motion.h"
 #include "shapes/Shape.h"
 
 namespace sph::app {
@@ -27,6 +29,32 @@ constexpr double kPlanMinSeconds = 1.0;
 
 double planSeconds(const SceneDesc& d) {
     return std::max(kPlanMinSeconds, d.output.frames / std::max(d.output.fps, 1e-9));
+}
+
+// A reload keeps the particles: shaped obstacles that, where they stand now, hold every fluid
+// particle would blow the run up (as such a scene is refused at load). Why, or nothing.
+std::optional<std::string> coversAllFluid(const SceneDesc& d, const Solver& solver) {
+    std::vector<std::pair<const ObstacleDesc*, shapes::RigidPose>> solids;
+    for (const ObstacleDesc& o : d.obstacles)
+        if (o.shape) solids.emplace_back(&o, rigidPose(evaluateMotion(o, solver.time())));
+    const ParticleSet& p = solver.particles();
+    if (solids.empty() || solver.fluidCount() == 0) return std::nullopt;
+    std::vector<std::size_t> inside(solids.size(), 0);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (!p.isFluid(i)) continue;
+        bool in = false;
+        for (std::size_t k = 0; k < solids.size() && !in; ++k)
+            if (shapes::contactAt(*solids[k].first->shape, solids[k].second, p.position[i]).distance < 0.0f) {
+                ++inside[k];
+                in = true;
+            }
+        if (!in) return std::nullopt;
+    }
+    const std::size_t k = static_cast<std::size_t>(std::max_element(inside.begin(), inside.end()) - inside.begin());
+    const ObstacleDesc& o = *solids[k].first;
+    return d.file + ":" + std::to_string(o.line) + ": the edit's shaped obstacles cover all " +
+           std::to_string(solver.fluidCount()) + " fluid particles (obstacle '" + o.name + "' holds " +
+           std::to_string(inside[k]) + " of them)";
 }
 
 }  // namespace
@@ -79,8 +107,17 @@ std::unique_ptr<ProbeRecorder> Simulation::makeProbes(const SceneDesc& desc) {
     if (desc.probes.empty()) return nullptr;
     auto r = std::make_unique<ProbeRecorder>(desc.probes, desc.probeRate, kProbeHistory);
     if (!probePath_.empty()) {
-        const std::string path = probeFiles_ == 0 ? probePath_ : probeFileWithSuffix(probePath_, probeFiles_);
-        r->openFile(path);
+        std::string path = probePath_;
+        OpenMode mode = OpenMode::Replace;
+        if (probeFiles_ > 0) {
+            // A suffix file never replaces an existing file: the next free suffix.
+            std::error_code ec;
+            while (std::filesystem::exists(std::filesystem::symlink_status(probeFileWithSuffix(probePath_, probeFiles_), ec)))
+                ++probeFiles_;
+            path = probeFileWithSuffix(probePath_, probeFiles_);
+            mode = OpenMode::CreateNew;
+        }
+        r->openFile(path, mode);
         ++probeFiles_;
         if (probeFiles_ > 1) std::fprintf(stderr, "sphsim: a new probe set: its samples go to %s\n", path.c_str());
     }
@@ -231,7 +268,8 @@ void Simulation::startReload() {
             out.errorLine = e.line();
             if (!e.files().empty()) out.files = e.files();
         } catch (const std::exception& e) {
-            out.error = path + ": " + e.what();
+            const std::string what = e.what();  // a placed message already names the file
+            out.error = what.rfind(path + ":", 0) == 0 ? what : path + ": " + what;
             out.errorFile = path;
         }
         return out;
@@ -247,6 +285,7 @@ bool Simulation::applyReload(Loaded loaded) {
             // The motions once more at the time reached while the scene loaded.
             for (const ObstacleDesc& o : next.desc.obstacles)
                 if (o.motion) o.motion(solver_->time());
+            if (auto why = coversAllFluid(next.desc, *solver_)) throw SceneError(*why);
             solver_->setParams(next.desc.params);  // validates first, throws before changing anything
             std::vector<std::shared_ptr<MotionGuard>> guards = guardsOf(next.desc);
             std::vector<ObstacleDesc> obstacles = next.desc.obstacles;
@@ -310,7 +349,8 @@ bool Simulation::applyReload(Loaded loaded) {
             loaded.errorFile = e.file();
             loaded.errorLine = e.line();
         } catch (const std::exception& e) {
-            loaded.error = path_ + ": " + e.what();
+            const std::string what = e.what();  // a placed message already names the file
+            loaded.error = what.rfind(path_ + ":", 0) == 0 ? what : path_ + ": " + what;
             loaded.errorFile = path_;
             loaded.errorLine = 0;
         }
@@ -399,13 +439,10 @@ FrameStats Simulation::advanceFrame(const std::function<void()>& betweenSteps) {
         sampleProbes();
         if (++steps > kMaxStepsPerFrame) {
             const StepStats& s = solver_->lastStep();
-            char msg[512];
-            std::snprintf(msg, sizeof msg,
-                          "frame %d needs more than %.0f solver steps (dt = %.3g s at t = %.4f s; fastest fluid "
-                          "particle %.3g m/s, speed of sound %.3g m/s): the scene moves too fast for its "
-                          "smoothing_radius",
-                          frame_ + 1, kMaxStepsPerFrame, s.dt, solver_->time(), s.maxSpeed, s.maxSoundSpeed);
-            throw StepLimitError(msg);
+            char msg[200];
+            std::snprintf(msg, sizeof msg, "frame %d needs more than %.0f solver steps (dt = %.3g s at t = %.4f s): ",
+                          frame_ + 1, kMaxStepsPerFrame, s.dt, solver_->time());
+            throw StepLimitError(msg + solver_->bindingCriterion(s));
         }
         pollReload();
         if (betweenSteps) betweenSteps();

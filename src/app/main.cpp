@@ -22,17 +22,21 @@ int main(int argc, char** argv) {
     }
     const char* display = std::getenv("DISPLAY");
     if (!cl.run.headless && display && *display) {
-        // The window writes --screenshot at its end: check it now (the headless run checks
-        // all its outputs itself, once the scene has loaded).
-        if (!cl.run.screenshot.empty()) {
+        // The window's outputs are checked before it opens (the headless run checks all its
+        // outputs itself, once the scene has loaded).
+        if (!cl.run.screenshot.empty() || !cl.run.statsFile.empty() || !cl.run.probesFile.empty()) {
             std::vector<std::string> files{cl.run.scene};
             try {
                 files = sph::script::loadScene(cl.run.scene, cl.run.sets).files;
             } catch (const std::exception&) {
                 // the run reports a bad scene
             }
-            if (auto why = outputFileProblem(cl.run.screenshot, files)) {
-                std::fprintf(stderr, "sphsim: --screenshot %s: %s\n", cl.run.screenshot.c_str(), why->c_str());
+            RunOptions windowOutputs = cl.run;  // the window writes only these
+            windowOutputs.pngEvery = windowOutputs.exportEvery = 0;
+            windowOutputs.video.clear();
+            sph::OutputSet outputs;
+            if (auto why = claimRunOutputs(windowOutputs, files, true, outputs)) {
+                std::fprintf(stderr, "sphsim: %s\n", why->c_str());
                 return kExitBadInput;
             }
         }

@@ -1,5 +1,7 @@
 #include "ImageWriter.h"
 
+#include "OutputFile.h"
+
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -20,11 +22,15 @@ void writePng(const std::filesystem::path& path, int width, int height, const st
         throw std::runtime_error("cannot write " + name + ": " + std::to_string(rgba.size()) +
                                  " bytes do not make a " + std::to_string(width) + "x" +
                                  std::to_string(height) + " RGBA image");
-    errno = 0;
-    if (!stbi_write_png(name.c_str(), width, height, 4, rgba.data(), width * 4)) {
-        const std::string why = errno ? std::strerror(errno) : "write failed";
-        throw std::runtime_error("cannot write " + name + ": " + why);
-    }
+    // Encoded in memory, then written whole or not at all under the output policy
+    // (OutputFile.h): stb's own file writer does not notice a failed write.
+    std::string png;
+    auto append = [](void* context, void* data, int size) {
+        static_cast<std::string*>(context)->append(static_cast<const char*>(data), static_cast<std::size_t>(size));
+    };
+    if (!stbi_write_png_to_func(append, &png, width, height, 4, rgba.data(), width * 4))
+        throw std::runtime_error("cannot write " + name + ": the image could not be encoded");
+    sph::writeFileAtomically(path, png);
 }
 
 }  // namespace sph::render

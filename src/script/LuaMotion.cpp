@@ -3,6 +3,7 @@
 #include <lua.hpp>
 
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <optional>
 #include <string_view>
@@ -26,7 +27,8 @@ std::optional<glm::vec3> readTriple(lua_State* L, int index) {
         const bool ok = lua_rawgeti(L, index, k + 1) == LUA_TNUMBER;
         v[k] = ok ? lua_tonumber(L, -1) : 0.0;
         lua_pop(L, 1);
-        if (!ok || !std::isfinite(v[k])) return std::nullopt;
+        // Stored as floats: beyond their range a value would become infinite.
+        if (!ok || !(std::fabs(v[k]) <= static_cast<double>(std::numeric_limits<float>::max()))) return std::nullopt;
     }
     return glm::vec3(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
 }
@@ -126,6 +128,11 @@ std::string describe(lua_State* L, int index) {
             if (!std::isfinite(v)) {
                 std::snprintf(buf, sizeof buf, "a table whose entry %d is %s", k,
                               std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
+                return buf;
+            }
+            if (std::fabs(v) > static_cast<double>(std::numeric_limits<float>::max())) {
+                std::snprintf(buf, sizeof buf, "a table whose entry %d is %g, beyond the range of a float (%g)", k, v,
+                              static_cast<double>(std::numeric_limits<float>::max()));
                 return buf;
             }
         }

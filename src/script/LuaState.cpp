@@ -139,7 +139,9 @@ LuaState::LuaState(LuaLimits limits) : limits_(limits) {
 }
 
 LuaState::~LuaState() {
-    // Finalizers (__gc) run in lua_close; the budget keeps a looping one from hanging exit.
+    // Finalizers (__gc) run in lua_close; they share one call budget (finalizerTrampoline), so
+    // a looping one cannot hang the exit or the thread that drops a rejected reload.
+    closing_ = true;
     arm(callBudget());
     lua_close(L_);
 }
@@ -169,12 +171,15 @@ void LuaState::arm(LuaBudget budget) {
     activeSeconds_ = budget.seconds;
     deadlineNs_ = nowNs() + static_cast<long long>(std::min(budget.seconds, 1e6) * 1e9);
     expired_ = expiredByTime_ = false;
+    expiryMessage_[0] = 0;
     setHookCount();
 }
 
-void LuaState::setHookCount() {
+void LuaState::setHookCount(lua_State* running) {
     hookCount_ = expired_ ? 1 : static_cast<int>(std::clamp<long long>(std::min(instructionsLeft_, kHookEvery), 1, INT_MAX));
     lua_sethook(L_, &LuaState::countHook, LUA_MASKCOUNT, hookCount_);
+    // A finalizer's thread has a hook of its own (copied when it was made).
+    if (running && running != L_) lua_sethook(running, &LuaState::countHook, LUA_MASKCOUNT, hookCount_);
 }
 
 void LuaState::countHook(lua_State* L, lua_Debug* ar) {
@@ -184,22 +189,26 @@ void LuaState::countHook(lua_State* L, lua_Debug* ar) {
     const bool outOfTime = !outOfInstructions && nowNs() > self.deadlineNs_;
     if (!self.expired_) {
         if (!outOfInstructions && !outOfTime) {
-            self.setHookCount();
+            self.setHookCount(L);
             return;
         }
         self.expired_ = true;
         self.expiredByTime_ = outOfTime;
     }
-    lua_getinfo(L, "Sl", ar);
     // From now on every instruction fails, so a script cannot catch the error with pcall and
-    // carry on with a fresh budget.
-    self.setHookCount();
-    if (self.expiredByTime_)
-        lua_pushfstring(L, "%s:%d: time limit of %s s exceeded (runaway loop?)", ar->short_src, ar->currentline,
-                        formatSeconds(self.activeSeconds_).c_str());
-    else
-        lua_pushfstring(L, "%s:%d: instruction limit of %I exceeded (runaway loop?)", ar->short_src,
-                        ar->currentline, static_cast<lua_Integer>(self.activeBudget_));
+    // carry on with a fresh budget. Every such error names where the budget ran out.
+    self.setHookCount(L);
+    if (!self.expiryMessage_[0]) {
+        lua_getinfo(L, "Sl", ar);
+        if (self.expiredByTime_)
+            std::snprintf(self.expiryMessage_, sizeof self.expiryMessage_, "%s:%d: time limit of %s s exceeded (runaway loop?)",
+                          ar->short_src, ar->currentline, formatSeconds(self.activeSeconds_).c_str());
+        else
+            std::snprintf(self.expiryMessage_, sizeof self.expiryMessage_,
+                          "%s:%d: instruction limit of %lld exceeded (runaway loop?)", ar->short_src, ar->currentline,
+                          self.activeBudget_);
+    }
+    lua_pushstring(L, self.expiryMessage_);
     lua_error(L);
 }
 
@@ -210,7 +219,7 @@ void LuaState::checkWork(lua_State* L, double work, const char* what, const char
     if (self.expired_ || nowNs() > self.deadlineNs_) {
         if (!self.expired_) self.expiredByTime_ = true;
         self.expired_ = true;
-        self.setHookCount();
+        self.setHookCount(L);
         std::snprintf(msg, sizeof msg, "%s: time limit of %s s exceeded (runaway loop?)", what,
                       formatSeconds(self.activeSeconds_).c_str());
     } else if (!(work <= static_cast<double>(self.activeBudget_))) {
@@ -240,6 +249,88 @@ int LuaState::messageHandler(lua_State* L) {
         if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
         lua_pushfstring(L, "error object is a %s value", luaL_typename(L, 1));
     }
+    return 1;
+}
+
+int LuaState::safeSetmetatable(lua_State* L) {
+    // A metatable's __gc (any value: a table with __call runs code too) is replaced by the
+    // trampoline holding it, before the object is marked for finalization.
+    if (lua_type(L, 2) == LUA_TTABLE) {
+        lua_pushliteral(L, "__gc");
+        if (lua_rawget(L, 2) != LUA_TNIL && lua_tocfunction(L, -1) != &LuaState::finalizerTrampoline) {
+            lua_pushcclosure(L, &LuaState::finalizerTrampoline, 1);
+            lua_pushliteral(L, "__gc");
+            lua_insert(L, -2);
+            lua_rawset(L, 2);
+        } else {
+            lua_pop(L, 1);
+        }
+    }
+    lua_pushvalue(L, lua_upvalueindex(1));  // Lua's setmetatable
+    lua_insert(L, 1);
+    lua_call(L, lua_gettop(L) - 1, 1);
+    return 1;
+}
+
+int LuaState::finalizerTrampoline(lua_State* L) {
+    // Lua calls finalizers with hooks off for the calling thread; a new thread has them on.
+    LuaState& self = of(L);
+    if (self.expired_) return 0;  // the budget these finalizers share is spent
+    const long long outerBudget = self.activeBudget_, outerLeft = self.instructionsLeft_;
+    const double outerSeconds = self.activeSeconds_;
+    const long long outerDeadline = self.deadlineNs_;
+    if (!self.closing_) {
+        // Its own call budget, ending no later than the running entry point's time limit.
+        LuaBudget b = self.callBudget();
+        b.seconds = std::clamp((outerDeadline - nowNs()) * 1e-9, 0.0, b.seconds);
+        self.arm(b);
+    }
+    lua_State* co = lua_newthread(L);
+    lua_pushvalue(L, lua_upvalueindex(1));
+    lua_pushvalue(L, 1);
+    lua_xmove(L, co, 2);
+    lua_sethook(co, &LuaState::countHook, LUA_MASKCOUNT, self.hookCount_);
+    int results = 0;
+    const int status = lua_resume(co, L, 1, &results);
+    if (status != LUA_OK && !self.finalizerReported_) {
+        self.finalizerReported_ = true;
+        const char* msg = lua_type(co, -1) == LUA_TSTRING ? lua_tostring(co, -1) : "an error object that is not a string";
+        std::fprintf(stderr, "sphsim: a finalizer (__gc) of the scene failed and was skipped: %s\n", msg);
+    }
+    lua_pop(L, 1);  // the thread
+    if (!self.closing_) {
+        // The entry point goes on with its own budget (the wall clock ran on meanwhile).
+        self.activeBudget_ = outerBudget;
+        self.instructionsLeft_ = outerLeft;
+        self.activeSeconds_ = outerSeconds;
+        self.deadlineNs_ = outerDeadline;
+        self.expired_ = self.expiredByTime_ = false;
+        self.expiryMessage_[0] = 0;
+        self.setHookCount();
+    }
+    return 0;
+}
+
+int LuaState::safeXpcall(lua_State* L) {
+    // xpcall(f, msgh, ...) with msgh guarded (guardedHandler).
+    luaL_checkany(L, 2);
+    lua_pushvalue(L, 2);
+    lua_pushcclosure(L, &LuaState::guardedHandler, 1);
+    lua_replace(L, 2);
+    lua_pushvalue(L, lua_upvalueindex(1));  // Lua's xpcall
+    lua_insert(L, 1);
+    lua_call(L, lua_gettop(L) - 1, LUA_MULTRET);
+    return lua_gettop(L);
+}
+
+int LuaState::guardedHandler(lua_State* L) {
+    // An error raised by the hook (a spent budget) reaches the handler with hooks off, so the
+    // handler would run unbounded: it is skipped and the error passes on unchanged. Any other
+    // error gets the scene's handler, under the budget as usual.
+    if (of(L).expired_) return 1;
+    lua_pushvalue(L, lua_upvalueindex(1));
+    lua_insert(L, 1);
+    lua_call(L, lua_gettop(L) - 1, 1);
     return 1;
 }
 
@@ -294,6 +385,14 @@ void LuaState::openSafeLibraries() {
     lua_getglobal(L, "load");
     lua_pushcclosure(L, &LuaState::textOnlyLoad, 1);
     lua_setglobal(L, "load");
+
+    lua_getglobal(L, "setmetatable");
+    lua_pushcclosure(L, &LuaState::safeSetmetatable, 1);
+    lua_setglobal(L, "setmetatable");
+
+    lua_getglobal(L, "xpcall");
+    lua_pushcclosure(L, &LuaState::safeXpcall, 1);
+    lua_setglobal(L, "xpcall");
 
     lua_pushcfunction(L, &LuaState::include);
     lua_setglobal(L, "include");
@@ -390,6 +489,9 @@ int LuaState::include(lua_State* L) {
             if (p.is_relative())
                 p = std::filesystem::path(self.includeStack_.back()).parent_path() / p;
             path = p.lexically_normal().string();
+            // Watched even when refused below: restoring a file replaced by a link out of the
+            // folder must bring the scene back.
+            self.recordFile(path);
             std::string text, why;
             std::error_code ec;
             const auto resolved = std::filesystem::weakly_canonical(std::filesystem::absolute(p, ec), ec);
@@ -406,7 +508,6 @@ int LuaState::include(lua_State* L) {
             } else if (self.includeStack_.size() >= kMaxIncludeDepth) {
                 copyTruncated(error, sizeof error, "includes nested too deep");
             } else {
-                self.recordFile(path);
                 why = readScriptFile(path, self.limits_.maxFileBytes, text);
                 if (!why.empty()) {
                     copyTruncated(error, sizeof error, "include(): cannot read '" + path + "': " + why);

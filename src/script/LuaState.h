@@ -11,6 +11,13 @@
 // patterns that backtrack, string.rep, table.move, table.sort, load of huge text) are replaced
 // by wrappers that estimate their worst case first and refuse one over the budget
 // (SandboxLib.h), and check the wall clock, so every entry point ends within its time limit.
+// Lua runs finalizers (__gc) with hooks off, so setmetatable wraps a metatable's __gc in a
+// function that runs it on a thread of its own, where the hook counts: each finalizer gets at
+// most the call budget (and what is left of the running entry point's), all those run by
+// lua_close share one call budget, and a finalizer that fails or runs out is reported and
+// dropped, as Lua drops a finalizer's error. Message handlers (xpcall) and metamethods run
+// under the budget of the code that called them; Lua calls a handler with hooks off when the
+// error came from the hook itself (a spent budget), so such a handler is skipped.
 //
 // include("other.lua") runs another file, resolved relative to the folder of the file that
 // calls it, and returns what that file returns. The file must lie in the main scene file's
@@ -119,9 +126,13 @@ private:
     static void* allocate(void* ud, void* ptr, std::size_t osize, std::size_t nsize);
     static void countHook(lua_State* L, lua_Debug* ar);
     void arm(LuaBudget budget);
-    void setHookCount();
+    void setHookCount(lua_State* running = nullptr);
     static int messageHandler(lua_State* L);
     static int include(lua_State* L);
+    static int safeSetmetatable(lua_State* L);
+    static int finalizerTrampoline(lua_State* L);
+    static int safeXpcall(lua_State* L);
+    static int guardedHandler(lua_State* L);
     static int textOnlyLoad(lua_State* L);
 
     void openSafeLibraries();
@@ -141,6 +152,9 @@ private:
     long long deadlineNs_ = 0;        // steady clock
     bool expired_ = false;            // a limit was hit: every further instruction fails
     bool expiredByTime_ = false;      // ... and it was the wall clock
+    char expiryMessage_[320] = {};   // where the budget ran out, for every error after that
+    bool closing_ = false;            // lua_close runs the remaining finalizers
+    bool finalizerReported_ = false;  // a failed finalizer was reported on stderr
     std::string root_;                // includes must lie in this folder (canonical)
     bool loading_ = false;
     std::mutex mutex_;

@@ -14,14 +14,6 @@ std::string fmtNumber(double v) {
     return buf;
 }
 
-bool validName(const std::string& s) {
-    if (s.empty()) return false;
-    for (char c : s)
-        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
-              c == '.'))
-            return false;
-    return true;
-}
 
 // The first plane the point is outside of by more than tol, or -1.
 int outsidePlane(const glm::vec3& x, const std::vector<sph::Plane>& planes, float tol, bool verticalOnly) {
@@ -58,7 +50,7 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
         else p.fail("kind", "unknown probe kind '" + *kind + "' (kinds: pressure, height, force)" + didYouMean(*kind, kinds));
 
         probe.name = p.string("name").value_or(*kind + std::to_string(d.probes.size() + 1));
-        if (!validName(probe.name))
+        if (!isColumnName(probe.name))
             p.fail("name", "the probe name '" + probe.name + "' must be letters, digits, '_', '-' or '.' (it names a CSV column)");
         if (probe.name == "time") p.fail("name", "the probe name 'time' is taken by the time column");
         for (std::size_t k = 0; k < d.probes.size(); ++k)
@@ -139,6 +131,29 @@ void readProbes(const TableReader& s, sph::SceneDesc& d) {
         lines.push_back(item->line);
         d.probes.push_back(std::move(probe));
     }
+}
+
+bool isColumnName(const std::string& s) {
+    if (s.empty()) return false;
+    for (char c : s)
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+              c == '.'))
+            return false;
+    return true;
+}
+
+std::string printableName(const std::string& s) {
+    std::string out;
+    for (unsigned char c : s) {
+        if (c == '\n') out += "\\n";
+        else if (c == '"' || c == '\\') out += std::string("\\") + static_cast<char>(c);
+        else if (c < 0x20 || c == 0x7f) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\x%02x", c);
+            out += buf;
+        } else out += static_cast<char>(c);
+    }
+    return out;
 }
 
 }  // namespace sph::script

@@ -22,4 +22,10 @@ namespace sph::script {
 // Needs d's params, planes and obstacles read already. Throws ScriptError naming the key.
 void readProbes(const TableReader& scene, sph::SceneDesc& d);
 
+// Whether s can name a CSV column as it is: letters, digits, '_', '-' and '.', not empty.
+// Probe and obstacle names must be.
+bool isColumnName(const std::string& s);
+// s with control characters, quotes and backslashes escaped, for a message about a bad name.
+std::string printableName(const std::string& s);
+
 }  // namespace sph::script

@@ -172,6 +172,7 @@ std::vector<sph::ObstacleDesc> readObstacles(const TableReader& s, const std::sh
         TableReader b(*item, "box", {"name", "min", "max", "spacing", "motion"});
         sph::ObstacleDesc o;
         o.name = b.string("name").value_or("box" + std::to_string(out.size() + 1));
+        if (!isColumnName(o.name)) b.fail("name", "the obstacle name '" + printableName(o.name) + "' must be letters, digits, '_', '-' or '.' (it names columns of the stats CSV)");
         for (std::size_t k = 0; k < out.size(); ++k)
             if (out[k].name == o.name)
                 b.fail("name", "obstacle name '" + o.name + "' is used twice (first at line " +

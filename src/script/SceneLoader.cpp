@@ -289,6 +289,7 @@ void finish(LoadedScene& out, LoaderContext& ctx, const std::string& file) {
     const std::string stem = std::filesystem::path(file).stem().string();
     out.desc = buildScene(scene, out.state, stem.empty() ? "scene" : stem, out.render);
     out.desc.file = file;
+    out.desc.line = scene.line;
     const float sceneH = static_cast<float>(out.desc.params.smoothingRadius);
 
     std::vector<std::string_view> declaredNames;

@@ -1,5 +1,7 @@
 #include "ShapeObjects.h"
 
+#include "ProbeReader.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -134,6 +136,7 @@ sph::ObstacleDesc readShapeObstacle(const LuaValue& item, const std::shared_ptr<
     o.kind = kind;
     o.line = item.line;
     o.name = t.string("name").value_or(defaultName);
+    if (!isColumnName(o.name)) t.fail("name", "the obstacle name '" + printableName(o.name) + "' must be letters, digits, '_', '-' or '.' (it names columns of the stats CSV)");
     const auto position = t.vec3("position");
     if (!position) t.failHere(kind + "{} needs 'position' = {x, y, z}");
     o.position = *position;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 
 #include "ScriptError.h"
@@ -149,6 +150,11 @@ std::optional<std::vector<double>> TableReader::numbers(std::string_view key, st
 std::optional<glm::vec3> TableReader::vec3(std::string_view key) const {
     const auto n = numbers(key, 3);
     if (!n) return std::nullopt;
+    // Stored as floats: a larger value would become infinite (and the run a NaN).
+    for (double v : *n)
+        if (std::fabs(v) > static_cast<double>(std::numeric_limits<float>::max()))
+            fail(key, "the value " + formatNumber(v) + " in " + quoted(key) + " is beyond the range of a float (" +
+                          formatNumber(std::numeric_limits<float>::max()) + ")");
     return glm::vec3(static_cast<float>((*n)[0]), static_cast<float>((*n)[1]),
                      static_cast<float>((*n)[2]));
 }

@@ -2,6 +2,7 @@
 add_library(sph STATIC
   Params.cpp
   Probes.cpp
+  OutputFile.cpp
   Scene.cpp
   ParticleSet.cpp
   HashGrid.cpp

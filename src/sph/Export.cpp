@@ -35,32 +35,8 @@ void writeParticles(std::FILE* f, ExportFormat format, const ParticleSet& ps, do
 
 }  // namespace
 
-std::filesystem::path partialFileFor(const std::filesystem::path& target) {
-    std::string name = ".";  // appended in turn: "." + a temporary string trips GCC 12's -Wrestrict
-    name += target.filename().string();
-    name += ".part-";
-    name += std::to_string(::getpid());
-    return target.parent_path() / name;
-}
-
 void exportParticles(const std::string& path, ExportFormat format, const ParticleSet& ps, double time) {
-    // Written whole or not at all: to a temporary name in the same folder, then renamed.
-    const std::filesystem::path target(path);
-    const std::filesystem::path tmp = partialFileFor(target);
-    std::FILE* f = std::fopen(tmp.c_str(), "w");
-    if (!f) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
-    errno = 0;
-    writeParticles(f, format, ps, time);
-    bool ok = std::fflush(f) == 0 && !std::ferror(f);
-    const int writeErrno = errno;
-    ok = std::fclose(f) == 0 && ok;
-    std::error_code ec;
-    if (ok) std::filesystem::rename(tmp, target, ec);
-    if (!ok || ec) {
-        const std::string why = ec ? ec.message() : std::strerror(writeErrno ? writeErrno : EIO);
-        std::filesystem::remove(tmp, ec);
-        throw std::runtime_error("cannot write " + path + ": " + why);
-    }
+    writeFileAtomically(path, [&](std::FILE* f) { writeParticles(f, format, ps, time); });
 }
 
 namespace {

@@ -232,6 +232,9 @@ std::optional<std::string> validate(const SolverParams& p) {
         if (auto err = checkRange(info, info.get(p))) return err;
     if (p.minTimeStep >= p.maxTimeStep)
         return "parameter 'min_time_step' must be smaller than 'max_time_step'";
+    if (p.dfsphMinIterations > p.dfsphMaxIterations)
+        return "parameter 'dfsph_min_iterations' (" + std::to_string(p.dfsphMinIterations) +
+               ") must not exceed 'dfsph_max_iterations' (" + std::to_string(p.dfsphMaxIterations) + ")";
     return std::nullopt;
 }
 

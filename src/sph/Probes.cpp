@@ -345,24 +345,18 @@ ProbeRecorder::ProbeRecorder(std::vector<ProbeDesc> probes, double rate, std::si
     values_.resize(sampler_.columns().size());
 }
 
-ProbeRecorder::~ProbeRecorder() {
-    if (file_) std::fclose(file_);
-}
+ProbeRecorder::~ProbeRecorder() = default;
 
-void ProbeRecorder::openFile(const std::string& path) {
-    namespace fs = std::filesystem;
-    const fs::path parent = fs::path(path).parent_path();
+void ProbeRecorder::openFile(const std::string& path, OpenMode mode) {
+    const std::filesystem::path parent = std::filesystem::path(path).parent_path();
     std::error_code ec;
-    if (!parent.empty()) fs::create_directories(parent, ec);
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    if (!f) throw std::runtime_error("cannot write the probe file '" + path + "'");
-    if (file_) std::fclose(file_);
-    file_ = f;
+    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+    RowFile f(path, mode);
+    std::string head = "time";
+    for (const auto& c : sampler_.columns()) head += "," + c;
+    f.append(head + "\n");
+    file_ = std::move(f);
     path_ = path;
-    std::fputs("time", file_);
-    for (const auto& c : sampler_.columns()) std::fprintf(file_, ",%s", c.c_str());
-    std::fputc('\n', file_);
-    std::fflush(file_);
 }
 
 void ProbeRecorder::update(std::vector<ProbeDesc> probes, double rate) {
@@ -394,11 +388,15 @@ bool ProbeRecorder::poll(const Solver& s) {
     times_.push_back(t);
     for (std::size_t c = 0; c < row_.size(); ++c) values_[c].push_back(row_[c]);
     trim();
-    if (file_) {
-        std::fprintf(file_, "%.9g", t);
-        for (double v : row_) std::fprintf(file_, ",%.9g", v);
-        std::fputc('\n', file_);
-        std::fflush(file_);
+    if (file_.isOpen()) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.9g", t);
+        std::string line = buf;
+        for (double v : row_) {
+            std::snprintf(buf, sizeof buf, ",%.9g", v);
+            line += buf;
+        }
+        file_.append(line + "\n");
     }
     return true;
 }

@@ -40,6 +40,8 @@
 #include <string>
 #include <vector>
 
+#include "OutputFile.h"
+
 #include <glm/glm.hpp>
 
 namespace sph {
@@ -109,11 +111,13 @@ public:
     ProbeRecorder(const ProbeRecorder&) = delete;
     ProbeRecorder& operator=(const ProbeRecorder&) = delete;
 
-    // Opens (truncates) the CSV file and writes its header; throws std::runtime_error.
-    void openFile(const std::string& path);
+    // Opens the CSV file under the output policy (OutputFile.h: CreateNew for a file that must
+    // not replace one) and writes its header; throws WriteError.
+    void openFile(const std::string& path, OpenMode mode = OpenMode::Replace);
     const std::string& filePath() const { return path_; }
 
-    // Takes a sample if one is due at the solver's current time (at most one per time).
+    // Takes a sample if one is due at the solver's current time (at most one per time). Throws
+    // WriteError when the row cannot be written (the file keeps its whole rows).
     bool poll(const Solver& solver);
 
     // New positions, rate or obstacle indices for the same columns (a reload that keeps the set).
@@ -141,7 +145,7 @@ private:
     std::vector<std::vector<double>> values_;
     std::vector<double> row_;
     std::string path_;
-    std::FILE* file_ = nullptr;
+    RowFile file_;
 };
 
 // True when two probe lists have the same columns (names and kinds in the same order).

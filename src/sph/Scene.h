@@ -119,6 +119,7 @@ struct SceneParam {
 struct SceneDesc {
     std::string name = "scene";
     std::string file;  // path of the scene file, "" when built in code
+    int line = 0;      // the line of its scene{} table, for messages
     SolverParams params;
     std::vector<Plane> planes;
     std::vector<FluidBlock> fluids;

@@ -1,6 +1,7 @@
 // Building the particles of a scene (section 4.4 for the obstacles), out of the stepper.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "Solver.h"
@@ -15,6 +16,18 @@ namespace {
 // the grid) is more than a desktop has, and a typo such as count = 1e12 must not try.
 constexpr long long kMaxParticles = 50'000'000;
 
+// "file:line: " of the scene, for messages ("" for a scene built in code).
+std::string fmtNumber(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
+
+std::string place(const SceneDesc& scene, int line) {
+    if (scene.file.empty()) return "";
+    return scene.file + ":" + std::to_string(line > 0 ? line : std::max(scene.line, 0)) + ": ";
+}
+
 }  // namespace
 
 void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
@@ -26,8 +39,7 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
     for (std::size_t b = 0; b < scene.fluids.size(); ++b) {
         const FluidBlock& f = scene.fluids[b];
         const glm::dvec3 size = glm::dvec3(f.max) - glm::dvec3(f.min);
-        const std::string where = "fluid block " + std::to_string(b + 1) +
-                                  (f.line ? " (line " + std::to_string(f.line) + ")" : std::string());
+        const std::string where = place(scene, f.line) + "fluid block " + std::to_string(b + 1);
         if (!(size.x > 0 && size.y > 0 && size.z > 0)) throw SceneError(where + ": max must exceed min on every axis");
         if ((f.count > 0) == (f.spacing > 0)) throw SceneError(where + ": give either count or spacing");
         if (f.count < 0 || f.count > kMaxParticles)
@@ -55,15 +67,18 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
             L.count = static_cast<long long>(L.n.x) * L.n.y * L.n.z;
         }
         total += L.count;
-        if (total > kMaxParticles) throw SceneError("the scene asks for more than " + std::to_string(kMaxParticles) + " particles");
+        if (total > kMaxParticles) throw SceneError(place(scene, f.line) + "the scene asks for more than " + std::to_string(kMaxParticles) + " particles");
         blocks.push_back(L);
     }
-    if (total == 0) throw SceneError("the scene has no fluid particles (add a fluid block)");
+    const int firstBlockLine = scene.fluids.empty() ? 0 : scene.fluids[0].line;
+    if (total == 0) throw SceneError(place(scene, firstBlockLine) + "the scene has no fluid particles (add a fluid block)");
     model.spacing = std::cbrt(blocks[0].step.x * blocks[0].step.y * blocks[0].step.z);
     const double spacing = model.spacing;
     if (model.kernels.h < 1.01 * spacing)
-        throw SceneError("smoothing_radius " + std::to_string(model.kernels.h) + " is not larger than the particle spacing " +
-                         std::to_string(spacing) + ": particles would have no neighbours");
+        throw SceneError(place(scene, firstBlockLine) + "smoothing_radius " + fmtNumber(model.kernels.h) +
+                         " m is not larger than the particle spacing " + fmtNumber(spacing) +
+                         " m of fluid block 1: particles would have no neighbours (give the block more particles or a "
+                         "smaller spacing)");
     model.update();
     const Kernels& kernels = model.kernels;
 
@@ -79,12 +94,12 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
         if (d.shape) continue;  // a shaped solid: a boundary, no particles (shapes/ShapeBodies.h)
         BoxLattice B{o, {}, {}, d.spacing > 0 ? d.spacing : spacing};
         for (int a = 0; a < 3; ++a) {
-            if (!(d.halfExtents[a] > 0)) throw SceneError("obstacle '" + d.name + "': its box has no size");
+            if (!(d.halfExtents[a] > 0)) throw SceneError(place(scene, d.line) + "obstacle '" + d.name + "': its box has no size");
             B.n[a] = std::max(1, static_cast<int>(std::lround(2.0 * d.halfExtents[a] / B.s)));
             B.step[a] = 2.0 * d.halfExtents[a] / B.n[a];
         }
         if (static_cast<double>(B.n.x) * B.n.y * B.n.z + static_cast<double>(all) > kMaxParticles)
-            throw SceneError("obstacle '" + d.name + "' needs too many particles");
+            throw SceneError(place(scene, d.line) + "obstacle '" + d.name + "' needs too many particles");
         all += static_cast<long long>(B.n.x) * B.n.y * B.n.z;
         boxes.push_back(B);
     }
@@ -128,7 +143,12 @@ void buildParticles(const SceneDesc& scene, Model& model, SimData& data) {
                 }
     }
     data.fluidCount = particles.size();
-    if (data.fluidCount == 0) throw SceneError("the scene's shaped obstacles cover all of its fluid blocks");
+    if (data.fluidCount == 0) {
+        int line = firstBlockLine;
+        for (const ObstacleDesc& d : obstacles)
+            if (d.shape) { line = d.line; break; }
+        throw SceneError(place(scene, line) + "the scene's shaped obstacles cover all of its fluid blocks");
+    }
 
     // Obstacles: solid boxes of particles on their own lattice (section 4.4).
     particles.firstObstacleId = nextId;

@@ -84,7 +84,16 @@ ScenePlan planScene(const SceneDesc& scene, double fps, double seconds) {
     // acceleration one is not known before the run.
     const double C = p.courantFactor;
     double dt = C * h / std::max(1.0, plan.maxSpeed);
-    if (plan.soundSpeed > 0.0) dt = std::min(dt, C * h / plan.soundSpeed);
+    if (plan.soundSpeed > 0.0 && C * h / plan.soundSpeed < dt) {
+        dt = C * h / plan.soundSpeed;
+        plan.binding = "sound";
+    }
+    // The viscous limit of explicit diffusion (timeStepCriteria), without the walls' term.
+    const double nu = p.useViscosity ? p.viscosity : 0.0;
+    if (nu > 0.0 && p.viscousFactor * h * h / nu < dt) {
+        dt = p.viscousFactor * h * h / nu;
+        plan.binding = "viscous";
+    }
     plan.timeStep = std::min(dt, p.maxTimeStep);
     if (plan.timeStep > 0.0) plan.stepsPerFrame = std::ceil(frame / plan.timeStep - 1e-9);
     return plan;
@@ -118,10 +127,14 @@ std::optional<std::string> checkPlan(const SceneDesc& scene, const ScenePlan& pl
         int line = 0;
         for (const ObstacleDesc& o : scene.obstacles)
             if (!plan.fastest.empty() && plan.fastest.find("'" + o.name + "'") != std::string::npos) line = o.line;
-        const std::string why = plan.maxSpeed > std::max(1.0, plan.soundSpeed)
-                                    ? (plan.fastest.empty() ? "the fluid starts" : plan.fastest + " moves") +
-                                          std::string(" at up to ") + num(plan.maxSpeed) + " m/s"
-                                    : "the speed of sound is " + num(plan.soundSpeed) + " m/s";
+        const SolverParams& p = scene.params;
+        const std::string why =
+            plan.binding == "viscous"
+                ? "the viscous limit binds (C_nu h^2 / nu = " + num(p.viscousFactor) + " * " + num(h) + "^2 / " +
+                      num(p.viscosity) + ": lower viscosity or raise viscous_factor)"
+            : plan.binding == "sound" ? "the speed of sound is " + num(plan.soundSpeed) + " m/s"
+                                      : (plan.fastest.empty() ? "the fluid starts" : plan.fastest + " moves") +
+                                            std::string(" at up to ") + num(plan.maxSpeed) + " m/s";
         return place(scene, line) + "about " + num(plan.stepsPerFrame) + " solver steps per output frame (" + why +
                ", so dt = " + num(plan.timeStep) + " s at smoothing_radius " + num(h) + " m; the limit is " +
                num(limits.maxStepsPerFrame) + ")";

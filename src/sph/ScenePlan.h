@@ -4,7 +4,7 @@
 // - neighbours per particle ~ (4/3) pi (h / spacing)^3 for the first fluid block's lattice
 //   (the spacing the solver uses); the limit is 500 (the shipped scenes have about 34);
 // - steps per output frame ~ (1/fps) / dt with dt = C min(h / max(1, v), h / c0) bounded by
-//   max_time_step, where v is the fastest of the fluid blocks' initial velocities and the
+//   max_time_step and by the viscous limit C_nu h^2 / nu, where v is the fastest of the fluid blocks' initial velocities and the
 //   obstacles' speeds (their motions sampled over the run) and c0 the speed of sound; the
 //   limit is 10,000;
 // - a fluid block wholly outside a boundary plane (it would start outside the domain).
@@ -31,6 +31,7 @@ struct ScenePlan {
     double soundSpeed = 0.0;            // m/s
     double maxSpeed = 0.0;              // m/s, planned: fluid blocks and obstacles
     std::string fastest;                // what moves at maxSpeed ("" when it is the fluid)
+    std::string binding = "velocity";   // the criterion that sets timeStep: velocity, sound, viscous
     double timeStep = 0.0;              // s, planned
     double stepsPerFrame = 0.0;
 };

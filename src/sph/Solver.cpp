@@ -215,14 +215,43 @@ std::optional<std::string> Solver::divergence(const StepStats& s) const {
         return std::string(buf);
     }
     if (s.dtCollapsed) {
-        std::snprintf(buf, sizeof buf,
-                      "time step collapsed to %.3g s (max acceleration %.3g m/s^2, max speed %.3g m/s): pressure "
-                      "stiffness too high for this time step, or particles are colliding violently",
-                      std::min({s.dtVelocity, s.dtAcceleration, s.dtSoundSpeed, s.dtViscous}), s.maxAcceleration,
-                      s.maxSpeed);
-        return std::string(buf);
+        std::snprintf(buf, sizeof buf, "time step collapsed to %.3g s, below min_time_step %.3g s: ",
+                      std::min({s.dtVelocity, s.dtAcceleration, s.dtSoundSpeed, s.dtViscous}), model_.params.minTimeStep);
+        return std::string(buf) + bindingCriterion(s);
     }
     return std::nullopt;
+}
+
+std::string Solver::bindingCriterion(const StepStats& s) const {
+    const SolverParams& p = model_.params;
+    const double h = p.smoothingRadius;
+    char buf[400];
+    const double least = std::min({s.dtVelocity, s.dtAcceleration, s.dtSoundSpeed, s.dtViscous});
+    if (least == s.dtViscous) {
+        const double plain = p.viscousFactor * h * h / std::max(p.viscosity, 1e-300);
+        std::snprintf(buf, sizeof buf,
+                      "the viscous limit binds: dt = %.3g s (C_nu h^2 / nu = %g * %g^2 / %g = %.3g s%s; fastest fluid "
+                      "particle %.3g m/s): lower viscosity or raise viscous_factor",
+                      s.dtViscous, p.viscousFactor, h, p.viscosity, plain,
+                      s.dtViscous < plain * (1.0 - 1e-9) ? ", the wall's viscous term tighter still" : "", s.maxSpeed);
+    } else if (least == s.dtAcceleration) {
+        std::snprintf(buf, sizeof buf,
+                      "the force criterion binds: dt = C sqrt(h / a) = %.3g s (max acceleration %.3g m/s^2, fastest "
+                      "fluid particle %.3g m/s): pressure stiffness too high for this time step, or particles are "
+                      "colliding violently",
+                      s.dtAcceleration, s.maxAcceleration, s.maxSpeed);
+    } else if (least == s.dtSoundSpeed) {
+        std::snprintf(buf, sizeof buf,
+                      "the sound-speed criterion binds: dt = C h / c = %.3g s (speed of sound %.3g m/s, h = %g m): "
+                      "lower the pressure stiffness or raise smoothing_radius",
+                      s.dtSoundSpeed, s.maxSoundSpeed, h);
+    } else {
+        std::snprintf(buf, sizeof buf,
+                      "the Courant criterion binds: dt = C h / v = %.3g s (fastest fluid particle %.3g m/s, h = %g m): "
+                      "the scene moves too fast for its smoothing_radius",
+                      s.dtVelocity, s.maxSpeed, h);
+    }
+    return buf;
 }
 
 std::size_t Solver::gridMemoryBytes() const { return neighbors_.memoryBytes(); }

@@ -112,6 +112,10 @@ public:
 
     // Why the run should stop (NaN, escapes, density error, step collapse), or nothing.
     std::optional<std::string> divergence(const StepStats& s) const;
+    // Which time-step criterion bound the step s (the smallest: Courant, forces, sound speed or
+    // the viscous limit), with its numbers, e.g. "the viscous limit binds: dt = C_nu h^2 / nu =
+    // 4e-07 s (viscosity 100, viscous_factor 0.001)".
+    std::string bindingCriterion(const StepStats& s) const;
 
     // The time-step criteria (Stages.h) for given maxima; the step is their minimum.
     using DtCriteria = sph::DtCriteria;

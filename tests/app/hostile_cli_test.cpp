@@ -120,9 +120,11 @@ TEST_CASE("outputs may not overwrite the scene or the files it includes") {
 TEST_CASE("a failed write ends the run with exit 3 naming the file, and every file stays whole") {
     TempDir dir("hostile-full");
     const std::string scene = tank(dir, "tank.lua");
+    // A device is no output file (it would be replaced, or written to forever): refused.
     Ran r = runSphsim(dir, quick(scene, {"--stats", "/dev/full", "--no-render"}));
-    CHECK(r.code == 3);
+    CHECK(r.code == 2);
     CHECK(has(r.err, "/dev/full"));
+    CHECK(has(r.err, "not a regular file"));
 
     // A full disk, made by a file-size limit of 32 KiB (writes past it fail with EFBIG).
     const std::string vtkArgs = scene + " --headless --no-progress --no-render --frames 2 --set particles=1500 --out " +
@@ -251,4 +253,5 @@ TEST_CASE("a frame that needs more than 10,000 steps stops the run with exit 3 n
     CHECK(r.code == 3);
     CHECK(has(r.err, "needs more than 10000 solver steps"));
     CHECK(has(r.err, "frame 133"));
+    CHECK(has(r.err, "the Courant criterion binds"));
 }

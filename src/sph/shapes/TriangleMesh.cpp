@@ -5,6 +5,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
+#include <cstdlib>
+#include <cerrno>
+#include <sstream>
+#include <fstream>
 #include <cstdio>
 #include <limits>
 #include <map>
@@ -117,6 +122,32 @@ std::optional<std::string> closedError(const TriangleMesh& mesh) {
     return std::nullopt;
 }
 
+namespace {
+
+// tinyobjloader reads a coordinate it cannot parse ("nan", "abc") as 0, silently: each vertex
+// line's x, y and z must be whole, finite numbers. Returns the first bad one.
+std::optional<std::string> badVertexCoordinate(const std::filesystem::path& file) {
+    std::ifstream in(file);
+    std::string line;
+    for (long n = 1; std::getline(in, line); ++n) {
+        std::istringstream words(line);
+        std::string tag;
+        if (!(words >> tag) || tag != "v") continue;
+        for (int k = 0; k < 3; ++k) {
+            std::string word;
+            if (!(words >> word)) return "line " + std::to_string(n) + ": a vertex needs 3 coordinates";
+            char* end = nullptr;
+            errno = 0;
+            const double v = std::strtod(word.c_str(), &end);
+            if (end != word.c_str() + word.size() || !std::isfinite(v) || std::fabs(v) > 3.4e38)
+                return "line " + std::to_string(n) + ": the vertex coordinate '" + word + "' is not a finite number";
+        }
+    }
+    return std::nullopt;
+}
+
+}  // namespace
+
 TriangleMesh loadObj(const std::filesystem::path& file, float scale) {
     const std::string name = file.string();
     if (!(scale > 0.0f) || !std::isfinite(scale)) throw MeshError(name + ": the scale must be > 0");
@@ -127,6 +158,7 @@ TriangleMesh loadObj(const std::filesystem::path& file, float scale) {
     tinyobj::ObjReader reader;
     std::error_code ec;
     if (!std::filesystem::is_regular_file(file, ec)) throw MeshError(name + ": no such mesh file");
+    if (auto bad = badVertexCoordinate(file)) throw MeshError(name + ":" + bad->substr(5));
     if (!reader.ParseFromFile(name, config)) {
         std::string err = reader.Error();
         while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
