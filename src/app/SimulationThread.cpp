@@ -177,7 +177,7 @@ void SimulationThread::advance() {
         paused_ = true;
         stepsRequested_ = 0;
         pausedByError_ = true;
-        scriptError_ = true;
+        scriptError_ = !dynamic_cast<const WriteError*>(&e);  // a full disk ends the run with exit 3
         publish(false);
         return;
     }

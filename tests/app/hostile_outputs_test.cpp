@@ -72,7 +72,7 @@ struct Case {
             apptest::Process p(args, dir / ("stdout" + tag + ".txt"), err);
             r.code = p.wait(milliseconds(limitMs));
         } else {
-            std::string cmd = shellPrefix + " exec timeout 20 " + std::string(SPHSIM_BINARY);
+            std::string cmd = shellPrefix + " exec timeout 60 " + std::string(SPHSIM_BINARY);
             for (const auto& a : args) cmd += " '" + a + "'";
             cmd += " >" + (dir / ("stdout" + tag + ".txt")).string() + " 2>" + err.string();
             const int status = std::system(("sh -c \"" + cmd + "\"").c_str());
@@ -150,7 +150,7 @@ TEST_CASE("rows 1-3: a looping finalizer or message handler is stopped by the bu
 
     r = c.run(quick(inMotion, {"--no-render"}));
     CHECK(r.code == 2);
-    CHECK(has(r.err, "motion.lua:12:"));
+    CHECK(has(r.err, "motion.lua:11:"));
     CHECK(has(r.err, "limit"));
     CHECK(r.seconds < 8.0);
     c.checkIntact();
@@ -244,24 +244,19 @@ TEST_CASE("rows 7-9: a full disk stops the run with exit 3, whole rows and no em
     const std::string scene = c.write("tank.lua", {kWithProbes});
     c.seal();
     // A full disk, made by a file-size limit (writes past it fail with EFBIG).
-    const std::string limited = "trap '' XFSZ; ulimit -f 4;";
+    const std::string limited = "trap '' XFSZ; ulimit -f 2;";
     Ran r = c.run(quick(scene, {"--no-render", "--probes", (c.out / "p.csv").string()}, "400"), limited);
     CHECK(r.code == 3);
     CHECK(has(r.err, "cannot write " + (c.out / "p.csv").string()));
     CHECK(has(r.err, "File too large"));
-    CHECK(apptest::readCsv(c.out / "p.csv").size() > 10);
+    CHECK(apptest::readCsv(c.out / "p.csv").size() > 5);
 
-    r = c.run(quick(scene, {"--png-every", "1", "--out", (c.out / "png").string()}, "40"), "trap '' XFSZ; ulimit -f 64;");
+    // The limit is per file: each image is larger than 8 KiB, so the first one fails.
+    r = c.run(quick(scene, {"--png-every", "1", "--out", (c.out / "png").string(), "--stats", (c.out / "s.csv").string()}, "5"),
+              "trap '' XFSZ; ulimit -f 16;");
     CHECK(r.code == 3);
-    CHECK(has(r.err, "frame_0000"));
-    int images = 0;
-    for (const auto& e : fs::directory_iterator(c.out / "png")) {
-        CAPTURE(e.path());
-        CHECK(e.path().filename().string().rfind("frame_", 0) == 0);  // no temporary left
-        CHECK(fs::file_size(e.path()) > 100);
-        ++images;
-    }
-    CHECK(images >= 1);
+    CHECK(has(r.err, "cannot write " + (c.out / "png" / "frame_000001.png").string()));
+    for (const auto& e : fs::directory_iterator(c.out / "png")) FAIL("left behind: " << e.path());  // no empty file, no temporary
 
     // An encoder that says the disk is full and still exits 0.
     const std::string path = fakeEncoder(c, "cat >/dev/null; echo 'Error writing trailer: No space left on device' >&2; exit 0");

@@ -3,6 +3,8 @@
 // regular files of a bounded size only, and non-numbers are refused where numbers are expected.
 #include <doctest/doctest.h>
 
+#include <lua.hpp>
+
 #include <sys/stat.h>
 
 #include <chrono>
@@ -222,4 +224,41 @@ TEST_CASE("numbers that are not numbers are refused") {
   box { name = "bad", min = {0,0,0}, max = {1,1,1},
         motion = function(t) if t > 1 then return {0, 0/0, 0} end return {0, 0, 0} end } } })", "nan.lua");
     CHECK_THROWS_WITH_AS(s.desc.obstacles[0].motion(2.0), doctest::Contains("entry 2 is nan"), ScriptError);
+}
+
+TEST_CASE("finalizers run under a budget of their own, also when the state closes, and message handlers cannot loop") {
+    // A looping finalizer collected while the scene loads: skipped, the scene loads.
+    {
+        LuaState state;
+        const auto t0 = Clock::now();
+        state.runString("for i = 1, 3 do setmetatable({}, {__gc = function() while true do end end}) end\n"
+                        "collectgarbage()\nx = 1", "gc.lua");
+        CHECK(secondsSince(t0) < 2.0);
+    }
+    // Pending at close, many of them, one behind __call: the close shares one call budget.
+    const auto t0 = Clock::now();
+    {
+        LuaState state;
+        state.runString("keep = {}\nlocal loop = setmetatable({}, {__call = function() while true do end end})\n"
+                        "for i = 1, 100 do keep[i] = setmetatable({}, {__gc = loop}) end", "close.lua");
+    }
+    CHECK(secondsSince(t0) < 2.0);
+    // A finalizer cannot give the running code a fresh budget, nor take it away.
+    {
+        LuaState state;
+        state.runString("n = 0\nfor i = 1, 20 do setmetatable({}, {__gc = function() n = n + 1 end}) end\n"
+                        "collectgarbage()", "count.lua");
+        lua_getglobal(state.L(), "n");
+        CHECK(lua_tointeger(state.L(), -1) == 20);
+        lua_pop(state.L(), 1);
+    }
+    // A handler that loops once the budget is spent: the error names where it ran out.
+    const ScriptError e = timedError("local ok = xpcall(function() error('x') end,\n  function(m) while true do end end)\nscene {}");
+    CHECK(e.file() == "test.lua");
+    CHECK(e.line() == 2);
+    CHECK(contains(e.message(), "instruction limit"));
+    // Ordinary handlers still work.
+    const ScriptError h = loadError("local ok, m = xpcall(function() error('inner', 0) end, function(m) return 'handled ' .. m end)\n"
+                                    "error(m, 0)\nscene {}");
+    CHECK(contains(h.message(), "handled inner"));
 }
