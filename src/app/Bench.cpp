@@ -1,5 +1,7 @@
 #include "Bench.h"
 
+#include "OutputFile.h"
+
 #include <omp.h>
 #include <sys/resource.h>
 
@@ -129,6 +131,10 @@ int runWaterBench(const BenchOptions& opt) {
 
 int runBench(const BenchOptions& opt) {
     if (!opt.csv.empty()) {  // checked before the long run, without truncating an existing file
+        if (auto why = sph::outputPathProblem(opt.csv)) {  // a FIFO would block, a device be written to
+            std::fprintf(stderr, "sphsim bench: cannot write %s: %s\n", opt.csv.c_str(), why->c_str());
+            return 2;
+        }
         std::FILE* probe = std::fopen(opt.csv.c_str(), "a");
         if (!probe) {
             std::fprintf(stderr, "sphsim bench: cannot write %s: %s\n", opt.csv.c_str(), std::strerror(errno));
@@ -246,9 +252,11 @@ int runBench(const BenchOptions& opt) {
     fmt::print("  peak resident memory of the process: {:.0f} MiB\n", peakRssMiB());
 
     if (!opt.csv.empty()) {
-        std::FILE* f = std::fopen(opt.csv.c_str(), "w");
-        if (!f) {
-            std::fprintf(stderr, "sphsim bench: cannot write %s\n", opt.csv.c_str());
+        std::FILE* f = nullptr;
+        try {
+            f = sph::openOutput(opt.csv);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "sphsim bench: %s\n", e.what());
             return 2;
         }
         fmt::print(f, "cpu,particles,obstacle_particles,grid,threads,frames,steps,simulated_s,minutes_per_simulated_s,"

@@ -1,4 +1,5 @@
 #include "MarinValidation.h"
+#include "OutputFile.h"
 
 #include <algorithm>
 #include <chrono>
@@ -280,9 +281,7 @@ std::string writeMarinReport(const std::string& scene, const script::Overrides& 
     md += "\n![heights](marin_heights.svg)\n![pressures](marin_pressures.svg)\n";
 
     auto write = [&](const char* name, const std::string& text) {
-        std::ofstream f(fs::path(outDir) / name, std::ios::trunc);
-        f << text;
-        if (!f) throw std::runtime_error("cannot write " + (fs::path(outDir) / name).string());
+        sph::writeFileAtomically(fs::path(outDir) / name, text);
     };
     write("marin.md", md);
     write("marin.csv", csv);

@@ -28,23 +28,6 @@ std::optional<std::string> writableFolder(const fs::path& folder) {
     return std::nullopt;
 }
 
-// Whether path is one of the scene's files (the scene or an include).
-bool isSceneFile(const fs::path& path, const std::vector<std::string>& sceneFiles) {
-    std::error_code ec;
-    for (const std::string& f : sceneFiles)
-        if (fs::equivalent(path, f, ec)) return true;
-    return false;
-}
-
-// An output file: not a folder, not a scene file, and its folder can take it; why not.
-std::optional<std::string> outputFileProblem(const fs::path& path, const std::vector<std::string>& sceneFiles) {
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) return std::string("it is a folder");
-    if (isSceneFile(path, sceneFiles)) return std::string("it is the scene file or a file the scene includes; refusing to overwrite it");
-    if (auto why = writableFolder(path.parent_path())) return "its folder " + path.parent_path().string() + ": " + *why;
-    return std::nullopt;
-}
-
 namespace {
 
 std::string regexEscape(const std::string& s) {

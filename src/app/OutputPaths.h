@@ -15,13 +15,6 @@ namespace sph::app {
 // Whether a file can be created in folder (made first if missing); why not.
 std::optional<std::string> writableFolder(const std::filesystem::path& folder);
 
-// Whether path is one of the scene's files (the scene or an include).
-bool isSceneFile(const std::filesystem::path& path, const std::vector<std::string>& sceneFiles);
-
-// An output file: not a folder, not one of sceneFiles, and its folder can take it; why not.
-std::optional<std::string> outputFileProblem(const std::filesystem::path& path,
-                                             const std::vector<std::string>& sceneFiles);
-
 // Claims every output of a run in outputs (OutputFile.h), the scene's files protected: the
 // folder of --png-every and --export-every with their numbered files, --stats, --probes with
 // the suffix files a changed probe set continues in, --screenshot and --video (its format

@@ -1,4 +1,5 @@
 #include "Report.h"
+#include "OutputFile.h"
 
 #include <chrono>
 #include <cmath>
@@ -164,9 +165,7 @@ int writeReport(const ReportConfig& cfg) {
     const fs::path out(cfg.outDir);
     try {
         auto write = [&](const char* name, const std::string& text) {
-            std::ofstream f(out / name, std::ios::trunc);
-            f << text;
-            if (!f) throw std::runtime_error("cannot write " + (out / name).string());
+            sph::writeFileAtomically(out / name, text);
         };
         write("table.csv", reportCsv(rows));
         const std::string md = reportMarkdown(rows);

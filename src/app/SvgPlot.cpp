@@ -1,4 +1,5 @@
 #include "SvgPlot.h"
+#include "OutputFile.h"
 
 #include <algorithm>
 #include <cmath>
@@ -192,9 +193,7 @@ std::string renderSvg(const Plot& plot) {
 }
 
 void writeSvg(const std::string& path, const Plot& plot) {
-    std::ofstream out(path, std::ios::trunc);
-    out << renderSvg(plot);
-    if (!out) throw std::runtime_error("cannot write " + path);
+    sph::writeFileAtomically(path, renderSvg(plot));
 }
 
 }  // namespace sph::app

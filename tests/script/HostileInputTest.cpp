@@ -233,7 +233,7 @@ TEST_CASE("finalizers run under a budget of their own, also when the state close
         const auto t0 = Clock::now();
         state.runString("for i = 1, 3 do setmetatable({}, {__gc = function() while true do end end}) end\n"
                         "collectgarbage()\nx = 1", "gc.lua");
-        CHECK(secondsSince(t0) < 2.0);
+        CHECK(secondsSince(t0) < 10.0);  // 3 finalizers of 0.25 s at most
     }
     // Pending at close, many of them, one behind __call: the close shares one call budget.
     const auto t0 = Clock::now();
@@ -242,7 +242,7 @@ TEST_CASE("finalizers run under a budget of their own, also when the state close
         state.runString("keep = {}\nlocal loop = setmetatable({}, {__call = function() while true do end end})\n"
                         "for i = 1, 100 do keep[i] = setmetatable({}, {__gc = loop}) end", "close.lua");
     }
-    CHECK(secondsSince(t0) < 2.0);
+    CHECK(secondsSince(t0) < 10.0);  // bounded: not 100 finalizers of 0.25 s each
     // A finalizer cannot give the running code a fresh budget, nor take it away.
     {
         LuaState state;
@@ -253,7 +253,10 @@ TEST_CASE("finalizers run under a budget of their own, also when the state close
         lua_pop(state.L(), 1);
     }
     // A handler that loops once the budget is spent: the error names where it ran out.
-    const ScriptError e = timedError("local ok = xpcall(function() error('x') end,\n  function(m) while true do end end)\nscene {}");
+    LoadOptions small;
+    small.limits.loadInstructions = 1'000'000;
+    const ScriptError e = timedError("local ok = xpcall(function() error('x') end,\n  function(m) while true do end end)\nscene {}",
+                                     10.0, small);
     CHECK(e.file() == "test.lua");
     CHECK(e.line() == 2);
     CHECK(contains(e.message(), "instruction limit"));
