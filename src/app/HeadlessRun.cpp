@@ -120,10 +120,11 @@ int runHeadless(const RunOptions& opt) {
     // A write that fails during the run: exit 3 naming the file (what was written is whole).
     auto writeFailed = [&](int f, const std::exception& e) {
         progress.finish();
-        if (!opt.video.empty()) {  // a video cut off mid-run cannot be played
+        if (!opt.video.empty()) {
+            // The frames so far make a whole video, unless the encoder is what failed.
             video.stop();
             std::error_code ec;
-            fs::remove(opt.video, ec);
+            if (video.failed()) fs::remove(opt.video, ec);
         }
         std::fprintf(stderr, "sphsim: frame %d: %s\n", f, e.what());
         return kExitDiverged;

@@ -120,7 +120,7 @@ std::string fakeEncoder(const Case& c, const std::string& body) {
 
 }  // namespace
 
-TEST_CASE("rows 1-3: a looping finalizer or message handler is stopped by the budgets, with file and line") {
+TEST_CASE("rows 1-3: a looping finalizer or message handler is stopped by the budgets with file and line") {
     Case c("hostile2-lua");
     const std::string loop = "setmetatable({}, {__gc = function() while true do end end})\nscene {";
     const std::string gc = c.write("gc.lua", {{"scene {", loop}});
@@ -156,7 +156,7 @@ TEST_CASE("rows 1-3: a looping finalizer or message handler is stopped by the bu
     c.checkIntact();
 }
 
-TEST_CASE("row 2: a reload that adds a looping finalizer is handled, later edits apply and the run ends") {
+TEST_CASE("row 2: a reload that adds a looping finalizer is handled and later edits apply") {
     TempDir dir("hostile2-gc-reload");
     const auto path = dir / "tank.lua";
     const std::string scene = apptest::readFile(apptest::testScene("small_tank.lua"));
@@ -180,7 +180,7 @@ TEST_CASE("row 2: a reload that adds a looping finalizer is handled, later edits
     CHECK(sim.solver().params().viscosity == doctest::Approx(0.04));
 }
 
-TEST_CASE("rows 4, 6, 10, 11: outputs that are FIFOs, inputs or another output are refused with exit 2") {
+TEST_CASE("rows 4 6 10 11: outputs that are FIFOs, inputs or another output are refused with exit 2") {
     Case c("hostile2-refuse");
     apptest::writeFile(c.scene / "lib.lua", "return 0.05\n");
     const std::string scene = c.write("tank.lua", {kWithProbes, {"params = { viscosity = 0.05 }", "params = { viscosity = include('lib.lua') }"}});
@@ -216,7 +216,7 @@ TEST_CASE("rows 4, 6, 10, 11: outputs that are FIFOs, inputs or another output a
     c.checkIntact();
 }
 
-TEST_CASE("row 5: an unknown video format is exit 2 before the run; a dying encoder is exit 3 with whole rows") {
+TEST_CASE("row 5: an unknown video format is exit 2 before the run and a dying encoder exit 3 with whole rows") {
     Case c("hostile2-video");
     const std::string scene = c.write("tank.lua");
     c.seal();
@@ -239,7 +239,7 @@ TEST_CASE("row 5: an unknown video format is exit 2 before the run; a dying enco
     c.checkIntact();
 }
 
-TEST_CASE("rows 7-9: a full disk stops the run with exit 3, whole rows and no empty or partial image") {
+TEST_CASE("rows 7-9: a full disk stops the run with exit 3 and whole rows and no empty or partial image") {
     Case c("hostile2-full");
     const std::string scene = c.write("tank.lua", {kWithProbes});
     c.seal();
@@ -268,7 +268,7 @@ TEST_CASE("rows 7-9: a full disk stops the run with exit 3, whole rows and no em
     c.checkIntact();
 }
 
-TEST_CASE("rows 12, 14, 15 and the smaller ones: scenes that would die later are refused at once, naming the line") {
+TEST_CASE("rows 12 14 15 and the smaller ones: scenes that would die later are refused at once, naming the line") {
     Case c("hostile2-scenes");
     const std::string block = "block { min = {0, 0, 0}, max = {0.6, 0.8, 0.6}, count = N }";
     const std::string gate = "box { name = \"gate\"";
@@ -341,7 +341,7 @@ TEST_CASE("row 13: a reload that grows a sphere over all of the fluid is rejecte
     }
 }
 
-TEST_CASE("row 16 and suffix files: a restored include is watched again; a new probe set never overwrites a file") {
+TEST_CASE("row 16 and suffix files: a restored include is watched again and a new probe set never overwrites a file") {
     TempDir dir("hostile2-watch");
     const auto folder = dir / "scene";
     fs::create_directories(folder);

@@ -226,7 +226,7 @@ TEST_CASE("numbers that are not numbers are refused") {
     CHECK_THROWS_WITH_AS(s.desc.obstacles[0].motion(2.0), doctest::Contains("entry 2 is nan"), ScriptError);
 }
 
-TEST_CASE("finalizers run under a budget of their own, also when the state closes, and message handlers cannot loop") {
+TEST_CASE("finalizers run under a budget of their own also when the state closes and message handlers cannot loop") {
     // A looping finalizer collected while the scene loads: skipped, the scene loads.
     {
         LuaState state;

@@ -48,7 +48,7 @@ struct SizeLimit {
 
 }  // namespace
 
-TEST_CASE("outputs are regular files or absent, and no two outputs or an input share a file") {
+TEST_CASE("outputs are regular files or absent and no two outputs or an input share a file") {
     Dir d;
     const fs::path fifo = d.path / "fifo";
     REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
@@ -72,7 +72,7 @@ TEST_CASE("outputs are regular files or absent, and no two outputs or an input s
     CHECK(has(*set.claimSeries(d.path, R"(a\.csv)", "--x"), "--stats"));
 }
 
-TEST_CASE("a new file never replaces one; a full disk leaves whole rows and no partial file") {
+TEST_CASE("a new file never replaces one and a full disk leaves whole rows and no partial file") {
     Dir d;
     std::ofstream(d.path / "taken.csv") << "mine\n";
     CHECK_THROWS_WITH_AS(sph::openOutput(d.path / "taken.csv", sph::OpenMode::CreateNew), doctest::Contains("exists"),
