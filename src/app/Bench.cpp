@@ -1,6 +1,8 @@
 #include "Bench.h"
 
 #include <fcntl.h>
+#include "OutputFile.h"
+
 #include <omp.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -130,6 +132,10 @@ int runWaterBench(const BenchOptions& opt) {
 // The paper's dam break, then the water section; what they print is the bench's table.
 int benchTables(const BenchOptions& opt) {
     if (!opt.csv.empty()) {  // checked before the long run, without truncating an existing file
+        if (auto why = sph::outputPathProblem(opt.csv)) {  // a FIFO would block, a device be written to
+            std::fprintf(stderr, "sphsim bench: cannot write %s: %s\n", opt.csv.c_str(), why->c_str());
+            return 2;
+        }
         std::FILE* probe = std::fopen(opt.csv.c_str(), "a");
         if (!probe) {
             std::fprintf(stderr, "sphsim bench: cannot write %s: %s\n", opt.csv.c_str(), std::strerror(errno));
@@ -247,9 +253,11 @@ int benchTables(const BenchOptions& opt) {
     fmt::print("  peak resident memory of the process: {:.0f} MiB\n", peakRssMiB());
 
     if (!opt.csv.empty()) {
-        std::FILE* f = std::fopen(opt.csv.c_str(), "w");
-        if (!f) {
-            std::fprintf(stderr, "sphsim bench: cannot write %s\n", opt.csv.c_str());
+        std::FILE* f = nullptr;
+        try {
+            f = sph::openOutput(opt.csv);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "sphsim bench: %s\n", e.what());
             return 2;
         }
         fmt::print(f, "cpu,particles,obstacle_particles,grid,threads,frames,steps,simulated_s,minutes_per_simulated_s,"

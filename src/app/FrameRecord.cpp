@@ -13,54 +13,19 @@
 namespace sph::app {
 
 StatsCsv::StatsCsv(const std::string& path, std::vector<std::string> obstacles, long long continueAt)
-    : path_(path), obstacles_(std::move(obstacles)) {
-    if (continueAt >= 0) {
-        file_ = std::fopen(path.c_str(), "r+");
-        if (!file_) throw std::runtime_error("cannot continue the stats file " + path + ": " + std::strerror(errno));
-        std::setvbuf(file_, nullptr, _IONBF, 0);
-        std::fseek(file_, 0, SEEK_END);
-        const long long size = std::ftell(file_);
-        auto close = [this] { std::fclose(file_); file_ = nullptr; };  // the destructor does not run after a throw
-        if (size < continueAt) {
-            close();
-            throw std::runtime_error("the stats file " + path + " has " + std::to_string(size) + " bytes, fewer than the " +
-                                     std::to_string(continueAt) + " the checkpoint recorded: it is not the file that run wrote");
-        }
-        if (::ftruncate(::fileno(file_), continueAt) != 0 || std::fseek(file_, continueAt, SEEK_SET) != 0) {
-            const std::string why = std::strerror(errno);
-            close();
-            throw WriteError("cannot continue the stats file " + path + ": " + why);
-        }
-        good_ = continueAt;
+    : obstacles_(std::move(obstacles)) {
+    if (continueAt >= 0) {  // a resumed run's file: its header and whole rows are kept
+        file_ = RowFile::continueAt(path, continueAt);
         return;
     }
-    file_ = std::fopen(path.c_str(), "w");
-    if (!file_) throw std::runtime_error("cannot write the stats file " + path + ": " + std::strerror(errno));
-    // Unbuffered: each row goes out in one write, and nothing of a failed row stays behind.
-    std::setvbuf(file_, nullptr, _IONBF, 0);
+    file_ = RowFile(path);
     std::string head = header();
     for (const std::string& name : obstacles_)
         for (const char* c : {"fx", "fy", "fz", "tx", "ty", "tz"}) head += fmt::format(",obstacle_{}_{}", name, c);
-    append(head + "\n");
+    file_.append(head + "\n");
 }
 
-void StatsCsv::append(const std::string& text) {
-    errno = 0;
-    const bool ok = std::fwrite(text.data(), 1, text.size(), file_) == text.size() && std::fflush(file_) == 0;
-    if (ok) {
-        good_ += static_cast<long long>(text.size());
-        return;
-    }
-    const std::string why = errno ? std::strerror(errno) : "write failed";
-    // Cut off what part of the row got out, so the file ends with the last whole row.
-    std::clearerr(file_);
-    if (::ftruncate(::fileno(file_), good_) == 0) std::fseek(file_, good_, SEEK_SET);
-    throw WriteError("cannot write the stats file " + path_ + ": " + why);
-}
-
-StatsCsv::~StatsCsv() {
-    if (file_) std::fclose(file_);
-}
+StatsCsv::~StatsCsv() = default;
 
 const char* StatsCsv::header() {
     return "frame,time,steps,dt_min,dt_max,fluid_particles,obstacle_particles,total_ms,neighbor_ms,simulate_ms,"
@@ -86,7 +51,7 @@ void StatsCsv::write(const FrameRecord& r) {
         for (double v : load->force) row += fmt::format(",{:.6g}", v);
         for (double v : load->torque) row += fmt::format(",{:.6g}", v);
     }
-    append(row + "\n");
+    file_.append(row + "\n");
 }
 
 void RunTotals::add(const FrameRecord& r, double frameSeconds) {

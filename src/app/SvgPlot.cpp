@@ -1,4 +1,5 @@
 #include "SvgPlot.h"
+#include "OutputFile.h"
 
 #include <algorithm>
 #include <array>
@@ -289,9 +290,7 @@ std::string renderSvg(const PanelFigure& figure) {
 namespace {
 
 void writeText(const std::string& path, const std::string& text) {
-    std::ofstream out(path, std::ios::trunc);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + path);
+    sph::writeFileAtomically(path, text);
 }
 
 }  // namespace

@@ -377,52 +377,26 @@ ProbeRecorder::ProbeRecorder(std::vector<ProbeDesc> probes, double rate, std::si
     values_.resize(sampler_.columns().size());
 }
 
-ProbeRecorder::~ProbeRecorder() {
-    if (file_) std::fclose(file_);
-}
+ProbeRecorder::~ProbeRecorder() = default;
 
-void ProbeRecorder::openFile(const std::string& path) {
-    namespace fs = std::filesystem;
-    const fs::path parent = fs::path(path).parent_path();
+void ProbeRecorder::openFile(const std::string& path, OpenMode mode) {
+    const std::filesystem::path parent = std::filesystem::path(path).parent_path();
     std::error_code ec;
-    if (!parent.empty()) fs::create_directories(parent, ec);
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    if (!f) throw std::runtime_error("cannot write the probe file '" + path + "'");
-    if (file_) std::fclose(file_);
-    file_ = f;
+    if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+    RowFile f(path, mode);
+    std::string head = "time";
+    for (const auto& c : sampler_.columns()) head += "," + c;
+    f.append(head + "\n");
+    file_ = std::move(f);
     path_ = path;
-    std::fputs("time", file_);
-    for (const auto& c : sampler_.columns()) std::fprintf(file_, ",%s", c.c_str());
-    std::fputc('\n', file_);
-    std::fflush(file_);
 }
 
 void ProbeRecorder::continueFile(const std::string& path, long long bytes) {
-    std::FILE* f = std::fopen(path.c_str(), "r+");
-    if (!f) throw std::runtime_error("cannot continue the probe file '" + path + "': " + std::strerror(errno));
-    std::fseek(f, 0, SEEK_END);
-    const long long size = std::ftell(f);
-    if (size < bytes) {
-        std::fclose(f);
-        throw std::runtime_error("the probe file '" + path + "' has " + std::to_string(size) +
-                                 " bytes, fewer than the " + std::to_string(bytes) +
-                                 " the checkpoint recorded: it is not the file that run wrote");
-    }
-    if (::ftruncate(::fileno(f), bytes) != 0 || std::fseek(f, bytes, SEEK_SET) != 0) {
-        const std::string why = std::strerror(errno);
-        std::fclose(f);
-        throw std::runtime_error("cannot continue the probe file '" + path + "': " + why);
-    }
-    if (file_) std::fclose(file_);
-    file_ = f;
+    file_ = RowFile::continueAt(path, bytes);  // its header and whole rows are kept
     path_ = path;
 }
 
-long long ProbeRecorder::fileBytes() const {
-    if (!file_) return 0;
-    std::fflush(file_);
-    return std::ftell(file_);
-}
+long long ProbeRecorder::fileBytes() const { return file_.isOpen() ? file_.bytes() : 0; }
 
 void ProbeRecorder::update(std::vector<ProbeDesc> probes, double rate) {
     if (!sameProbeColumns(probes, sampler_.probes()))
@@ -453,11 +427,15 @@ bool ProbeRecorder::poll(const Solver& s) {
     times_.push_back(t);
     for (std::size_t c = 0; c < row_.size(); ++c) values_[c].push_back(row_[c]);
     trim();
-    if (file_) {
-        std::fprintf(file_, "%.9g", t);
-        for (double v : row_) std::fprintf(file_, ",%.9g", v);
-        std::fputc('\n', file_);
-        std::fflush(file_);
+    if (file_.isOpen()) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.9g", t);
+        std::string line = buf;
+        for (double v : row_) {
+            std::snprintf(buf, sizeof buf, ",%.9g", v);
+            line += buf;
+        }
+        file_.append(line + "\n");
     }
     return true;
 }
