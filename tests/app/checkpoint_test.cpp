@@ -227,7 +227,7 @@ TEST_CASE("a truncated, corrupted or foreign checkpoint is refused with exit 2 n
     onStats.insert(onStats.end(), {"--checkpoint", (out / "stats.csv").string()});
     r = run(onStats, dir);
     CHECK(r.code == 2);
-    CHECK_MESSAGE(r.err.find("--checkpoint " + (out / "stats.csv").string() + ": it is also the --stats file") !=
+    CHECK_MESSAGE(r.err.find("--checkpoint " + (out / "stats.csv").string() + ": it is also the file of --stats") !=
                       std::string::npos, r.err);
     CHECK(readFile(out / "stats.csv") == stats);
 }

@@ -100,7 +100,7 @@ TEST_CASE("the plan finds the fastest obstacle from its motion, with or without 
     CHECK_NOTHROW(planScene(d, 120, 1));
 }
 
-TEST_CASE("a block wholly outside the domain is refused; one partly inside is not") {
+TEST_CASE("a block wholly outside the domain is refused, one partly inside is not") {
     SceneDesc d = tank();
     d.fluids[0].min = {5, 0, 0};
     d.fluids[0].max = {6, 1, 1};

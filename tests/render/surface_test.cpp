@@ -217,7 +217,7 @@ TEST_CASE("particles with few neighbours are spray: white points, not part of th
     CHECK(timings.surfacePasses.spray > 0.0);
 }
 
-TEST_CASE("neighbour counts on a lattice: 26 inside, 7 at a corner; far and non-finite points have none") {
+TEST_CASE("neighbour counts on a lattice: 26 inside, 7 at a corner, and far and non-finite points have none") {
     std::vector<glm::vec3> x;
     addBlock(x, glm::vec3(0.0f), {5, 5, 5}, 1.0f);  // points at 0.5 .. 4.5
     x.push_back({100.0f, 0.0f, 0.0f});

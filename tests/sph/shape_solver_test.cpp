@@ -185,7 +185,7 @@ TEST_CASE("a particle fired at 20 m/s at a plate one spacing thick does not pass
     }
 }
 
-TEST_CASE("hot reload adds, reshapes and removes shapes and keeps the fluid; a new shape pushes the fluid out") {
+TEST_CASE("hot reload adds, reshapes and removes shapes and keeps the fluid, and a new shape pushes the fluid out") {
     const float s = 0.05f;
     SceneDesc sc = test::blockInBox({0, 0, 0}, {1.0f, 0.4f, 1.0f}, s, {1.0f, 1.0f, 1.0f}, "water", 1.5);
     sc.params.threads = 1;
