@@ -153,15 +153,16 @@ TEST_CASE("SPHSIM_DATA: the program lists, runs and copies the scenes of that fo
     CHECK(has(r.output, "SPHSIM_DATA=/nonexistent is not a data folder"));
 }
 
-TEST_CASE("scenes --copy of a shipped validation scene brings its include into a folder and the copy loads") {
+TEST_CASE("scenes --copy of a shipped validation scene writes a copy that loads on its own") {
+    // The includes a copy brings are checked with the SPHSIM_DATA folder above.
     TempDir work("scenes-copy");
     const Ran r = sphsim(work.path, "", "scenes --copy validation/hydrostatic_tank .");
     INFO(r.output);
     REQUIRE(r.code == 0);
-    CHECK(fs::exists(work / "hydrostatic_tank.lua"));
-    CHECK(readFile(work / "water_params.lua") == readFile(apptest::sourceDir() / "scripts/validation/water_params.lua"));
+    CHECK(readFile(work / "hydrostatic_tank.lua") == readFile(apptest::sourceDir() / "scripts/validation/hydrostatic_tank.lua"));
     const auto loaded = sph::script::loadScene((work / "hydrostatic_tank.lua").string());
-    CHECK(loaded.files.size() == 2);
+    CHECK(loaded.files.size() == 1);
+    CHECK(loaded.desc.probes.size() == 1);
 }
 
 TEST_CASE("the program run from its build tree reads the source tree's data and names its version") {

@@ -60,7 +60,7 @@ if [ -n "${DISPLAY:-}" ]; then
   untouched "$tmp/win.trace"
 fi
 
-# A scene that include()s another, by name from the installed scenes.
+# A validation scene, by name from the installed scenes.
 run "$tmp/mm.trace" validation/dam_break_martin_moyce --headless --frames 1 --no-render --no-progress > "$tmp/mm.log" 2>&1 \
   || { cat "$tmp/mm.log"; fail "sphsim validation/dam_break_martin_moyce"; }
 untouched "$tmp/mm.trace"

@@ -25,7 +25,7 @@ deb=$tmp/pkg/sphsim_${version}_${arch}.deb
 
 files=$(dpkg-deb -c "$deb" | awk '{print $NF}')
 for f in ./usr/bin/sphsim ./usr/share/sphsim/shaders/particle.vert ./usr/share/sphsim/scripts/dam_break.lua \
-         ./usr/share/sphsim/scripts/validation/water_params.lua ./usr/share/sphsim/assets/meshes/hull.obj \
+         ./usr/share/sphsim/scripts/validation/resting_tank.lua ./usr/share/sphsim/assets/meshes/hull.obj \
          ./usr/share/sphsim/assets/reference/marin_kleefsman2005_spheric_test2_full.csv; do
   grep -qx "$f" <<<"$files" || fail "the package lacks $f"
 done
