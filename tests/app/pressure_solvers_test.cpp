@@ -109,10 +109,9 @@ TEST_CASE("the stabilised WCSPH rests on the floor with its hydrostatic pressure
     // floor for the column to rest (+8.7 % of the weight there at res 20). With wall_hydrostatic
     // the mirrored fluid carries the rest: +1.7 % (+0.7 % of rho0 g H0: the lattice's masses make
     // the fluid 1 % lighter than rho0 H0 per floor area).
-    // The laminar artificial viscosity alpha h c0 / 8 (alpha 0.1) in place of Monaghan's on
-    // approaching pairs: the resting tank's noise is damped alike in both runs.
-    const sph::script::Overrides common{{"threads", "1"}, {"solver", "wcsph"}, {"viscosity", "0.0070036"},
-                                        {"artificial_viscosity", "0"}};
+    // With the laminar artificial viscosity alpha h c0 / 8 (alpha 0.1) on top of the stabilised
+    // WCSPH's own (Monaghan's on approaching pairs): a tank at water's viscosity never comes to rest.
+    const sph::script::Overrides common{{"threads", "1"}, {"solver", "wcsph"}, {"viscosity", "0.0070036"}};
     auto floorError = [&](const char* wallHydrostatic) {
         sph::script::Overrides sets = common;
         sets.push_back({"wall_hydrostatic", wallHydrostatic});
