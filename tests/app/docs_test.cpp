@@ -28,11 +28,11 @@ bool updating() {
     return u && *u && std::string(u) != "0";
 }
 
-// README.md and the pages of docs/ (not the generated report, nor the notes waiting to be folded in).
+// README.md and the pages of docs/ (not the generated report in docs/report/).
 std::vector<fs::path> pages() {
     std::vector<fs::path> out{apptest::sourceDir() / "README.md"};
     for (const auto& e : fs::directory_iterator(apptest::sourceDir() / "docs"))
-        if (e.path().extension() == ".md" && e.path().filename().string().rfind("notes-", 0) != 0) out.push_back(e.path());
+        if (e.path().extension() == ".md") out.push_back(e.path());
     return out;
 }
 

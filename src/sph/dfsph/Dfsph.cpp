@@ -22,20 +22,17 @@
 //   continuum  the solids' share rho0 (1 - inside) of the density (WallIntegrals.h), its
 //              gradient b, and a push k_i b with the particle's own k_i only (k_b = 0, as
 //              SPlisHSPlasH's DFSPH with boundary particles). Cheap, and the better of the two
-//              in violent flows at water's viscosity (Martin & Moyce, res 20: height RMS 0.04
-//              against 0.11, spray 0.3 % against 1.5 %). But a particle's own k_i cannot push it
-//              off a wall, since its density gradient S + b nearly vanishes there: a resting
-//              12-layer column reads 1.7-1.9 x rho0 g d in the layer on the floor.
+//              in violent flows at water's viscosity (docs/journal.md). But a particle's own
+//              k_i cannot push it off a wall, since its density gradient S + b nearly vanishes
+//              there: resting pressures at walls read high.
 //   images     mirror images (ghosts): each fluid neighbour j of a particle i near a solid, and
 //              i itself, reflected in the tangent plane of each of i's contacts (and at an edge
 //              or a corner in their compositions), as Marrone et al. 2011's mirror particles.
 //              A ghost carries j's mass, pressure (k_j) and mirrored velocity (free slip, moving
 //              with the solid) and takes part in the density, its rate and the push, so the
 //              solve stays a symmetric projection. A resting lattice reads rho0 in every layer,
-//              edge and corner, and the same column reads 1.08 x in its floor layer and
-//              1.01-1.06 x in its body. A shape's images count only where they fall inside it.
-// Mirroring only the particle's pressure into the continuum (k_b = k_i) was measured and
-// rejected: it pumped energy into the resting tank.
+//              edge and corner. A shape's images count only where they fall inside it.
+// The water preset picks the model from the scene (ScenePlan.h, chooseWaterModel).
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
@@ -139,13 +136,8 @@ inline void factorSpan(const PairArrays& a, const ParticleI& p, const PassConsta
 // coef m_max h. Positions do not move during the solves, so their passes gather x_j (the
 // lists' records) and read w_ij instead of evaluating the kernel again. Equal masses give a
 // pair's two entries the same weight, so its gradients stay exact opposites (momentum is kept).
-// Two bytes an entry: the gradient's three components in 16-bit fixed point took six, and
-// DFSPH 531 bytes a particle on the bench's water scene against 395 now (the 400 allowed), at
-// 1.07-1.13 x the time, since the rate pass gathers each neighbour's position as well as its
-// velocity (README, Pressure solvers). Measured on the resting DFSPH column of the tests
-// (wall_hydrostatic, floor pressure error, a first arrangement of these sums): gradients
-// stored in float +2.18 %, as components in 16-bit fixed point +2.17 %, as components in half
-// precision (11 significant bits; rejected) +3.67 %.
+// Two bytes an entry instead of the gradient's three components keeps DFSPH within its memory
+// budget, at some time for the gathers of x_j (docs/journal.md).
 struct PairGradients {
     const std::uint16_t* w;
     float scale;
@@ -232,15 +224,11 @@ PassConstants passConstants(const Model& m) {
 class Dfsph final : public PressureSolver {
 public:
     SolverKind kind() const override { return SolverKind::Dfsph; }
-    // Measured on the water dam break (27k particles, 1 thread): lists 3.7 s, ranges 5.0 s.
+    // Per-step lists: the solves' many passes cost less over lists than over grid ranges.
     bool wantsNeighborLists(const Model&) const override { return true; }
     bool readsDensityCopy() const override { return false; }
-    // Its density is summed over its lists (computeDensityAndFactor), not in the list pass.
-    // Measured: summed in the list pass (the same terms in another order, the same neighbour
-    // counts at the first step), the Martin & Moyce surge at water's viscosity (res 20, seven
-    // viscosities from 0.97e-6 to 1.03e-6 m^2/s) read front RMS 0.056-0.070 a against
-    // 0.050-0.063 a, with about twice the spray, worse in each of the seven pairs. Why is not
-    // found; the list pass would save about 3 % of a step.
+    // Its density is summed over its lists (computeDensityAndFactor), not in the list pass:
+    // summed there, the surge's front read worse (docs/journal.md).
     double advance(const StepContext& c, double maxDt, StepStats& s) override;
     void obstacleParticleForces(const StepContext& c) const override;
     glm::vec3 contactForce(const StepContext& c, std::size_t i, const BoundaryContact& k) const override;
@@ -766,11 +754,9 @@ int Dfsph::densitySolve(const StepContext& c, double dt, double& residual) {
     // Warm start: the last step's k (dfsph_warm_start of it) where the fluid is compressed.
     // The solve's increments are never negative, so where the source stays positive (a fluid
     // held up against gravity) a full warm start can only keep or raise k from step to step:
-    // k ratchets up until the fluid lifts off, falls and lands again. A resting column on a
-    // floor bounces so (its floor pressure swings by half from frame to frame, 4-layer slab,
-    // nu = 0.01); starting from half of k breaks the ratchet (a swing of an eighth) at twice
-    // the iterations in a dam break. A column released from rest bursts at its floor at 1; the
-    // default, 0.7, keeps it quiet (README, Pressure solvers).
+    // k ratchets up until the fluid lifts off, falls and lands again: a resting column bounces
+    // and a released one bursts at its floor. A share below 1 breaks the ratchet, at more
+    // iterations (docs/journal.md).
     auto& kappa = d.particles.kappa;
     if (warmStart(c, dt, kappa, static_cast<float>(m.params.dfsphWarmStart))) excess();
     const double tolerance = m.params.dfsphDensityTolerance * 0.01 * rho0;
