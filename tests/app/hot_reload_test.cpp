@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "AppTestUtil.h"
+#include "ReloadTestUtil.h"
 #include "Simulation.h"
 
 using namespace sph::app;
@@ -24,18 +25,7 @@ std::string tankScene() {
                     "params = { viscosity = 0.05, gravity_y = -9.8 }");
 }
 
-// Steps until the watcher's change has been handled (applied or rejected).
-bool stepUntilReloadHandled(Simulation& sim, milliseconds timeout = milliseconds(4000)) {
-    const ReloadStatus before = sim.reloadStatus();
-    const auto end = Clock::now() + timeout;
-    while (Clock::now() < end) {
-        sim.advanceFrame();
-        const ReloadStatus& now = sim.reloadStatus();
-        if (now.reloads != before.reloads || now.failures != before.failures) return true;
-        std::this_thread::sleep_for(milliseconds(2));
-    }
-    return false;
-}
+using apptest::stepUntilReloadHandled;
 
 double centreOfMassY(const std::string& particlesCsv) {
     const auto rows = apptest::readCsv(particlesCsv);

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "AppTestUtil.h"
+#include "ReloadTestUtil.h"
 #include "Simulation.h"
 
 using namespace sph::app;
@@ -26,17 +27,7 @@ std::string probeScene() {
     return replaced(apptest::readFile(apptest::testScene("small_tank.lua")), "output = ", kProbes);
 }
 
-bool stepUntilReloadHandled(Simulation& sim, milliseconds timeout = milliseconds(4000)) {
-    const ReloadStatus before = sim.reloadStatus();
-    const auto end = Clock::now() + timeout;
-    while (Clock::now() < end) {
-        sim.advanceFrame();
-        const ReloadStatus& now = sim.reloadStatus();
-        if (now.reloads != before.reloads || now.failures != before.failures) return true;
-        std::this_thread::sleep_for(milliseconds(2));
-    }
-    return false;
-}
+using apptest::stepUntilReloadHandled;
 
 // Rows of a probe file: the header is checked, every row has a value per column, and the
 // times increase.

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "AppTestUtil.h"
+#include "ReloadTestUtil.h"
 #include "FrameRecord.h"
 #include "Simulation.h"
 #include "StatusLog.h"
@@ -22,17 +23,7 @@ using std::chrono::milliseconds;
 
 namespace {
 
-bool stepUntilReloadHandled(Simulation& sim, milliseconds timeout = milliseconds(4000)) {
-    const ReloadStatus before = sim.reloadStatus();
-    const auto end = Clock::now() + timeout;
-    while (Clock::now() < end) {
-        sim.advanceFrame();
-        const ReloadStatus& now = sim.reloadStatus();
-        if (now.reloads != before.reloads || now.failures != before.failures) return true;
-        std::this_thread::sleep_for(milliseconds(2));
-    }
-    return false;
-}
+using apptest::stepUntilReloadHandled;
 
 std::string tank() {
     return replaced(apptest::readFile(apptest::testScene("small_tank.lua")), "params = { viscosity = 0.05 }",
