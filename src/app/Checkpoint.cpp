@@ -375,7 +375,9 @@ std::uint64_t paramBits(const ParamInfo& info, const SolverParams& p) {
 
 }  // namespace
 
-std::string defaultCheckpointPath(const std::string& outDir) { return (fs::path(outDir) / "checkpoint.sphck").string(); }
+std::string checkpointPath(const std::string& checkpointFile, const std::string& outDir) {
+    return checkpointFile.empty() ? (fs::path(outDir) / "checkpoint.sphck").string() : checkpointFile;
+}
 
 SceneIdentity identify(const Simulation& sim, const script::Overrides& sets) {
     SceneIdentity id;

@@ -75,7 +75,7 @@ CheckpointData readCheckpoint(const std::string& path);
 // std::runtime_error when the probe file cannot be continued.
 void restoreCheckpoint(CheckpointData& data, Simulation& sim, const std::string& path, const std::string& probeFile);
 
-// The default checkpoint file of a run writing into outDir.
-std::string defaultCheckpointPath(const std::string& outDir);
+// The checkpoint file of a run: --checkpoint FILE, else checkpoint.sphck in its --out folder.
+std::string checkpointPath(const std::string& checkpointFile, const std::string& outDir);
 
 }  // namespace sph::app

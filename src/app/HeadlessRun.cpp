@@ -126,7 +126,7 @@ int runHeadless(const RunOptions& opt) {
                              "frames: name another file\n", opt.video.c_str());
         return kExitBadInput;
     }
-    const std::string checkpointPath = opt.checkpointFile.empty() ? defaultCheckpointPath(opt.outDir) : opt.checkpointFile;
+    const std::string checkpointFile = checkpointPath(opt.checkpointFile, opt.outDir);
     if (opt.checkpointEvery <= 0 && !opt.checkpointFile.empty())
         std::fprintf(stderr, "sphsim: --checkpoint is ignored without --checkpoint-every (nothing is saved)\n");
 
@@ -260,7 +260,7 @@ int runHeadless(const RunOptions& opt) {
                 identityReloads = sim->reloadStatus().reloads;
             }
             try {
-                writeCheckpoint(checkpointPath, *sim, identity, {csv != nullptr, csv ? csv->bytes() : 0, totals});
+                writeCheckpoint(checkpointFile, *sim, identity, {csv != nullptr, csv ? csv->bytes() : 0, totals});
             } catch (const std::exception& e) {
                 return writeFailed(f, e);
             }

@@ -78,7 +78,7 @@ std::optional<std::string> claimRunOutputs(const RunOptions& opt, const std::vec
         if (auto why = file("--video", opt.video)) return why;
     }
     if (opt.checkpointEvery > 0) {
-        const std::string path = opt.checkpointFile.empty() ? defaultCheckpointPath(opt.outDir) : opt.checkpointFile;
+        const std::string path = checkpointPath(opt.checkpointFile, opt.outDir);
         if (auto why = file("--checkpoint", path)) return why;
     }
     return std::nullopt;

@@ -1,10 +1,6 @@
 #include "Probes.h"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
-#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <limits>

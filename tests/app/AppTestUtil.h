@@ -10,8 +10,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -136,6 +138,23 @@ private:
     pid_t pid_ = -1;
     int code_ = -1;
 };
+
+
+// A shell command's exit code (-1 if it did not exit) and what it printed on stdout.
+struct CommandOutput {
+    int code;
+    std::string output;
+};
+inline CommandOutput runCommand(const std::string& cmd) {
+    CommandOutput r{-1, {}};
+    FILE* p = popen(cmd.c_str(), "r");
+    REQUIRE(p != nullptr);
+    std::array<char, 4096> buf{};
+    while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+    const int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
 
 // Rows of a CSV file (header first), split at commas; a partly written last line is dropped.
 inline std::vector<std::vector<std::string>> readCsv(const fs::path& p) {

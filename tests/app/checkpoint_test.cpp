@@ -82,31 +82,13 @@ std::vector<std::vector<std::string>> statsWithoutTimings(const path& file) {
 // rows beyond it. Returns whether it was killed mid-way (rather than having finished first).
 bool runAndKillAfterCheckpoint(const std::vector<std::string>& args, const path& checkpoint, const path& stats,
                                std::size_t rows, const TempDir& dir) {
-    std::vector<std::string> all{SPHSIM_BINARY};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    const std::string err = (dir / "killed-stderr.txt").string();
-    posix_spawn_file_actions_addopen(&actions, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    pid_t pid = -1;
-    const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    REQUIRE(rc == 0);
-    int status = 0;
-    bool ended = false;
-    apptest::waitUntil([&] {
-        ended = ::waitpid(pid, &status, WNOHANG) == pid;
-        return ended || (apptest::fs::exists(checkpoint) && apptest::readCsv(stats).size() > rows);
-    }, milliseconds(60000), milliseconds(1));
-    if (!ended) {
-        ::kill(pid, SIGKILL);
-        ::waitpid(pid, &status, 0);
-    }
-    INFO(readFile(err));
-    return WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+    apptest::Process proc(args, dir / "killed-stdout.txt", dir / "killed-stderr.txt");
+    apptest::waitUntil([&] { return !proc.running() || (apptest::fs::exists(checkpoint) && apptest::readCsv(stats).size() > rows); },
+                       milliseconds(60000), milliseconds(1));
+    const bool killed = proc.running();
+    proc.wait(milliseconds(0));  // SIGKILL, if it still runs
+    INFO(readFile(dir / "killed-stderr.txt"));
+    return killed;
 }
 
 void killedAndResumedMatchesUninterrupted(const std::string& solver) {

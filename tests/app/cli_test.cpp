@@ -11,26 +11,15 @@
 #include <string>
 #include <vector>
 
+#include "AppTestUtil.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-    int code;
-    std::string output;  // stdout and stderr
-};
+using Result = apptest::CommandOutput;  // stdout and stderr
 
-Result run(const std::string& args) {
-    const std::string cmd = std::string(SPHSIM_BINARY) + " " + args + " 2>&1";
-    Result r{-1, {}};
-    FILE* p = popen(cmd.c_str(), "r");
-    REQUIRE(p != nullptr);
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-    const int status = pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
+Result run(const std::string& args) { return apptest::runCommand(std::string(SPHSIM_BINARY) + " " + args + " 2>&1"); }
 
 std::string scene(const char* name) { return std::string(SPHSIM_SOURCE_DIR) + "/tests/app/scenes/" + name; }
 

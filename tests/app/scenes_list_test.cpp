@@ -21,22 +21,11 @@ using apptest::writeFile;
 
 namespace {
 
-struct Ran {
-    int code;
-    std::string output;  // stdout and stderr
-};
+using Ran = apptest::CommandOutput;  // stdout and stderr
 
 // sphsim with args in folder cwd, with env ("NAME=VALUE ...") before it.
 Ran sphsim(const fs::path& cwd, const std::string& env, const std::string& args) {
-    const std::string cmd = "cd '" + cwd.string() + "' && " + env + " '" + SPHSIM_BINARY + "' " + args + " 2>&1";
-    Ran r{-1, {}};
-    FILE* p = popen(cmd.c_str(), "r");
-    REQUIRE(p != nullptr);
-    std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
-    const int status = pclose(p);
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return apptest::runCommand("cd '" + cwd.string() + "' && " + env + " '" + SPHSIM_BINARY + "' " + args + " 2>&1");
 }
 
 bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
